@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.22)
+project(hmpc VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Sampling-guided hybrid MPC for a small-scale helicopter among box obstacles")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(HMPC_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(HMPC_BUILD_BENCHMARKS "Build the Google Benchmark programs in tools/benchmarks" ON)
+option(HMPC_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+option(HMPC_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+set(HMPC_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(HmpcWarnings)
+include(HmpcDependencies)
+
+add_subdirectory(geometry)
+add_subdirectory(planning)
+add_subdirectory(mpc)
+add_subdirectory(scenarios)
+add_subdirectory(tools)
+
+if(HMPC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+include(HmpcInstall)

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Installs the build tree BUILD_DIR into a fresh prefix, builds tests/cmake_export against it with
+# find_package(hmpc), and runs the consumer on a scenario of the suite.
+#   run_export_test.sh SOURCE_DIR BUILD_DIR
+set -euo pipefail
+source_dir=$1
+build_dir=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cmake --install "$build_dir" --prefix "$work/prefix" >/dev/null
+cmake -S "$source_dir/tests/cmake_export" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" \
+  -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$work/build" >/dev/null
+"$work/build/consumer" "$source_dir/scenarios/paper_box.yaml"
+test -x "$work/prefix/bin/hmpc"
+"$work/prefix/bin/hmpc" model --json >/dev/null

@@ -1,0 +1,34 @@
+# The planning query end to end (scenario -> guide -> closed loop -> verification) and its output
+# files, shared by the `hmpc` commands and the scenario tests.
+add_library(hmpc_query STATIC
+  pipeline.cc
+  outputs.cc
+  svg_plot.cc
+)
+target_link_libraries(hmpc_query
+  PUBLIC hmpc::scenarios hmpc::planning hmpc::geometry hmpc::mpc nlohmann_json::nlohmann_json
+  PRIVATE hmpc::warnings)
+
+# The `hmpc` command-line tool: one source file per subcommand, registered in hmpc_main.cc.
+add_executable(hmpc
+  hmpc_main.cc
+  model_command.cc
+  plan_command.cc
+  compare_command.cc
+  check_command.cc
+  export_command.cc
+  # CLI-SOURCES (each subcommand's file)
+  solve_command.cc
+  bench_command.cc
+  benchmarks/qp_cases.cc
+)
+target_link_libraries(hmpc PRIVATE hmpc_query hmpc::mpc hmpc::scenarios CLI11::CLI11 nlohmann_json::nlohmann_json hmpc::warnings)
+
+# BENCHMARKS (Google Benchmark programs, built with HMPC_BUILD_BENCHMARKS, run on request)
+if(HMPC_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)  # benchmark::benchmark
+  add_executable(qp_benchmark benchmarks/qp_benchmark.cc benchmarks/qp_cases.cc)
+  target_link_libraries(qp_benchmark PRIVATE hmpc::mpc benchmark::benchmark hmpc::warnings)
+  add_executable(bnb_benchmark benchmarks/bnb_benchmark.cc)
+  target_link_libraries(bnb_benchmark PRIVATE hmpc::mpc benchmark::benchmark hmpc::warnings)
+endif()

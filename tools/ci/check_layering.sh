@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Checks the layering of DESIGN.md by grepping #include lines:
+#   mpc/ includes no OMPL, FCL or planning/; planning/ includes nothing of mpc/;
+#   geometry/ includes no OMPL, mpc/ or planning/, and FCL only in .cc files;
+#   OMPL appears in planning/ only under planning/internal/ headers and planning/*.cc.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/../.."
+status=0
+violation() { echo "layering: $1"; status=1; }
+
+check() {  # check <description> <grep -E pattern> <files...>
+  local what=$1 pattern=$2
+  shift 2
+  local hits
+  hits=$(grep -HnE "^\s*#\s*include\s*[<\"]($pattern)" "$@" 2>/dev/null || true)
+  [ -z "$hits" ] || violation "$what"$'\n'"$hits"
+}
+
+mapfile -t mpc_files < <(find mpc -name '*.h' -o -name '*.cc')
+mapfile -t planning_files < <(find planning -name '*.h' -o -name '*.cc')
+mapfile -t planning_public_headers < <(find planning -name '*.h' -not -path 'planning/internal/*')
+mapfile -t geometry_files < <(find geometry -name '*.h' -o -name '*.cc')
+mapfile -t geometry_headers < <(find geometry -name '*.h')
+mapfile -t scenario_files < <(find scenarios -name '*.h' -o -name '*.cc')
+
+check "mpc/ must not include OMPL, FCL or planning/" 'ompl/|fcl/|planning/' "${mpc_files[@]}"
+check "planning/ must not include mpc/" 'mpc/' "${planning_files[@]}"
+check "planning/ public headers must not include OMPL or FCL" 'ompl/|fcl/' \
+  "${planning_public_headers[@]}"
+check "geometry/ must not include OMPL, mpc/, planning/ or scenarios/" \
+  'ompl/|mpc/|planning/|scenarios/' "${geometry_files[@]}"
+check "geometry/ headers must not include FCL" 'fcl/' "${geometry_headers[@]}"
+check "scenarios/ must not include OMPL or FCL" 'ompl/|fcl/' "${scenario_files[@]}"
+
+[ "$status" -eq 0 ] && echo "layering: ok"
+exit "$status"
