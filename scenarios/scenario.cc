@@ -1,0 +1,146 @@
+#include "scenarios/scenario.h"
+
+namespace hmpc::scenarios {
+namespace {
+
+template <typename Enum, std::size_t N>
+std::optional<Enum> ParseBySpelling(std::string_view text, const Enum (&values)[N]) {
+  for (const Enum value : values) {
+    if (ToString(value) == text) return value;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::string_view ToString(Formulation value) {
+  switch (value) {  // no default: a new enumerator must be named here
+    case Formulation::kPaper:
+      return "paper";
+    case Formulation::kAvoid:
+      return "avoid";
+  }
+  return "?";
+}
+
+std::string_view ToString(Terminal value) {
+  switch (value) {
+    case Terminal::kEquality:
+      return "equality";
+    case Terminal::kCost:
+      return "cost";
+  }
+  return "?";
+}
+
+std::string_view ToString(Reference value) {
+  switch (value) {
+    case Reference::kGoal:
+      return "goal";
+    case Reference::kGuide:
+      return "guide";
+  }
+  return "?";
+}
+
+std::string_view ToString(PlannerAlgorithm value) {
+  switch (value) {
+    case PlannerAlgorithm::kRrtConnect:
+      return "rrtconnect";
+    case PlannerAlgorithm::kRrtStar:
+      return "rrtstar";
+    case PlannerAlgorithm::kPrmStar:
+      return "prmstar";
+    case PlannerAlgorithm::kBitStar:
+      return "bitstar";
+    case PlannerAlgorithm::kInformedRrtStar:
+      return "informedrrtstar";
+  }
+  return "?";
+}
+
+std::string_view ToString(WarmStart value) {
+  switch (value) {
+    case WarmStart::kNone:
+      return "none";
+    case WarmStart::kGuide:
+      return "guide";
+    case WarmStart::kShift:
+      return "shift";
+    case WarmStart::kGuideAndShift:
+      return "guide+shift";
+  }
+  return "?";
+}
+
+std::string_view ToString(PointForm value) {
+  switch (value) {
+    case PointForm::kPosition:
+      return "position";
+    case PointForm::kState:
+      return "state";
+  }
+  return "?";
+}
+
+std::string_view ToString(InputUnits value) {
+  switch (value) {
+    case InputUnits::kModel:
+      return "model";
+    case InputUnits::kDegrees:
+      return "degrees";
+  }
+  return "?";
+}
+
+std::ostream& operator<<(std::ostream& out, Formulation value) {
+  return out << ToString(value);
+}
+std::ostream& operator<<(std::ostream& out, Terminal value) {
+  return out << ToString(value);
+}
+std::ostream& operator<<(std::ostream& out, Reference value) {
+  return out << ToString(value);
+}
+std::ostream& operator<<(std::ostream& out, PlannerAlgorithm value) {
+  return out << ToString(value);
+}
+std::ostream& operator<<(std::ostream& out, WarmStart value) {
+  return out << ToString(value);
+}
+std::ostream& operator<<(std::ostream& out, PointForm value) {
+  return out << ToString(value);
+}
+std::ostream& operator<<(std::ostream& out, InputUnits value) {
+  return out << ToString(value);
+}
+
+std::optional<Formulation> ParseFormulation(std::string_view text) {
+  static constexpr Formulation kValues[] = {Formulation::kPaper, Formulation::kAvoid};
+  return ParseBySpelling(text, kValues);
+}
+
+std::optional<Terminal> ParseTerminal(std::string_view text) {
+  static constexpr Terminal kValues[] = {Terminal::kEquality, Terminal::kCost};
+  return ParseBySpelling(text, kValues);
+}
+
+std::optional<Reference> ParseReference(std::string_view text) {
+  static constexpr Reference kValues[] = {Reference::kGoal, Reference::kGuide};
+  return ParseBySpelling(text, kValues);
+}
+
+std::optional<PlannerAlgorithm> ParsePlannerAlgorithm(std::string_view text) {
+  static constexpr PlannerAlgorithm kValues[] = {
+      PlannerAlgorithm::kRrtConnect, PlannerAlgorithm::kRrtStar, PlannerAlgorithm::kPrmStar,
+      PlannerAlgorithm::kBitStar, PlannerAlgorithm::kInformedRrtStar};
+  return ParseBySpelling(text, kValues);
+}
+
+std::optional<WarmStart> ParseWarmStart(std::string_view text) {
+  static constexpr WarmStart kValues[] = {WarmStart::kNone, WarmStart::kGuide, WarmStart::kShift,
+                                          WarmStart::kGuideAndShift};
+  return ParseBySpelling(text, kValues);
+}
+
+}  // namespace hmpc::scenarios

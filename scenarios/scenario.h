@@ -1,0 +1,190 @@
+#pragma once
+
+/// @file
+/// The validated contents of one scenario file (../shared/SCENARIO_FORMAT.md),
+/// with every default of the format filled in. A Scenario is produced only by
+/// LoadScenario() / LoadScenarioFromString() (scenarios/load_scenario.h) and
+/// changed only by ApplyOverrides(), which validate everything, so a consumer
+/// may rely on every invariant documented here.
+///
+/// Units: positions in m, times in s, inputs in the model's own units (the
+/// R-50's are whatever the seed's matrices use; see PAPER_NOTES.md, item 1).
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "geometry/box.h"
+#include "mpc/model.h"
+
+namespace hmpc::scenarios {
+
+/// mpc.formulation: how the obstacles enter the MLD model.
+enum class Formulation {
+  kPaper,  ///< The seed's PWA "trap" (identity dynamics inside the box) converted to MLD.
+  kAvoid,  ///< Hard big-M face disjunctions: every sample outside every box (default).
+};
+
+/// mpc.terminal: how the horizon ends.
+enum class Terminal {
+  kEquality,  ///< x_N = x_goal as a constraint, as the seed.
+  kCost,      ///< (x_N - x_goal)' P (x_N - x_goal) in the cost (default).
+};
+
+/// mpc.reference: the x_f the stage cost pulls toward (DESIGN.md, formulation conventions).
+/// The project's default is kGoal: it is the seed's cost, and the only choice
+/// that makes the reported objective comparable with an independent solver.
+enum class Reference {
+  kGoal,   ///< x_f = the goal state at every step (default).
+  kGuide,  ///< x_f = the guide path's sample while the target is far (avoids deadlock).
+};
+
+/// planner.algorithm: the OMPL planner of the guide path.
+enum class PlannerAlgorithm { kRrtConnect, kRrtStar, kPrmStar, kBitStar, kInformedRrtStar };
+
+/// solver.warm_start: what seeds branch and bound (DESIGN.md, warm starts).
+enum class WarmStart {
+  kNone,           ///< Cold start.
+  kGuide,          ///< Binary assignment read off the guide path (default).
+  kShift,          ///< The previous step's assignment shifted by one step.
+  kGuideAndShift,  ///< Both: the shifted assignment, the last step from the guide.
+};
+
+/// Which key gave a start or goal.
+enum class PointForm {
+  kPosition,  ///< `position: [x, y, z]`: the hover state there, every other state 0.
+  kState,     ///< `state: [...]`: the full model state.
+};
+
+/// Which pair gave the input bounds.
+enum class InputUnits {
+  kModel,    ///< `lower` / `upper`, in the model's units, used as given.
+  kDegrees,  ///< `lower_deg` / `upper_deg`, converted to radians.
+};
+
+/// The file spelling of each value ("paper", "equality", "guide+shift", ...).
+[[nodiscard]] std::string_view ToString(Formulation value);
+[[nodiscard]] std::string_view ToString(Terminal value);
+[[nodiscard]] std::string_view ToString(Reference value);
+[[nodiscard]] std::string_view ToString(PlannerAlgorithm value);
+[[nodiscard]] std::string_view ToString(WarmStart value);
+[[nodiscard]] std::string_view ToString(PointForm value);
+[[nodiscard]] std::string_view ToString(InputUnits value);
+
+std::ostream& operator<<(std::ostream& out, Formulation value);
+std::ostream& operator<<(std::ostream& out, Terminal value);
+std::ostream& operator<<(std::ostream& out, Reference value);
+std::ostream& operator<<(std::ostream& out, PlannerAlgorithm value);
+std::ostream& operator<<(std::ostream& out, WarmStart value);
+std::ostream& operator<<(std::ostream& out, PointForm value);
+std::ostream& operator<<(std::ostream& out, InputUnits value);
+
+/// The value whose ToString() is `text` exactly (case-sensitive), or std::nullopt.
+[[nodiscard]] std::optional<Formulation> ParseFormulation(std::string_view text);
+[[nodiscard]] std::optional<Terminal> ParseTerminal(std::string_view text);
+[[nodiscard]] std::optional<Reference> ParseReference(std::string_view text);
+[[nodiscard]] std::optional<PlannerAlgorithm> ParsePlannerAlgorithm(std::string_view text);
+[[nodiscard]] std::optional<WarmStart> ParseWarmStart(std::string_view text);
+
+/// mpc.weights: Q = state·I, R = input·I, P = terminal·I (DESIGN.md); delta and
+/// aux weight the paper formulation's ||δ - δ_f||² and ||z - z_f||² terms.
+struct MpcWeights {
+  double state = 1.0;     ///< > 0, finite.
+  double input = 1.0;     ///< >= 0, finite.
+  double delta = 1.0;     ///< >= 0, finite.
+  double aux = 1.0;       ///< >= 0, finite.
+  double terminal = 1.0;  ///< >= 0, finite.
+};
+
+/// The `mpc:` section. The in-place values are the format's defaults.
+struct MpcConfig {
+  Formulation formulation = Formulation::kAvoid;
+  int horizon = 4;  ///< N, steps; >= 1.
+  Terminal terminal = Terminal::kCost;
+  MpcWeights weights;
+  /// Every segment between two samples stays outside every box. Effective
+  /// value: with kPaper always false (it is an avoid-only constraint); with
+  /// kAvoid the given value, else true.
+  bool segment_safe = true;
+  bool segment_safe_given = false;  ///< true iff the file or an override set segment_safe.
+  double clearance_m = 0.0;         ///< Every box is inflated by this on every side [m]; >= 0.
+  Reference reference = Reference::kGoal;
+  int max_steps = 50;  ///< Closed-loop steps before the query gives up; >= 1.
+};
+
+/// The `planner:` section.
+struct PlannerConfig {
+  PlannerAlgorithm algorithm = PlannerAlgorithm::kRrtConnect;
+  double time_limit_s = 1.0;  ///< > 0, finite.
+  /// OMPL's seed; in [1, 2^32 - 1] (OMPL ignores 0). Same seed, same guide, same results.
+  std::uint32_t seed = 1;
+};
+
+/// The `solver:` section (branch and bound, per MPC step).
+struct SolverConfig {
+  WarmStart warm_start = WarmStart::kGuide;
+  std::int64_t node_limit = 100000;  ///< B&B nodes per MPC step; >= 1.
+  double time_limit_s = 10.0;        ///< Per MPC step [s]; > 0, finite.
+  double gap = 0.0;                  ///< Relative gap at which B&B may stop; >= 0 (0: prove).
+};
+
+/// A start or goal: always a full model state, whichever form the file used.
+struct Endpoint {
+  PointForm form = PointForm::kState;
+  Eigen::VectorXd state;  ///< num_states() entries, finite.
+  /// C·state, the position [m]; inside the workspace and outside every obstacle
+  /// inflated by mpc.clearance (touching a face is allowed).
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+};
+
+/// The input bounds u_min <= u <= u_max, in the model's units.
+struct InputBounds {
+  InputUnits given_in = InputUnits::kModel;  ///< Which pair the file used.
+  Eigen::VectorXd lower;                     ///< num_inputs() entries, finite, <= upper.
+  Eigen::VectorXd upper;                     ///< num_inputs() entries, finite.
+};
+
+/// One box obstacle.
+struct Obstacle {
+  std::string name;   ///< [A-Za-z0-9_-]+, unique in the scenario; default "obstacle<i>".
+  geometry::Box box;  ///< Valid (min < max), and it overlaps the workspace's interior.
+};
+
+/// One validated planning query.
+struct Scenario {
+  std::string file;         ///< The file as named to the loader (or the source name of a string).
+  std::string name;         ///< [A-Za-z0-9_-]+.
+  std::string description;  ///< Free text; "" if absent (trailing white space removed).
+  std::string model_id;     ///< `model:` as written: a built-in id or a path.
+  std::string model_path;   ///< What was loaded: the built-in id, or the path resolved
+                            ///< against the scenario file's directory.
+  ::hmpc::mpc::LinearModel model;  ///< The model; num_states() >= 3.
+  double sample_time_s = 1.0;      ///< Ts [s]; > 0, finite; equals model.Ts if discrete.
+
+  Endpoint start;
+  Endpoint goal;
+  double goal_tolerance_m = 1.0;  ///< Reached when |p - p_goal| <= this [m]; > 0.
+
+  InputBounds input;
+  geometry::Box workspace;  ///< Bounds on position; valid (min < max).
+  std::vector<Obstacle> obstacles;
+
+  MpcConfig mpc;
+  PlannerConfig planner;
+  SolverConfig solver;
+
+  /// 1-based line of every key path that the file gave ("mpc.horizon",
+  /// "obstacles[1].max"), for messages about the file after loading.
+  std::map<std::string, int> lines;
+  /// The overrides applied after loading, in order: (option without "--", value).
+  std::vector<std::pair<std::string, std::string>> overrides;
+};
+
+}  // namespace hmpc::scenarios
