@@ -1,0 +1,214 @@
+#pragma once
+
+/// @file
+/// The condensed MIQP of one hybrid MPC step (the seed's eqs. 18-19 and its
+/// Appendix 1), with the cost and constraints of DESIGN.md "Formulation
+/// conventions".
+///
+/// Variables w (in this order; HybridMpcIndex maps them):
+///   U = (u_0, …, u_{N−1})                                   always
+///   Δ = (δ_s, …) for the steps s of the binaries            paper: s = 0..N−1 (the MLD's δ)
+///                                                           avoid: s = 1..N, or 0..N−1 if
+///                                                           segment_safe
+///   Z = (z_0, …, z_{N−1})                                   paper only (the MLD's z)
+/// Predictions, condensed from x_0 = x0 (HybridMpcProblem::state_maps):
+///   avoid:  x_{k+1} = Ad x_k + Bd u_k
+///   paper:  x_{k+1} = A x_k + B1 u_k + B2 δ_k + B3 z_k       (the MLD of obstacle_encoding.h)
+///   so that x_k = S_k w + c_k, affine in w.
+/// Objective (Miqp::Objective(w) equals J of DESIGN.md at every w, constant included):
+///   J = Σ_{k=0}^{N−1} [ w_state ‖x_k − x_f‖² + w_input ‖u_k‖² ]
+///       + w_terminal ‖x_N − x_f‖²                           (terminal kCost only)
+///       + Σ_{k=0}^{N−1} [ w_delta ‖δ_k − δ_f‖² + w_aux ‖z_k − z_f‖² ]   (paper only)
+///   with δ_f, z_f the values the MLD's logic gives at (x_f, u_f = 0). The k = 0
+///   term is a constant. Miqp's ½ wᵀHw convention: H = 2 Σ weight·SᵀS.
+/// Constraints:
+///   u_lower ≤ u_k ≤ u_upper                 variable bounds (x_lower/x_upper of U)
+///   workspace.min ≤ p_k ≤ workspace.max     rows, k = 1..N
+///   x_N = x_f                               nx equality rows (terminal kEquality)
+///   paper: E2 δ_k + E3 z_k ≤ E1 u_k + E4 x_k + E5, k = 0..N−1  (rows), δ binary;
+///          δ_0, a function of x0 alone, is also fixed by its bounds (its rows
+///          would pin it anyway; fixing keeps it out of the branching);
+///          state_bounds on x_k, k = 1..N−1, as rows, for every bound that the
+///          workspace rows do not already imply, so that every big-M of the MLD
+///          stays valid along the prediction (enforce_state_bounds).
+///   avoid: for every box j and step k (a group): face binaries δ_{k,j,f}, f = 0..5,
+///          big-M rows  g_f·p_k − h_f ≤ M_f (1 − δ_{k,j,f})  with
+///          M_f = max of g_f·p − h_f over the workspace (the largest violation
+///          there; p_k stays in the workspace by its rows), and Σ_f δ_{k,j,f} ≥ 1.
+///          segment_safe: the same binary also gets the row on p_{k+1}; for k = 0
+///          the p_0 row is a constant: a face that p_0 violates is impossible and
+///          its binary is fixed to 0 (x_upper = 0) and gets no rows; a face p_0
+///          satisfies needs no p_0 row.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "geometry/box.h"
+#include "mpc/miqp/miqp.h"
+#include "mpc/mld/obstacle_encoding.h"
+#include "mpc/model.h"
+
+namespace hmpc::mpc {
+
+/// How the obstacles enter the MIQP.
+enum class Formulation {
+  kPaper,  ///< The seed's PWA trap model as MLD (obstacle_encoding.h).
+  kAvoid,  ///< Hard face disjunctions with big-M (point or segment-safe).
+};
+
+/// What the horizon must end in.
+enum class TerminalKind {
+  kEquality,  ///< x_N = x_goal as nx equality rows (the seed).
+  kCost,      ///< w_terminal ‖x_N − x_goal‖² in the cost.
+};
+
+/// Weights of J (all ≥ 0, finite; state > 0 as in SCENARIO_FORMAT.md).
+struct HybridMpcWeights {
+  double state = 1.0;     ///< Q = state·I.
+  double input = 1.0;     ///< R = input·I.
+  double delta = 1.0;     ///< Paper only: weight of ‖δ_k − δ_f‖².
+  double aux = 1.0;       ///< Paper only: weight of ‖z_k − z_f‖².
+  double terminal = 1.0;  ///< P = terminal·I (terminal kCost).
+};
+
+/// Everything that defines one step's MIQP except x0.
+struct HybridMpcSpec {
+  DiscreteModel model;      ///< Ad, Bd, C (C selects the 3 positions), names.
+  Eigen::VectorXd x_goal;   ///< x_f, nx.
+  Eigen::VectorXd u_lower;  ///< nu, finite.
+  Eigen::VectorXd u_upper;  ///< nu, finite, ≥ u_lower.
+  geometry::Box workspace;  ///< Bounds on p_1..p_N; valid box.
+  std::vector<geometry::Box>
+      obstacles;    ///< Already inflated by the caller; each meets the workspace.
+  int horizon = 4;  ///< N ≥ 1.
+  Formulation formulation = Formulation::kAvoid;
+  TerminalKind terminal = TerminalKind::kCost;
+  HybridMpcWeights weights;
+  bool segment_safe = true;  ///< Avoid only: one face for both ends of every segment.
+  /// Paper only, required: the state bounds every big-M of the MLD is computed
+  /// from (nx each, finite on every state the MLD needs; positions must be
+  /// finite). Use DefaultR50StateBounds() (generous, documented) or
+  /// ReachableStateBounds() (tight for this x0); they are never guessed here.
+  StateBounds state_bounds;
+  /// Paper only: keep x_1..x_{N−1} within state_bounds with rows (see the file
+  /// comment). Turn off only with bounds that hold anyway: ReachableStateBounds()
+  /// for this x0 and horizon (see its proof of soundness).
+  bool enforce_state_bounds = true;
+  double epsilon = 1e-6;  ///< Paper only: ε of the face propositions [m], > 0.
+};
+
+/// @throws std::invalid_argument naming the first bad field (sizes, non-finite
+///         values, horizon < 1, u_lower > u_upper, a negative weight, bad boxes,
+///         missing state bounds for the paper formulation).
+void Validate(const HybridMpcSpec& spec);
+
+/// Where each group of variables sits in w (see the file comment).
+struct HybridMpcIndex {
+  int horizon = 0;
+  int num_inputs = 0;
+  int num_deltas_per_step = 0;  ///< paper: MLD nδ; avoid: 6·(number of boxes).
+  int num_aux_per_step = 0;     ///< paper: MLD nz; avoid: 0.
+  int first_delta_step = 0;     ///< Step of the first δ block (avoid point form: 1).
+  int delta_offset = 0;         ///< Index of the first δ in w.
+  int aux_offset = 0;           ///< Index of the first z in w.
+  int num_variables = 0;
+
+  /// Index of u_k[i] in w. @throws std::invalid_argument out of range.
+  [[nodiscard]] int Input(int k, int i) const;
+  /// Index of δ_k[which] in w (avoid: which = 6 j + f). @throws out of range.
+  [[nodiscard]] int Delta(int k, int which) const;
+  /// Index of z_k[which] in w. @throws out of range.
+  [[nodiscard]] int Aux(int k, int which) const;
+};
+
+/// One half-space g·w ≤ h over the Miqp's variables w.
+struct HalfSpaceRow {
+  Eigen::VectorXd g;  ///< n (zero for a constant row on p_0).
+  double h = 0.0;
+};
+
+/// One face of a group: what its binary = 1 imposes, without big-M.
+struct DisjunctionFace {
+  int binary = -1;  ///< Index of the face binary in w.
+  /// Point form: the row on p_k. Segment-safe: the rows on p_k and p_{k+1}, in
+  /// that order; for k = 0 the first is constant (g = 0, h = h_f − g_f·p_0).
+  std::vector<HalfSpaceRow> half_spaces;
+  /// Miqp rows that encode it: none for the constant p_0 row, none at all for
+  /// an impossible face (its binary is fixed at 0).
+  std::vector<int> big_m_rows;
+  bool impossible = false;  ///< p_0 violates it (segment-safe, k = 0): binary fixed to 0.
+};
+
+/// The disjunction "p_k (and p_{k+1}) outside box j": exactly the 6 faces, at
+/// least one of which must hold. For a specialized branch and bound.
+struct DisjunctionGroup {
+  int box = 0;                           ///< j, index into HybridMpcSpec::obstacles.
+  int step = 0;                          ///< k (point form 1..N, segment-safe 0..N−1).
+  std::array<DisjunctionFace, 6> faces;  ///< Face order of obstacle_encoding.h.
+  int at_least_one_row = -1;             ///< Miqp row Σ_f δ ≥ 1.
+};
+
+/// Which step and which entry a binary of the Miqp is (in binary_indices order).
+struct BinaryLabel {
+  int step = 0;   ///< k of δ_k.
+  int which = 0;  ///< Index within the step's δ block.
+};
+
+/// One step's MIQP with its index map (see the file comment).
+struct HybridMpcProblem {
+  Miqp miqp;
+  HybridMpcIndex index;
+  Formulation formulation = Formulation::kAvoid;
+  bool segment_safe = false;
+  Eigen::VectorXd x0;
+  std::vector<BinaryLabel> binaries;  ///< One per Miqp binary, in binary_indices order.
+  /// x_k = state_maps[k] · w + state_offsets[k], k = 0..N.
+  std::vector<Eigen::MatrixXd> state_maps;
+  std::vector<Eigen::VectorXd> state_offsets;
+  std::vector<DisjunctionGroup> groups;  ///< Avoid only: ordered by step, then box.
+  std::vector<geometry::Box> obstacles;  ///< As in the spec.
+  /// Paper only: the MLD and its logic, with δ_f and z_f.
+  std::optional<PaperObstacleModel> paper;
+  Eigen::VectorXd delta_goal;  ///< δ_f (paper), else empty.
+  Eigen::VectorXd aux_goal;    ///< z_f (paper), else empty.
+
+  /// The predicted x_k at w, k = 0..N.
+  [[nodiscard]] Eigen::VectorXd PredictedState(int k, const Eigen::VectorXd& w) const;
+};
+
+/// Builds the condensed MIQP of one step from x0. Allocates; not for the inner loop.
+/// @throws std::invalid_argument from Validate(), for x0 of the wrong size or
+///         non-finite, and (paper) x0 outside the state bounds.
+[[nodiscard]] HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec,
+                                                     const Eigen::VectorXd& x0);
+
+/// A binary hint from guide positions p_0..p_N (horizon + 1 points, p_0 the
+/// current position), one entry per Miqp binary (binary_indices order):
+///   avoid: per group, the face with the largest margin h_f − g_f·p_k
+///          (segment-safe: the largest min of the margins at p_k and p_{k+1})
+///          gets 1, the others 0; ties go to the lowest face index. If even the
+///          best margin is negative (the guide is inside the box there) the
+///          group gets −1 ("no opinion"). Impossible faces get 0.
+///   paper: the logic of the MLD evaluated at p_k (k = 0..N−1) with the other
+///          states and the inputs 0 (the propositions involve positions only):
+///          face indicators from the sample, in-box indicators 0 for a guide
+///          outside the boxes.
+/// @throws std::invalid_argument if the count is not horizon + 1 or a point is not finite.
+[[nodiscard]] Eigen::VectorXi HintFromGuide(const HybridMpcProblem& problem,
+                                            const std::vector<Eigen::Vector3d>& p_guide);
+
+/// The shift warm start: binary (k, which) takes the previous step's value of
+/// (k + 1, which); binaries of the last step take `guide_hint` (same layout as
+/// the result). Values are clipped to the binary's bounds in `problem` (an
+/// impossible face stays 0). −1 entries pass through.
+/// @pre `previous` and `guide_hint` come from a problem of the same spec shape.
+/// @throws std::invalid_argument on sizes other than problem.miqp.num_binaries().
+[[nodiscard]] Eigen::VectorXi ShiftBinaryAssignment(const HybridMpcProblem& problem,
+                                                    const Eigen::VectorXi& previous,
+                                                    const Eigen::VectorXi& guide_hint);
+
+}  // namespace hmpc::mpc

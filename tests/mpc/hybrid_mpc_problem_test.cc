@@ -1,0 +1,506 @@
+#include "mpc/hybrid_mpc_problem.h"
+
+#include <cmath>
+#include <random>
+
+#include <Eigen/Cholesky>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace hmpc::mpc {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+// J sums squares of O(1e2..1e4)-sized numbers; compare relative to its size.
+constexpr double kRelativeTolerance = 1e-10;
+constexpr double kRowTolerance = 1e-6;  // rows hold big-Ms of O(1e4)
+
+const geometry::Box kBox{Eigen::Vector3d::Constant(40), Eigen::Vector3d::Constant(60)};
+
+Eigen::VectorXd PaperStart() {
+  Eigen::VectorXd x(14);
+  x << 5, 5, 5, 4, 0.001, 0, -0.0145, 0.0001, 0, 0, 0, 0, 0, 0;
+  return x;
+}
+
+// The seed's setup (Section V) with a wide workspace (PAPER_NOTES.md 2) and
+// weights that are not all 1, so that a misplaced weight shows.
+HybridMpcSpec MakeSpec(Formulation formulation, TerminalKind terminal, bool segment_safe) {
+  HybridMpcSpec spec;
+  spec.model = Discretize(BuiltinModel("r50"), 1.0);
+  spec.x_goal.resize(14);
+  spec.x_goal << 80, 80, 80, 1, 0.001, 0, -0.0145, 0.0001, 0, 0, 0, 0, 0, 0;
+  spec.u_lower = Eigen::VectorXd::Constant(4, -30);
+  spec.u_upper = Eigen::VectorXd::Constant(4, 30);
+  spec.workspace = geometry::Box{Eigen::Vector3d::Constant(-200), Eigen::Vector3d::Constant(300)};
+  spec.obstacles = {kBox};
+  spec.horizon = 4;
+  spec.formulation = formulation;
+  spec.terminal = terminal;
+  spec.segment_safe = segment_safe;
+  spec.weights = HybridMpcWeights{0.7, 1.3, 0.4, 0.9, 2.5};
+  spec.state_bounds = DefaultR50StateBounds(spec.model.state_names, spec.workspace);
+  return spec;
+}
+
+struct Point {
+  std::vector<Eigen::VectorXd> u, delta, z;  // per step of the variables
+};
+
+Eigen::VectorXd Assemble(const HybridMpcProblem& p, const Point& point) {
+  const HybridMpcIndex& ix = p.index;
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(ix.num_variables);
+  for (int k = 0; k < ix.horizon; ++k) {
+    for (int i = 0; i < ix.num_inputs; ++i) w[ix.Input(k, i)] = point.u[k][i];
+    for (int d = 0; d < ix.num_deltas_per_step; ++d) {
+      w[ix.Delta(k + ix.first_delta_step, d)] = point.delta[k][d];
+    }
+    for (int a = 0; a < ix.num_aux_per_step; ++a) w[ix.Aux(k, a)] = point.z[k][a];
+  }
+  return w;
+}
+
+Point RandomPoint(const HybridMpcProblem& p, double u_scale, std::mt19937* rng) {
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::bernoulli_distribution bit(0.5);
+  Point point;
+  for (int k = 0; k < p.index.horizon; ++k) {
+    point.u.push_back(Eigen::VectorXd::NullaryExpr(p.index.num_inputs, [&] {
+      return u_scale * unit(*rng);
+    }));
+    point.delta.push_back(Eigen::VectorXd::NullaryExpr(p.index.num_deltas_per_step, [&] {
+      return bit(*rng) ? 1.0 : 0.0;
+    }));
+    point.z.push_back(Eigen::VectorXd::NullaryExpr(p.index.num_aux_per_step, [&] {
+      return 100.0 * unit(*rng);
+    }));
+  }
+  return point;
+}
+
+// The trajectory by direct simulation: avoid with Ad, Bd; paper with the MLD
+// equation for the given (not necessarily consistent) δ, z.
+std::vector<Eigen::VectorXd> Simulate(const HybridMpcSpec& spec, const HybridMpcProblem& p,
+                                      const Eigen::VectorXd& x0, const Point& point) {
+  std::vector<Eigen::VectorXd> x = {x0};
+  for (int k = 0; k < spec.horizon; ++k) {
+    if (spec.formulation == Formulation::kPaper) {
+      x.push_back(NextState(p.paper->mld, x.back(), point.u[k], point.delta[k], point.z[k]));
+    } else {
+      x.push_back(spec.model.Ad * x.back() + spec.model.Bd * point.u[k]);
+    }
+  }
+  return x;
+}
+
+// J of DESIGN.md, written out term by term.
+double DirectJ(const HybridMpcSpec& spec, const HybridMpcProblem& p,
+               const std::vector<Eigen::VectorXd>& x, const Point& point) {
+  const HybridMpcWeights& w = spec.weights;
+  double j = 0.0;
+  for (int k = 0; k < spec.horizon; ++k) {
+    j += w.state * (x[k] - spec.x_goal).squaredNorm() + w.input * point.u[k].squaredNorm();
+    if (spec.formulation == Formulation::kPaper) {
+      j += w.delta * (point.delta[k] - p.delta_goal).squaredNorm() +
+           w.aux * (point.z[k] - p.aux_goal).squaredNorm();
+    }
+  }
+  if (spec.terminal == TerminalKind::kCost) {
+    j += w.terminal * (x[spec.horizon] - spec.x_goal).squaredNorm();
+  }
+  return j;
+}
+
+struct Case {
+  Formulation formulation;
+  TerminalKind terminal;
+  bool segment_safe;
+};
+
+const std::vector<Case> kCases = {
+    {Formulation::kPaper, TerminalKind::kEquality, false},
+    {Formulation::kPaper, TerminalKind::kCost, false},
+    {Formulation::kAvoid, TerminalKind::kEquality, false},
+    {Formulation::kAvoid, TerminalKind::kCost, false},
+    {Formulation::kAvoid, TerminalKind::kEquality, true},
+    {Formulation::kAvoid, TerminalKind::kCost, true},
+};
+
+TEST(HybridMpcProblemTest, ObjectiveEqualsSimulatedJAtRandomPoints) {
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(testing::Message()
+                 << "paper " << (c.formulation == Formulation::kPaper) << " equality "
+                 << (c.terminal == TerminalKind::kEquality) << " segment_safe " << c.segment_safe);
+    const HybridMpcSpec spec = MakeSpec(c.formulation, c.terminal, c.segment_safe);
+    const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
+    std::mt19937 rng(17);
+    for (int trial = 0; trial < 20; ++trial) {
+      const Point point = RandomPoint(dut, 30.0, &rng);
+      const Eigen::VectorXd w = Assemble(dut, point);
+      const std::vector<Eigen::VectorXd> x = Simulate(spec, dut, PaperStart(), point);
+      const double expected = DirectJ(spec, dut, x, point);
+      EXPECT_NEAR(dut.miqp.Objective(w), expected, kRelativeTolerance * (1 + std::abs(expected)));
+      for (int k = 0; k <= spec.horizon; ++k) {
+        EXPECT_TRUE(dut.PredictedState(k, w).isApprox(x[k], 1e-12)) << "k = " << k;
+      }
+    }
+  }
+}
+
+// δ_f, z_f are the logic at (x_f, 0): the goal is outside the box, so the
+// in-box indicator is 0 and z_f = Ad x_f.
+TEST(HybridMpcProblemTest, PaperTargetValuesFollowTheLogic) {
+  const HybridMpcSpec spec = MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false);
+  const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
+  EXPECT_EQ(dut.delta_goal[dut.paper->inside_binaries[0]], 0.0);
+  EXPECT_TRUE(dut.aux_goal.isApprox(spec.model.Ad * spec.x_goal, 1e-14));
+  // Goal (80, 80, 80) is beyond the max faces: "inner side of x_max" is false.
+  EXPECT_EQ(dut.delta_goal[dut.paper->face_binaries[0][0]], 1.0);  // x ≥ 40
+  EXPECT_EQ(dut.delta_goal[dut.paper->face_binaries[0][1]], 0.0);  // x ≤ 60
+}
+
+// The true (PWA) trajectory with its consistent δ, z satisfies every row of the
+// paper MIQP, from outside the box and from inside it (trapped: x_k = x0).
+// The big-Ms come from ReachableStateBounds() (no state-bound rows needed).
+TEST(HybridMpcProblemTest, PaperPwaTrajectorySatisfiesTheRows) {
+  HybridMpcSpec spec = MakeSpec(Formulation::kPaper, TerminalKind::kCost, false);
+  spec.enforce_state_bounds = false;
+  std::mt19937 rng(23);
+  for (const bool trapped : {false, true}) {
+    Eigen::VectorXd x0 = PaperStart();
+    if (trapped) x0.head<3>() = Eigen::Vector3d(50, 45, 58);
+    spec.state_bounds = ReachableStateBounds(spec.model, x0, spec.u_lower, spec.u_upper,
+                                             spec.horizon, spec.workspace);
+    const HybridMpcProblem dut = BuildHybridMpcProblem(spec, x0);
+    EXPECT_EQ(dut.miqp.num_constraints(), 12 + 4 * 75);  // workspace and MLD rows only
+    for (int trial = 0; trial < 20; ++trial) {
+      Point point = RandomPoint(dut, 0.05, &rng);  // small: p stays in the workspace
+      Eigen::VectorXd x = x0;
+      for (int k = 0; k < spec.horizon; ++k) {
+        const MldEvaluation e = dut.paper->builder.Evaluate(x, point.u[k]);
+        point.delta[k] = e.delta;
+        point.z[k] = e.z;
+        x = *NextState(dut.paper->pwa, x, point.u[k]);
+      }
+      const Eigen::VectorXd w = Assemble(dut, point);
+      const Eigen::VectorXd ax = dut.miqp.A * w;
+      for (int r = 0; r < dut.miqp.num_constraints(); ++r) {
+        EXPECT_GE(ax[r], dut.miqp.lower[r] - kRowTolerance) << dut.miqp.row_names[r];
+        EXPECT_LE(ax[r], dut.miqp.upper[r] + kRowTolerance) << dut.miqp.row_names[r];
+      }
+      if (trapped) {
+        EXPECT_TRUE(dut.PredictedState(spec.horizon, w).isApprox(x0, 1e-12));
+      }
+      EXPECT_TRUE(dut.PredictedState(spec.horizon, w).isApprox(x, 1e-9));
+    }
+  }
+}
+
+// An oracle for the solvers: the seed's step-0 problem (paper_box.yaml) is
+// feasible. The minimum-norm input sequence that reaches x_f in 4 steps with the
+// free dynamics has max |u| ≈ 1.64 (PAPER_NOTES.md: 1.358 is the smallest
+// max-norm), its positions stay in the workspace and never enter the box, so
+// with the consistent δ, z it satisfies every row.
+TEST(HybridMpcProblemTest, PaperBoxStepZeroHasAFeasiblePoint) {
+  HybridMpcSpec spec = MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false);
+  spec.weights = HybridMpcWeights{};
+  spec.state_bounds = ReachableStateBounds(spec.model, PaperStart(), spec.u_lower, spec.u_upper,
+                                           spec.horizon, spec.workspace);
+  spec.enforce_state_bounds = false;
+  const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
+  const int N = spec.horizon;
+  Eigen::MatrixXd G(14, 4 * N);
+  Eigen::MatrixXd power = Eigen::MatrixXd::Identity(14, 14);
+  for (int k = N - 1; k >= 0; --k) {
+    G.middleCols(4 * k, 4) = power * spec.model.Bd;
+    power = spec.model.Ad * power;
+  }
+  const Eigen::VectorXd U =
+      G.transpose() * (G * G.transpose()).ldlt().solve(spec.x_goal - power * PaperStart());
+  EXPECT_LT(U.cwiseAbs().maxCoeff(), 30.0);
+  Point point;
+  Eigen::VectorXd x = PaperStart();
+  for (int k = 0; k < N; ++k) {
+    point.u.push_back(U.segment(4 * k, 4));
+    const MldEvaluation e = dut.paper->builder.Evaluate(x, point.u[k]);
+    EXPECT_EQ(e.delta[dut.paper->trapped_binary], 0.0);
+    point.delta.push_back(e.delta);
+    point.z.push_back(e.z);
+    x = *NextState(dut.paper->pwa, x, point.u[k]);
+  }
+  EXPECT_TRUE(x.isApprox(spec.x_goal, 1e-9));
+  const Eigen::VectorXd w = Assemble(dut, point);
+  EXPECT_TRUE((w.array() >= dut.miqp.x_lower.array()).all());
+  EXPECT_TRUE((w.array() <= dut.miqp.x_upper.array()).all());
+  const Eigen::VectorXd ax = dut.miqp.A * w;
+  for (int r = 0; r < dut.miqp.num_constraints(); ++r) {
+    EXPECT_GE(ax[r], dut.miqp.lower[r] - kRowTolerance) << dut.miqp.row_names[r];
+    EXPECT_LE(ax[r], dut.miqp.upper[r] + kRowTolerance) << dut.miqp.row_names[r];
+  }
+  // Its cost, an upper bound on the optimum (x_N = x_f: no terminal term).
+  const double J = dut.miqp.Objective(w);
+  EXPECT_NEAR(J, DirectJ(spec, dut, Simulate(spec, dut, PaperStart(), point), point),
+              kRelativeTolerance * J);
+}
+
+// With DefaultR50StateBounds() the state-bound rows hold exactly when the
+// simulated states are within the bounds.
+TEST(HybridMpcProblemTest, StateBoundRowsAgreeWithTheSimulation) {
+  const HybridMpcSpec spec = MakeSpec(Formulation::kPaper, TerminalKind::kCost, false);
+  const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
+  std::mt19937 rng(31);
+  int held = 0, broken = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    const Point point = RandomPoint(dut, 0.05, &rng);
+    const Eigen::VectorXd w = Assemble(dut, point);
+    const std::vector<Eigen::VectorXd> x = Simulate(spec, dut, PaperStart(), point);
+    const Eigen::VectorXd ax = dut.miqp.A * w;
+    for (int r = 0; r < dut.miqp.num_constraints(); ++r) {
+      const std::string& name = dut.miqp.row_names[r];
+      if (name.rfind("xb", 0) != 0) continue;
+      const int k = name[2] - '0';
+      int i = 0;
+      while (spec.model.state_names[i] != name.substr(4)) ++i;
+      const bool in =
+          spec.state_bounds.lower[i] <= x[k][i] && x[k][i] <= spec.state_bounds.upper[i];
+      (in ? held : broken)++;
+      EXPECT_EQ(ax[r] >= dut.miqp.lower[r] - 1e-9 && ax[r] <= dut.miqp.upper[r] + 1e-9, in) << name;
+    }
+  }
+  EXPECT_GT(held, 100);
+  EXPECT_GT(broken, 10);
+}
+
+// Rows of the avoid MIQP against direct checks on the simulated trajectory.
+TEST(HybridMpcProblemTest, AvoidRowsAgreeWithDirectChecks) {
+  for (const bool segment_safe : {false, true}) {
+    SCOPED_TRACE(segment_safe ? "segment safe" : "point");
+    HybridMpcSpec spec = MakeSpec(Formulation::kAvoid, TerminalKind::kEquality, segment_safe);
+    spec.workspace = geometry::Box{Eigen::Vector3d::Constant(-60), Eigen::Vector3d::Constant(160)};
+    const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
+    std::mt19937 rng(29);
+    int inside = 0, outside = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      const Point point = RandomPoint(dut, 1.0, &rng);
+      const Eigen::VectorXd w = Assemble(dut, point);
+      const std::vector<Eigen::VectorXd> x = Simulate(spec, dut, PaperStart(), point);
+      const Eigen::VectorXd ax = dut.miqp.A * w;
+      const auto holds = [&](int r) {
+        return ax[r] >= dut.miqp.lower[r] - kRowTolerance &&
+               ax[r] <= dut.miqp.upper[r] + kRowTolerance;
+      };
+      // Workspace rows come first: 3 per step k = 1..N.
+      for (int k = 1; k <= spec.horizon; ++k) {
+        for (int a = 0; a < 3; ++a) {
+          const double p = x[k][a];
+          const bool in = spec.workspace.min_W[a] <= p && p <= spec.workspace.max_W[a];
+          (in ? inside : outside)++;
+          EXPECT_EQ(holds(3 * (k - 1) + a), in) << "k " << k << " axis " << a;
+        }
+      }
+      // Terminal rows: A w − rhs = x_N − x_goal.
+      for (int i = 0; i < 14; ++i) {
+        const int r = 3 * spec.horizon + i;
+        EXPECT_NEAR(ax[r] - dut.miqp.upper[r], x[spec.horizon][i] - spec.x_goal[i], 1e-8);
+      }
+      for (const DisjunctionGroup& g : dut.groups) {
+        const std::array<FaceHalfSpace, 6> faces = BoxFaces(spec.obstacles[g.box]);
+        double sum = 0.0;
+        for (int f = 0; f < 6; ++f) {
+          const DisjunctionFace& face = g.faces[f];
+          const double delta = w[face.binary];
+          sum += delta;
+          std::vector<int> ends = {g.step};
+          if (segment_safe) ends.push_back(g.step + 1);
+          ASSERT_EQ(face.half_spaces.size(), ends.size());
+          std::size_t row = 0;
+          for (std::size_t e = 0; e < ends.size(); ++e) {
+            const Eigen::Vector3d p = x[ends[e]].head<3>();
+            const double violation = faces[f].g.dot(p) - faces[f].h;
+            // The half-space over w is the face at that point.
+            EXPECT_NEAR(face.half_spaces[e].g.dot(w) - face.half_spaces[e].h, violation, 1e-8);
+            if (ends[e] == 0) {
+              EXPECT_EQ(face.impossible, violation > 0);
+              continue;
+            }
+            if (face.impossible) continue;  // fixed at 0, no rows
+            const int r = face.big_m_rows[row++];
+            const bool in_workspace = (p.array() >= spec.workspace.min_W.array()).all() &&
+                                      (p.array() <= spec.workspace.max_W.array()).all();
+            if (delta == 1.0) {
+              EXPECT_EQ(holds(r), violation <= kRowTolerance) << dut.miqp.row_names[r];
+            } else if (in_workspace) {
+              EXPECT_TRUE(holds(r)) << "valid big-M: " << dut.miqp.row_names[r];
+            }
+          }
+          EXPECT_EQ(row, face.big_m_rows.size());
+        }
+        EXPECT_EQ(holds(g.at_least_one_row), sum >= 1.0);
+      }
+    }
+    EXPECT_GT(inside, 100);
+    EXPECT_GT(outside, 100);
+  }
+}
+
+// Sizes for the seed's setup (N = 4, one box, nu = 4).
+TEST(HybridMpcProblemTest, Dimensions) {
+  const HybridMpcProblem point = BuildHybridMpcProblem(
+      MakeSpec(Formulation::kAvoid, TerminalKind::kCost, false), PaperStart());
+  EXPECT_EQ(point.miqp.num_variables(), 16 + 24);
+  EXPECT_EQ(point.miqp.num_binaries(), 24);
+  EXPECT_EQ(point.miqp.num_constraints(), 12 + 4 * 7);
+  EXPECT_EQ(point.groups.size(), 4u);
+  EXPECT_EQ(point.groups[0].step, 1);
+  // Segment-safe: at k = 0 the faces p0 = (5, 5, 5) violates (the max faces)
+  // are impossible; the others need only their row on p_1.
+  const HybridMpcProblem segment =
+      BuildHybridMpcProblem(MakeSpec(Formulation::kAvoid, TerminalKind::kCost, true), PaperStart());
+  EXPECT_EQ(segment.groups[0].step, 0);
+  for (int f = 0; f < 6; ++f) {
+    const DisjunctionFace& face = segment.groups[0].faces[f];
+    EXPECT_EQ(face.impossible, f % 2 == 1);
+    EXPECT_EQ(segment.miqp.x_upper[face.binary], f % 2 == 1 ? 0.0 : 1.0);
+    EXPECT_EQ(face.big_m_rows.size(), f % 2 == 1 ? 0u : 1u);
+    EXPECT_EQ(face.half_spaces.size(), 2u);
+  }
+  EXPECT_EQ(segment.miqp.num_constraints(), 12 + (3 + 1) + 3 * (12 + 1));
+  // Paper, terminal equality: U 16, Δ 4·7, Z 4·14; rows: 12 workspace, 14 goal,
+  // 4·75 MLD, and the 11 non-position state bounds at k = 1..3.
+  const HybridMpcProblem paper = BuildHybridMpcProblem(
+      MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false), PaperStart());
+  EXPECT_EQ(paper.miqp.num_variables(), 16 + 28 + 56);
+  EXPECT_EQ(paper.miqp.num_binaries(), 28);
+  EXPECT_EQ(paper.miqp.num_constraints(), 12 + 14 + 300 + 33);
+  EXPECT_NO_THROW(CheckShapes(paper.miqp));
+  EXPECT_EQ(FindDataError(paper.miqp), std::nullopt);
+}
+
+// A guide around the box: (5,5,5) → (30,5,70) → (70,30,75) → (80,60,80) → (80,80,80).
+std::vector<Eigen::Vector3d> Guide() {
+  return {{5, 5, 5}, {30, 5, 70}, {70, 30, 75}, {80, 60, 80}, {80, 80, 80}};
+}
+
+TEST(HybridMpcProblemTest, HintPicksTheFaceWithTheLargestMargin) {
+  const HybridMpcProblem point = BuildHybridMpcProblem(
+      MakeSpec(Formulation::kAvoid, TerminalKind::kCost, false), PaperStart());
+  const Eigen::VectorXi hint = HintFromGuide(point, Guide());
+  ASSERT_EQ(hint.size(), point.miqp.num_binaries());
+  // p_1 = (30, 5, 70): margins 10, −30, 35, −55, −30, 10: face 2 (y ≤ 40).
+  // p_2 = (70, 30, 75): margins −30, 10, 10, −30, −35, 15: face 5 (z ≥ 60).
+  // p_3 = (80, 60, 80): margins −40, 20, −20, 0, −40, 20: faces 1 and 5 tie → 1.
+  // p_4 = (80, 80, 80): faces 1, 3, 5 tie at 20 → 1.
+  const std::vector<int> expected_face = {2, 5, 1, 1};
+  for (std::size_t g = 0; g < point.groups.size(); ++g) {
+    int ones = 0, best = -1;
+    for (int f = 0; f < 6; ++f) {
+      const int v = hint[point.groups[g].faces[f].binary - point.index.delta_offset];
+      EXPECT_TRUE(v == 0 || v == 1);
+      if (v == 1) {
+        ++ones;
+        best = f;
+      }
+    }
+    EXPECT_EQ(ones, 1);
+    EXPECT_EQ(best, expected_face[g]) << "group " << g;
+  }
+  // A guide point inside the box has no opinion.
+  std::vector<Eigen::Vector3d> through = Guide();
+  through[2] = Eigen::Vector3d(50, 50, 50);
+  const Eigen::VectorXi blind = HintFromGuide(point, through);
+  for (int f = 0; f < 6; ++f) {
+    EXPECT_EQ(blind[point.groups[1].faces[f].binary - point.index.delta_offset], -1);
+  }
+  // Segment-safe: k = 0 uses min(margin at p0, at p1): 10, 35, −30 on the min faces.
+  const HybridMpcProblem segment =
+      BuildHybridMpcProblem(MakeSpec(Formulation::kAvoid, TerminalKind::kCost, true), PaperStart());
+  const Eigen::VectorXi seg = HintFromGuide(segment, Guide());
+  EXPECT_EQ(seg[segment.groups[0].faces[2].binary - segment.index.delta_offset], 1);
+  EXPECT_EQ(seg[segment.groups[0].faces[1].binary - segment.index.delta_offset], 0);
+  EXPECT_THROW((void)HintFromGuide(point, {{0, 0, 0}}), std::invalid_argument);
+}
+
+TEST(HybridMpcProblemTest, PaperHintFollowsTheSamples) {
+  const HybridMpcProblem dut = BuildHybridMpcProblem(
+      MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false), PaperStart());
+  const std::vector<Eigen::Vector3d> guide = Guide();
+  const Eigen::VectorXi hint = HintFromGuide(dut, guide);
+  for (int k = 0; k < 4; ++k) {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(14);
+    x.head<3>() = guide[k];
+    const MldEvaluation e = dut.paper->builder.Evaluate(x, Eigen::VectorXd::Zero(4));
+    for (int d = 0; d < dut.index.num_deltas_per_step; ++d) {
+      EXPECT_EQ(hint[dut.index.Delta(k, d) - dut.index.delta_offset], static_cast<int>(e.delta[d]));
+    }
+    EXPECT_EQ(hint[dut.index.Delta(k, dut.paper->inside_binaries[0]) - dut.index.delta_offset], 0);
+  }
+}
+
+TEST(HybridMpcProblemTest, ShiftMovesEveryBinaryOneStep) {
+  const HybridMpcProblem dut = BuildHybridMpcProblem(
+      MakeSpec(Formulation::kAvoid, TerminalKind::kCost, false), PaperStart());
+  const int nb = dut.miqp.num_binaries();
+  Eigen::VectorXi previous(nb), guide(nb);
+  for (int b = 0; b < nb; ++b) {
+    previous[b] = (b * 7 + 3) % 2;
+    guide[b] = (b * 5 + 1) % 3 - 1;  // −1, 0, 1 patterns
+  }
+  const Eigen::VectorXi shifted = ShiftBinaryAssignment(dut, previous, guide);
+  const int per_step = dut.index.num_deltas_per_step;
+  for (int b = 0; b < nb; ++b) {
+    const bool last = dut.binaries[b].step == dut.index.first_delta_step + dut.index.horizon - 1;
+    EXPECT_EQ(shifted[b], last ? guide[b] : previous[b + per_step]) << "binary " << b;
+  }
+  // An impossible face stays 0 (segment-safe, k = 0, face 1).
+  const HybridMpcProblem segment =
+      BuildHybridMpcProblem(MakeSpec(Formulation::kAvoid, TerminalKind::kCost, true), PaperStart());
+  const Eigen::VectorXi ones = Eigen::VectorXi::Ones(segment.miqp.num_binaries());
+  const Eigen::VectorXi s = ShiftBinaryAssignment(segment, ones, ones);
+  EXPECT_EQ(s[segment.groups[0].faces[1].binary - segment.index.delta_offset], 0);
+  EXPECT_THROW((void)ShiftBinaryAssignment(dut, Eigen::VectorXi(3), guide), std::invalid_argument);
+}
+
+TEST(HybridMpcProblemTest, RejectsBadSpecs) {
+  HybridMpcSpec no_bounds = MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false);
+  no_bounds.state_bounds = StateBounds{};
+  EXPECT_THAT(
+      [&] {
+        (void)BuildHybridMpcProblem(no_bounds, PaperStart());
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("state_bounds")));
+  HybridMpcSpec short_horizon = MakeSpec(Formulation::kAvoid, TerminalKind::kCost, true);
+  short_horizon.horizon = 0;
+  EXPECT_THAT(
+      [&] {
+        (void)BuildHybridMpcProblem(short_horizon, PaperStart());
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("horizon = 0")));
+  HybridMpcSpec far = MakeSpec(Formulation::kAvoid, TerminalKind::kCost, true);
+  far.obstacles.push_back(
+      geometry::Box{Eigen::Vector3d::Constant(400), Eigen::Vector3d::Constant(401)});
+  EXPECT_THAT(
+      [&] {
+        (void)BuildHybridMpcProblem(far, PaperStart());
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("obstacle 1")));
+  HybridMpcSpec negative = MakeSpec(Formulation::kAvoid, TerminalKind::kCost, true);
+  negative.weights.input = -1;
+  EXPECT_THAT(
+      [&] {
+        (void)BuildHybridMpcProblem(negative, PaperStart());
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("weights.input = -1")));
+  const HybridMpcSpec paper = MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false);
+  Eigen::VectorXd fast = PaperStart();
+  fast[3] = 500;  // beyond the ±100 m/s default bound on u
+  EXPECT_THAT(
+      [&] {
+        (void)BuildHybridMpcProblem(paper, fast);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("outside the state bounds")));
+}
+
+}  // namespace
+}  // namespace hmpc::mpc
