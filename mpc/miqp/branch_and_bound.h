@@ -1,0 +1,129 @@
+#pragma once
+
+/// @file
+/// BranchAndBound: an exact branch and bound for a Miqp (see miqp.h), with
+/// QP relaxations by DenseQpSolver.
+///
+/// Relaxation. A node fixes some binaries to 0 or 1 (through their bounds); its
+/// relaxation is the QP with the other binaries in [0, 1]. The QP solver needs H
+/// positive definite, but binaries often carry no cost (the avoid encoding), so
+/// H is singular on them. The relaxation therefore minimizes
+///   ½ xᵀHx + fᵀx + constant + Σ_{i binary, H_ii < 2ε_i} ε_i (x_i² − x_i),
+///   ε_i = binary_regularization · max(1, max_r A_ri²),
+/// i.e. H_ii += 2ε_i and f_i −= ε_i. The added term is 0 at x_i ∈ {0, 1}, so
+/// every integer point keeps its exact cost, and ≤ 0 on [0, 1], so the
+/// relaxation stays a lower bound on the original problem over the node (weaker
+/// by at most Σ ε_i / 4). ε_i is scaled by the binary's largest row coefficient
+/// (its big-M) so that, in the QP's H⁻¹ metric, the binary does not swamp the
+/// continuous part of its rows: a scale from H's diagonal (up to 10⁹ for the
+/// R-50 at horizon 12) made the bound useless, a tiny fixed ε broke the QP
+/// numerically. All reported costs are evaluated with the original objective.
+/// H must be positive definite on the continuous variables (the hybrid MPC
+/// problems are); otherwise the status is kInvalidInput.
+///
+/// Search (the ideas of DAQP's branch and bound, Arnström et al. 2022):
+/// - Branching: the most fractional binary, max min(x_i, 1 − x_i); ties by the
+///   lowest position in binary_indices (the earliest time step when binaries are
+///   ordered by step). The child that agrees with the hint is explored first;
+///   without an opinion, the one x_i rounds to (x_i ≥ 0.5 → 1).
+/// - Node selection: BnbSettings::node_selection (depth-first until the first
+///   incumbent, then best bound, by default).
+/// - Warm start: every node starts from its parent's final working set; the
+///   child taken right after its parent reuses the parent's factorization.
+/// - Pruning: the incumbent's cost minus the pruning tolerance (bnb_types.h) is
+///   the QP cutoff, so a node that cannot improve stops as soon as its dual
+///   objective proves it.
+/// - An integral relaxation whose binaries are not exactly 0/1 is polished: the
+///   binaries are fixed to their rounded values and the QP re-solved, so the
+///   incumbent satisfies the constraints within the QP tolerance.
+/// - Hint: a full assignment is tried first as the incumbent (one QP with every
+///   binary fixed); any hint orders the children. It never changes which binary
+///   is branched on, so it changes the work, never the answer; a feasible
+///   optimal hint never enlarges the tree.
+///
+/// Memory: the QP workspace, the open-node stack (max_binaries + 2) and the
+/// working-set pool are sized in the constructor. Solve() allocates nothing on
+/// its success path when called again on a problem of the same size, except
+/// when best-bound search holds more open nodes than ever before in this
+/// instance. Not thread-safe: one instance per thread.
+
+#include <chrono>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mpc/miqp/bnb_types.h"
+#include "mpc/miqp/internal/bnb_tree.h"
+#include "mpc/miqp/miqp.h"
+#include "mpc/qp/dense_qp.h"
+#include "mpc/qp/dense_qp_solver.h"
+
+namespace hmpc::mpc {
+
+class BranchAndBound {
+ public:
+  /// Sizes every workspace for problems with at most these dimensions.
+  /// @throws std::invalid_argument if a size is negative, max_binaries >
+  ///         max_variables, or settings.Validate() fails.
+  BranchAndBound(int max_variables, int max_constraints, int max_binaries,
+                 BnbSettings settings = {});
+
+  /// Solves `problem` and overwrites *result; returns result->status.
+  /// Bad values (NaN/Inf, lower > upper, a non-symmetric H, H not positive
+  /// definite on the continuous variables) give kInvalidInput, never a throw.
+  /// @param hint nullopt, or one entry per binary in {-1, 0, 1} (-1: no opinion).
+  /// @throws std::invalid_argument if CheckShapes(problem) fails, the problem
+  ///         is larger than the constructor's sizes, the hint has the wrong
+  ///         length or an entry outside {-1, 0, 1}, or result is null.
+  BnbStatus Solve(const Miqp& problem, const BinaryHint& hint, BnbResult* result);
+
+  [[nodiscard]] const BnbSettings& settings() const { return settings_; }
+  /// @throws std::invalid_argument if settings.Validate() fails (nothing changes then).
+  void set_settings(const BnbSettings& settings);
+
+  [[nodiscard]] int max_variables() const { return max_variables_; }
+  [[nodiscard]] int max_constraints() const { return max_constraints_; }
+  [[nodiscard]] int max_binaries() const { return max_binaries_; }
+
+ private:
+  enum class Relaxation { kSolved, kPruned, kInfeasible, kTimeLimit, kFailed };
+
+  // Sets the binaries' bounds of qp_ for the path ending at `decision`.
+  void ApplyPath(const std::vector<int>& binary_indices, int decision);
+  // Solves qp_ into qp_result_; counts; maps the QP status.
+  Relaxation SolveRelaxation(const WorkingSet& warm_start, BnbResult* result);
+  // Offers qp_result_.x (all binaries exactly integral) as an incumbent.
+  void OfferIncumbent(const Miqp& problem, bool from_hint, BnbResult* result);
+  [[nodiscard]] bool TimeUp() const;
+
+  int max_variables_ = 0;
+  int max_constraints_ = 0;
+  int max_binaries_ = 0;
+  BnbSettings settings_;
+  DenseQpSolver qp_solver_;
+
+  // Per-Solve state, kept for its capacity.
+  DenseQp qp_;  // the regularized relaxation of the current node
+  QpResult qp_result_;
+  WorkingSet cold_start_;
+  Eigen::VectorXd binary_lower_;  // rounded-in original bounds of each binary
+  Eigen::VectorXd binary_upper_;
+  Eigen::VectorXd incumbent_x_;
+  Eigen::VectorXd scratch_;
+  Eigen::VectorXd node_x_;
+  Eigen::VectorXd hx_;
+  WorkingSet polish_warm_;
+  std::vector<internal::Decision> decisions_;
+  internal::OpenNodeSet open_;
+  internal::WorkingSetPool warm_pool_;
+  BnbStatus failure_ = BnbStatus::kRelaxationFailed;  // status of the last kFailed relaxation
+  double constant_ = 0.0;
+  double upper_bound_ = kInfinity;
+  double pruned_bound_ = kInfinity;  // smallest bound of a node pruned by the incumbent
+  bool matrices_factored_ = false;
+  bool has_incumbent_ = false;
+  bool incumbent_is_hint_ = false;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace hmpc::mpc

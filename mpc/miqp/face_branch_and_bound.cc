@@ -1,0 +1,583 @@
+#include "mpc/miqp/face_branch_and_bound.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "geometry/contract.h"
+
+namespace hmpc::mpc {
+namespace {
+
+const BnbSettings& Validated(const BnbSettings& settings) {
+  const std::optional<std::string> error = settings.Validate();
+  HMPC_THROW_UNLESS(!error, *error);
+  return settings;
+}
+
+int CheckedSizes(int max_variables, int max_constraints, int max_binaries) {
+  HMPC_THROW_UNLESS(max_variables >= 0 && max_constraints >= 0 && max_binaries >= 0 &&
+                        max_binaries <= max_variables,
+                    "FaceBranchAndBound sizes (max_variables " + std::to_string(max_variables) +
+                        ", max_constraints " + std::to_string(max_constraints) + ", max_binaries " +
+                        std::to_string(max_binaries) +
+                        ") must be >= 0 with max_binaries <= max_variables");
+  return max_variables;
+}
+
+constexpr int kFaces = 6;
+
+}  // namespace
+
+FaceBranchAndBound::FaceBranchAndBound(int max_variables, int max_constraints, int max_binaries,
+                                       BnbSettings settings)
+    : max_variables_(CheckedSizes(max_variables, max_constraints, max_binaries)),
+      max_constraints_(max_constraints),
+      max_binaries_(max_binaries),
+      settings_(Validated(settings)),
+      // The QP: the continuous variables; the binary-free rows plus at most two
+      // half-spaces per face binary (segment-safe).
+      qp_solver_(max_variables, max_constraints + 2 * max_binaries, settings_.qp) {
+  const int max_rows = max_constraints + 2 * max_binaries;
+  open_.Reserve(5 * max_binaries + 2);
+  warm_pool_.Reserve(max_binaries + 2, max_rows, max_variables);
+  decisions_.reserve(static_cast<size_t>(std::min(6 * settings_.max_nodes + 2, 1 << 16)));
+  continuous_.reserve(static_cast<size_t>(max_variables));
+  faces_.reserve(static_cast<size_t>(max_binaries));
+  group_order_.reserve(static_cast<size_t>(max_binaries));
+  decided_.reserve(static_cast<size_t>(max_binaries));
+  hint_face_.reserve(static_cast<size_t>(max_binaries));
+  incumbent_faces_.reserve(static_cast<size_t>(max_binaries));
+  face_upper_.resize(max_rows);
+  incumbent_x_.resize(max_variables);
+  w_.resize(max_variables);
+  hw_.resize(max_variables);
+}
+
+void FaceBranchAndBound::set_settings(const BnbSettings& settings) {
+  Validated(settings);
+  qp_solver_.set_settings(settings.qp);
+  settings_ = settings;
+}
+
+bool FaceBranchAndBound::TimeUp() const {
+  if (settings_.time_limit_s <= 0.0) return false;
+  const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
+  return elapsed.count() >= settings_.time_limit_s;
+}
+
+void FaceBranchAndBound::ApplyPath(int decision) {
+  for (Eigen::Index r = num_base_rows_; r < qp_.upper.size(); ++r) qp_.upper[r] = kInfinity;
+  std::fill(decided_.begin(), decided_.end(), -1);
+  const auto activate = [&](int group, int face) {
+    const FaceRows& rows = faces_[static_cast<size_t>(kFaces * group + face)];
+    for (int r = rows.first_row; r < rows.first_row + rows.num_rows; ++r) {
+      qp_.upper[r] = face_upper_[r];
+    }
+    if (decided_[static_cast<size_t>(group)] < 0) decided_[static_cast<size_t>(group)] = face;
+  };
+  for (size_t k = 0; k < faces_.size(); ++k) {
+    if (faces_[k].forced) activate(static_cast<int>(k) / kFaces, static_cast<int>(k) % kFaces);
+  }
+  for (int d = decision; d >= 0; d = decisions_[static_cast<size_t>(d)].parent) {
+    activate(decisions_[static_cast<size_t>(d)].item, decisions_[static_cast<size_t>(d)].choice);
+  }
+}
+
+double FaceBranchAndBound::FaceViolation(int group, int face, const Eigen::VectorXd& x) const {
+  const FaceRows& rows = faces_[static_cast<size_t>(kFaces * group + face)];
+  double violation = -kInfinity;
+  for (int r = rows.first_row; r < rows.first_row + rows.num_rows; ++r) {
+    violation = std::max(violation, qp_.A.row(r).dot(x) - face_upper_[r]);
+  }
+  return violation;
+}
+
+FaceBranchAndBound::Relaxation FaceBranchAndBound::SolveRelaxation(const WorkingSet& warm_start,
+                                                                   BnbResult* result) {
+  QpSolveOptions options;
+  if (has_incumbent_) {
+    options.cutoff = upper_bound_ - internal::PruneTolerance(settings_, upper_bound_) - constant_;
+  }
+  options.matrices_unchanged = matrices_factored_;
+  qp_solver_.Solve(qp_, warm_start, options, &qp_result_);
+  BnbInfo& info = result->info;
+  ++info.qp_solves;
+  info.qp_iterations += qp_result_.info.iterations;
+  switch (qp_result_.status) {
+    case QpStatus::kSolved:
+      matrices_factored_ = true;
+      return Relaxation::kSolved;
+    case QpStatus::kCutoff:
+      matrices_factored_ = true;
+      return Relaxation::kPruned;
+    case QpStatus::kInfeasible:
+      matrices_factored_ = true;
+      return Relaxation::kInfeasible;
+    case QpStatus::kTimeLimit:
+      return Relaxation::kTimeLimit;
+    case QpStatus::kNonConvex:
+      failure_ = BnbStatus::kInvalidInput;
+      info.message = "the Hessian over the continuous variables is not positive definite; QP: " +
+                     qp_result_.info.message;
+      return Relaxation::kFailed;
+    case QpStatus::kInvalidInput:
+      failure_ = BnbStatus::kInvalidInput;
+      info.message = "relaxation QP: " + qp_result_.info.message;
+      return Relaxation::kFailed;
+    case QpStatus::kIterationLimit:
+    case QpStatus::kNumericalError:
+    case QpStatus::kNotSolved:
+      failure_ = BnbStatus::kRelaxationFailed;
+      info.message = "relaxation QP ended " + std::string(ToString(qp_result_.status)) + ": " +
+                     qp_result_.info.message;
+      return Relaxation::kFailed;
+  }
+  failure_ = BnbStatus::kRelaxationFailed;
+  return Relaxation::kFailed;
+}
+
+void FaceBranchAndBound::OfferIncumbent(const HybridMpcProblem& problem, bool from_hint,
+                                        BnbResult* result) {
+  const Miqp& miqp = problem.miqp;
+  const Eigen::VectorXd& x = qp_result_.x;
+  // The Miqp cost at (x, any δ): binaries carry no cost (checked in Solve()).
+  w_.setZero();
+  for (size_t a = 0; a < continuous_.size(); ++a) {
+    w_[continuous_[a]] = x[static_cast<Eigen::Index>(a)];
+  }
+  hw_.noalias() = miqp.H * w_;
+  const double cost = 0.5 * w_.dot(hw_) + miqp.f.dot(w_) + miqp.constant;
+  if (!(cost < upper_bound_)) return;
+  upper_bound_ = cost;
+  incumbent_x_.head(qp_.f.size()) = x;
+  const int num_groups = static_cast<int>(decided_.size());
+  for (int g = 0; g < num_groups; ++g) {
+    int face = decided_[static_cast<size_t>(g)];
+    if (face < 0) {  // the face that holds best (ties: lowest)
+      double best = kInfinity;
+      for (int f = 0; f < kFaces; ++f) {
+        if (!faces_[static_cast<size_t>(kFaces * g + f)].possible) continue;
+        const double violation = FaceViolation(g, f, x);
+        if (violation < best) {
+          best = violation;
+          face = f;
+        }
+      }
+    }
+    incumbent_faces_[static_cast<size_t>(g)] = face;
+  }
+  has_incumbent_ = true;
+  incumbent_is_hint_ = from_hint;
+  ++result->info.incumbent_updates;
+  if (settings_.node_selection == BnbNodeSelection::kBestBoundAfterDive) {
+    open_.SwitchToBestBound();
+  }
+}
+
+BnbStatus FaceBranchAndBound::Solve(const HybridMpcProblem& problem, const BinaryHint& hint,
+                                    BnbResult* result, Eigen::VectorXi* faces) {
+  HMPC_THROW_UNLESS(result != nullptr, "FaceBranchAndBound::Solve: result is null");
+  const Miqp& miqp = problem.miqp;
+  CheckShapes(miqp);
+  HMPC_THROW_UNLESS(problem.formulation == Formulation::kAvoid,
+                    "FaceBranchAndBound needs the avoid formulation (the paper formulation has "
+                    "no face groups; use BranchAndBound)");
+  const int n = miqp.num_variables();
+  const int m = miqp.num_constraints();
+  const int nb = miqp.num_binaries();
+  const int num_groups = static_cast<int>(problem.groups.size());
+  HMPC_THROW_UNLESS(n <= max_variables_ && m <= max_constraints_ && nb <= max_binaries_,
+                    "problem has " + std::to_string(n) + " variables, " + std::to_string(m) +
+                        " rows, " + std::to_string(nb) +
+                        " binaries; this FaceBranchAndBound holds " +
+                        std::to_string(max_variables_) + ", " + std::to_string(max_constraints_) +
+                        ", " + std::to_string(max_binaries_));
+  HMPC_THROW_UNLESS(kFaces * num_groups <= nb, "problem has " + std::to_string(num_groups) +
+                                                   " groups but only " + std::to_string(nb) +
+                                                   " binaries");
+  if (hint) {
+    HMPC_THROW_UNLESS(hint->size() == nb, "hint has " + std::to_string(hint->size()) +
+                                              " entries; expected " + std::to_string(nb) +
+                                              " (one per binary)");
+    for (Eigen::Index k = 0; k < hint->size(); ++k) {
+      HMPC_THROW_UNLESS((*hint)[k] >= -1 && (*hint)[k] <= 1,
+                        "hint[" + std::to_string(k) + "] = " + std::to_string((*hint)[k]) +
+                            "; must be -1, 0 or 1");
+    }
+  }
+  start_ = std::chrono::steady_clock::now();
+  result->status = BnbStatus::kNotSolved;
+  result->info = BnbInfo{};
+  BnbInfo& info = result->info;
+  has_incumbent_ = false;
+  incumbent_is_hint_ = false;
+  upper_bound_ = kInfinity;
+  pruned_bound_ = kInfinity;
+  matrices_factored_ = false;
+  decisions_.clear();
+  open_.Clear();
+  warm_pool_.Clear();
+  constant_ = miqp.constant;
+
+  const auto finish = [&](BnbStatus status) {
+    double lower = -kInfinity;
+    switch (status) {
+      case BnbStatus::kOptimal:
+        lower = std::min(upper_bound_, pruned_bound_);
+        break;
+      case BnbStatus::kInfeasible:
+        lower = kInfinity;
+        break;
+      case BnbStatus::kFeasible:
+      case BnbStatus::kLimitNoSolution:
+      case BnbStatus::kRelaxationFailed:
+        lower = std::min({upper_bound_, pruned_bound_, open_.MinBound()});
+        break;
+      case BnbStatus::kNotSolved:
+      case BnbStatus::kInvalidInput:
+        break;
+    }
+    info.upper_bound = has_incumbent_ ? upper_bound_ : kInfinity;
+    info.lower_bound = lower;
+    info.gap = internal::RelativeGap(info.upper_bound, info.lower_bound);
+    info.incumbent_from_hint = has_incumbent_ && incumbent_is_hint_;
+    if (has_incumbent_ && status != BnbStatus::kInvalidInput) {
+      result->x.setZero(n);
+      for (size_t a = 0; a < continuous_.size(); ++a) {
+        result->x[continuous_[a]] = incumbent_x_[static_cast<Eigen::Index>(a)];
+      }
+      for (int i : miqp.binary_indices) {
+        if (miqp.x_lower[i] > 0.5) result->x[i] = 1.0;  // forced faces
+      }
+      for (int g = 0; g < num_groups; ++g) {
+        const int face = incumbent_faces_[static_cast<size_t>(g)];
+        if (face >= 0) {
+          result
+              ->x[problem.groups[static_cast<size_t>(g)].faces[static_cast<size_t>(face)].binary] =
+              1.0;
+        }
+      }
+      result->delta.resize(nb);
+      for (int k = 0; k < nb; ++k) {
+        result->delta[k] = result->x[miqp.binary_indices[static_cast<size_t>(k)]] > 0.5 ? 1 : 0;
+      }
+      if (faces != nullptr) {
+        faces->resize(num_groups);
+        for (int g = 0; g < num_groups; ++g) (*faces)[g] = incumbent_faces_[static_cast<size_t>(g)];
+      }
+    } else {
+      result->x.setConstant(n, std::numeric_limits<double>::quiet_NaN());
+      result->delta.setConstant(nb, -1);
+      if (faces != nullptr) faces->setConstant(num_groups, -1);
+    }
+    const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
+    info.solve_time_s = elapsed.count();
+    result->status = status;
+    return status;
+  };
+
+  // Structure checks (contract): binaries without cost, rows with binaries all
+  // encoding rows, half-spaces free of binaries.
+  continuous_.clear();
+  {
+    size_t next = 0;
+    for (int i = 0; i < n; ++i) {
+      if (next < miqp.binary_indices.size() && miqp.binary_indices[next] == i) {
+        ++next;
+        continue;
+      }
+      continuous_.push_back(i);
+    }
+  }
+  for (const int i : miqp.binary_indices) {
+    HMPC_THROW_UNLESS(miqp.f[i] == 0.0 && miqp.H.row(i).cwiseAbs().maxCoeff() == 0.0 &&
+                          miqp.H.col(i).cwiseAbs().maxCoeff() == 0.0,
+                      "binary variable " + std::to_string(i) +
+                          " has a cost; the face branch and bound needs cost-free face binaries");
+  }
+  if (std::optional<std::string> error = FindDataError(miqp)) {
+    info.message = *error;
+    return finish(BnbStatus::kInvalidInput);
+  }
+  if (!internal::IsSymmetric(miqp.H)) {
+    info.message = "Miqp::H is not symmetric";
+    return finish(BnbStatus::kInvalidInput);
+  }
+
+  // Encoding rows are the ones the groups name; count the other rows and the face rows.
+  int num_face_rows = 0;
+  for (const DisjunctionGroup& group : problem.groups) {
+    for (const DisjunctionFace& face : group.faces) {
+      for (const HalfSpaceRow& half : face.half_spaces) {
+        HMPC_THROW_UNLESS(half.g.size() == n, "a face half-space has " +
+                                                  std::to_string(half.g.size()) +
+                                                  " coefficients; expected " + std::to_string(n));
+        if (half.g.cwiseAbs().maxCoeff() > 0.0) ++num_face_rows;
+      }
+    }
+  }
+  int num_base_rows = 0;
+  for (int r = 0; r < m; ++r) {
+    bool has_binary = false;
+    for (const int i : miqp.binary_indices) has_binary = has_binary || miqp.A(r, i) != 0.0;
+    if (!has_binary) ++num_base_rows;
+  }
+  num_base_rows_ = num_base_rows;
+  const int nc = static_cast<int>(continuous_.size());
+  const int rows = num_base_rows + num_face_rows;
+  HMPC_THROW_UNLESS(rows <= max_constraints_ + 2 * max_binaries_,
+                    "the face relaxation has " + std::to_string(rows) + " rows; at most " +
+                        std::to_string(max_constraints_ + 2 * max_binaries_) + " fit");
+
+  qp_.H.resize(nc, nc);
+  qp_.f.resize(nc);
+  qp_.A.resize(rows, nc);
+  qp_.lower.resize(rows);
+  qp_.upper.resize(rows);
+  qp_.x_lower.resize(nc);
+  qp_.x_upper.resize(nc);
+  for (int a = 0; a < nc; ++a) {
+    const int i = continuous_[static_cast<size_t>(a)];
+    for (int b = 0; b < nc; ++b) qp_.H(a, b) = miqp.H(i, continuous_[static_cast<size_t>(b)]);
+    qp_.f[a] = miqp.f[i];
+    qp_.x_lower[a] = miqp.x_lower[i];
+    qp_.x_upper[a] = miqp.x_upper[i];
+  }
+  int row = 0;
+  for (int r = 0; r < m; ++r) {
+    bool has_binary = false;
+    for (const int i : miqp.binary_indices) has_binary = has_binary || miqp.A(r, i) != 0.0;
+    if (has_binary) {
+      bool named = false;
+      for (const DisjunctionGroup& group : problem.groups) {
+        named = named || group.at_least_one_row == r;
+        for (const DisjunctionFace& face : group.faces) {
+          named = named || std::find(face.big_m_rows.begin(), face.big_m_rows.end(), r) !=
+                               face.big_m_rows.end();
+        }
+      }
+      HMPC_THROW_UNLESS(named, "Miqp row " + std::to_string(r) +
+                                   " involves a binary but encodes no face of a group");
+      continue;
+    }
+    for (int a = 0; a < nc; ++a) qp_.A(row, a) = miqp.A(r, continuous_[static_cast<size_t>(a)]);
+    qp_.lower[row] = miqp.lower[r];
+    qp_.upper[row] = miqp.upper[r];
+    ++row;
+  }
+  faces_.assign(static_cast<size_t>(kFaces * num_groups), FaceRows{});
+  const double tolerance = settings_.qp.primal_tolerance;
+  for (int g = 0; g < num_groups; ++g) {
+    const DisjunctionGroup& group = problem.groups[static_cast<size_t>(g)];
+    for (int f = 0; f < kFaces; ++f) {
+      const DisjunctionFace& face = group.faces[static_cast<size_t>(f)];
+      FaceRows& out = faces_[static_cast<size_t>(kFaces * g + f)];
+      out.first_row = row;
+      HMPC_THROW_UNLESS(face.binary >= 0 && face.binary < n,
+                        "group " + std::to_string(g) + " face " + std::to_string(f) +
+                            " has binary index " + std::to_string(face.binary));
+      out.possible = !face.impossible && miqp.x_upper[face.binary] >= 0.5;
+      out.forced = miqp.x_lower[face.binary] > 0.5;
+      for (const HalfSpaceRow& half : face.half_spaces) {
+        if (!(half.g.cwiseAbs().maxCoeff() > 0.0)) {  // a constant row (p_0)
+          out.possible = out.possible && half.h >= -tolerance;
+          continue;
+        }
+        double least = 0.0;  // min of g·x over the variable bounds (interval test)
+        for (const int i : miqp.binary_indices) {
+          HMPC_THROW_UNLESS(half.g[i] == 0.0, "a half-space of group " + std::to_string(g) +
+                                                  " face " + std::to_string(f) +
+                                                  " involves binary variable " + std::to_string(i));
+        }
+        for (int a = 0; a < nc; ++a) {
+          const double coefficient = half.g[continuous_[static_cast<size_t>(a)]];
+          qp_.A(row, a) = coefficient;
+          if (coefficient != 0.0) {
+            least += coefficient * (coefficient > 0.0 ? qp_.x_lower[a] : qp_.x_upper[a]);
+          }
+        }
+        out.possible = out.possible && !(least > half.h + tolerance);
+        qp_.lower[row] = -kInfinity;
+        qp_.upper[row] = kInfinity;
+        face_upper_[row] = half.h;
+        ++row;
+      }
+      out.num_rows = row - out.first_row;
+      out.forced = out.forced && out.possible;
+    }
+  }
+  HMPC_DEMAND(row == rows);
+
+  group_order_.resize(static_cast<size_t>(num_groups));
+  for (int g = 0; g < num_groups; ++g) group_order_[static_cast<size_t>(g)] = g;
+  std::sort(group_order_.begin(), group_order_.end(), [&](int a, int b) {
+    const DisjunctionGroup& ga = problem.groups[static_cast<size_t>(a)];
+    const DisjunctionGroup& gb = problem.groups[static_cast<size_t>(b)];
+    if (ga.step != gb.step) return ga.step < gb.step;
+    if (ga.box != gb.box) return ga.box < gb.box;
+    return a < b;
+  });
+  decided_.assign(static_cast<size_t>(num_groups), -1);
+  incumbent_faces_.assign(static_cast<size_t>(num_groups), -1);
+  hint_face_.assign(static_cast<size_t>(num_groups), -1);
+  bool full_hint = hint.has_value() && num_groups > 0;
+  if (hint) {
+    // Position of each binary in binary_indices, by binary search (they are increasing).
+    for (int g = 0; g < num_groups; ++g) {
+      for (int f = 0; f < kFaces && hint_face_[static_cast<size_t>(g)] < 0; ++f) {
+        const int i = problem.groups[static_cast<size_t>(g)].faces[static_cast<size_t>(f)].binary;
+        const auto it = std::lower_bound(miqp.binary_indices.begin(), miqp.binary_indices.end(), i);
+        if (it == miqp.binary_indices.end() || *it != i) continue;
+        const Eigen::Index k = it - miqp.binary_indices.begin();
+        if ((*hint)[k] == 1 && faces_[static_cast<size_t>(kFaces * g + f)].possible) {
+          hint_face_[static_cast<size_t>(g)] = f;
+        }
+      }
+      full_hint = full_hint && hint_face_[static_cast<size_t>(g)] >= 0;
+    }
+  }
+
+  long long order = 0;
+  int root_slot = -1;
+  if (full_hint) {
+    for (int g = 0; g < num_groups; ++g) {
+      decisions_.push_back(
+          {static_cast<int>(decisions_.size()) - 1, g, hint_face_[static_cast<size_t>(g)]});
+    }
+    ApplyPath(static_cast<int>(decisions_.size()) - 1);
+    cold_start_.Clear();
+    switch (SolveRelaxation(cold_start_, result)) {
+      case Relaxation::kSolved:
+        info.hint_feasible = true;
+        OfferIncumbent(problem, /*from_hint=*/true, result);
+        root_slot = warm_pool_.Store(qp_result_.working_set, 1);
+        break;
+      case Relaxation::kPruned:  // no incumbent yet: not reached
+      case Relaxation::kInfeasible:
+        break;
+      case Relaxation::kTimeLimit:
+        info.message = "time limit reached in the hint's QP";
+        open_.Push({-1, 0, -1, -kInfinity, order++});
+        return finish(BnbStatus::kLimitNoSolution);
+      case Relaxation::kFailed:
+        open_.Push({-1, 0, -1, -kInfinity, order++});
+        return finish(failure_);
+    }
+    decisions_.clear();
+  }
+
+  open_.Push({-1, 0, root_slot, -kInfinity, order++});
+  const char* limit = nullptr;
+  bool failed = false;
+  while (!open_.empty()) {
+    internal::OpenNode node = open_.Pop();
+    if (has_incumbent_ &&
+        node.bound >= upper_bound_ - internal::PruneTolerance(settings_, upper_bound_)) {
+      ++info.nodes_pruned_by_bound;
+      pruned_bound_ = std::min(pruned_bound_, node.bound);
+      warm_pool_.Release(node.warm_slot);
+      continue;
+    }
+    if (info.nodes_explored >= settings_.max_nodes || TimeUp()) {
+      limit = info.nodes_explored >= settings_.max_nodes ? "node limit" : "time limit";
+      open_.Push(node);
+      break;
+    }
+    ApplyPath(node.decision);
+    ++info.nodes_explored;
+    info.max_depth = std::max(info.max_depth, node.depth);
+    const Relaxation relaxation =
+        SolveRelaxation(node.warm_slot >= 0 ? warm_pool_.Get(node.warm_slot) : cold_start_, result);
+    warm_pool_.Release(node.warm_slot);
+    node.warm_slot = -1;
+    if (relaxation == Relaxation::kPruned) {
+      ++info.nodes_pruned_by_bound;
+      pruned_bound_ = std::min(pruned_bound_, qp_result_.objective + constant_);
+      continue;
+    }
+    if (relaxation == Relaxation::kInfeasible) {
+      ++info.nodes_infeasible;
+      continue;
+    }
+    if (relaxation == Relaxation::kTimeLimit || relaxation == Relaxation::kFailed) {
+      open_.Push(node);
+      if (relaxation == Relaxation::kTimeLimit) {
+        limit = "time limit";
+      } else {
+        failed = true;
+      }
+      break;
+    }
+    const double value = qp_result_.objective + constant_;
+    if (has_incumbent_ &&
+        value >= upper_bound_ - internal::PruneTolerance(settings_, upper_bound_)) {
+      ++info.nodes_pruned_by_bound;
+      pruned_bound_ = std::min(pruned_bound_, value);
+      continue;
+    }
+
+    // The first violated disjunction by (step, box).
+    int branch = -1;
+    std::array<double, kFaces> violation{};
+    for (const int g : group_order_) {
+      if (decided_[static_cast<size_t>(g)] >= 0) continue;
+      double least = kInfinity;
+      for (int f = 0; f < kFaces; ++f) {
+        violation[static_cast<size_t>(f)] = kInfinity;
+        if (!faces_[static_cast<size_t>(kFaces * g + f)].possible) continue;
+        violation[static_cast<size_t>(f)] = FaceViolation(g, f, qp_result_.x);
+        least = std::min(least, violation[static_cast<size_t>(f)]);
+      }
+      if (least > tolerance) {
+        branch = g;
+        break;
+      }
+    }
+    if (branch < 0) {
+      OfferIncumbent(problem, /*from_hint=*/false, result);
+      continue;
+    }
+
+    // Children: possible faces, the hint's first, then by violation (ties: lowest face).
+    std::array<int, kFaces> children{};
+    int num_children = 0;
+    for (int f = 0; f < kFaces; ++f) {
+      if (faces_[static_cast<size_t>(kFaces * branch + f)].possible)
+        children[static_cast<size_t>(num_children++)] = f;
+    }
+    const int hinted = settings_.hint_child_first ? hint_face_[static_cast<size_t>(branch)] : -1;
+    const auto before = [&](int a, int b) {
+      if ((a == hinted) != (b == hinted)) return a == hinted;
+      return violation[static_cast<size_t>(a)] < violation[static_cast<size_t>(b)];
+    };
+    for (int c = 1; c < num_children; ++c) {  // insertion sort: stable, no allocation
+      const int face = children[static_cast<size_t>(c)];
+      int d = c;
+      for (; d > 0 && before(face, children[static_cast<size_t>(d - 1)]); --d) {
+        children[static_cast<size_t>(d)] = children[static_cast<size_t>(d - 1)];
+      }
+      children[static_cast<size_t>(d)] = face;
+    }
+    if (num_children == 0) {
+      ++info.nodes_infeasible;
+      continue;
+    }
+    const int slot = warm_pool_.Store(qp_result_.working_set, num_children);
+    for (int c = num_children - 1; c >= 0; --c) {  // the first child on top of the stack
+      decisions_.push_back({node.decision, branch, children[static_cast<size_t>(c)]});
+      open_.Push({static_cast<int>(decisions_.size()) - 1, node.depth + 1, slot, value, order++});
+    }
+  }
+
+  if (failed) return finish(failure_);
+  if (limit != nullptr) {
+    info.message = std::string(limit) + " reached";
+    return finish(has_incumbent_ ? BnbStatus::kFeasible : BnbStatus::kLimitNoSolution);
+  }
+  return finish(has_incumbent_ ? BnbStatus::kOptimal : BnbStatus::kInfeasible);
+}
+
+}  // namespace hmpc::mpc

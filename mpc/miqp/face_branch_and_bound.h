@@ -1,0 +1,138 @@
+#pragma once
+
+/// @file
+/// FaceBranchAndBound: an exact branch and bound over face choices for the
+/// avoid encoding of hybrid_mpc_problem.h.
+///
+/// The avoid MIQP asks, for every group (box j, step k), that at least one of
+/// the 6 faces hold: g_f·w ≤ h_f (point form; segment-safe: two rows, on p_k
+/// and p_{k+1}). Its big-M relaxation of a group whose faces are all free is
+/// nearly vacuous (δ = 1/6 on every face relaxes each row by 5/6 of a big-M
+/// that spans the workspace), so a generic branch and bound on the binaries
+/// explores huge trees. Here a node instead decides, for some groups, which
+/// face holds; its relaxation is the QP over the continuous variables only
+/// (the inputs U) with
+///   every row of the Miqp that involves no binary (input, workspace, terminal rows)
+///   + the half-spaces of the decided faces (no big-M, no binary),
+/// which is as tight on the decided groups as the MIQP itself, and ignores the
+/// undecided ones. It is a relaxation: any feasible point of the node's subtree
+/// satisfies it, and the child's relaxation only adds rows.
+///
+/// Branching: on the first group, by (step, box), whose disjunction the relaxed
+/// solution violates (no face holds within QpSettings::primal_tolerance). Its
+/// children are its possible faces: the hint's face first (hint_child_first),
+/// then by increasing violation at the relaxed solution (ties: lowest face).
+/// A face is skipped if its binary is fixed to 0 (DisjunctionFace::impossible)
+/// or if a row cannot hold anywhere within the variable bounds (interval test).
+/// A node whose relaxed solution satisfies every disjunction gives an
+/// incumbent: its cost is the relaxation's, so its subtree is done.
+///
+/// Everything else follows BranchAndBound: node selection, warm start from the
+/// parent's working set, pruning by the QP cutoff, limits, the hint (a full
+/// assignment, i.e. a face for every group, is tried first as the incumbent),
+/// info and result (x over all Miqp variables: the binaries set to 1 for one
+/// face that holds per group, 0 elsewhere). BnbSettings::integrality_tolerance
+/// and binary_regularization are not used: there are no binaries in the QPs.
+///
+/// Memory and threads as BranchAndBound: sized in the constructor, Solve()
+/// allocates nothing on a second solve of the same size (except best-bound
+/// growth); one instance per thread.
+
+#include <chrono>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mpc/hybrid_mpc_problem.h"
+#include "mpc/miqp/bnb_types.h"
+#include "mpc/miqp/internal/bnb_tree.h"
+#include "mpc/qp/dense_qp.h"
+#include "mpc/qp/dense_qp_solver.h"
+
+namespace hmpc::mpc {
+
+class FaceBranchAndBound {
+ public:
+  /// Sizes for problems whose Miqp has at most these dimensions (the same
+  /// arguments as BranchAndBound's).
+  /// @throws std::invalid_argument if a size is negative, max_binaries >
+  ///         max_variables, or settings.Validate() fails.
+  FaceBranchAndBound(int max_variables, int max_constraints, int max_binaries,
+                     BnbSettings settings = {});
+
+  /// Solves problem.miqp using problem.groups; overwrites *result and returns
+  /// result->status. Bad values give kInvalidInput, never a throw.
+  /// @param hint nullopt, or one entry per Miqp binary in {-1, 0, 1}, as
+  ///        HintFromGuide() gives: a group's hinted face is its first face with
+  ///        hint 1 (not impossible); a group without one has no opinion.
+  /// @param faces if not null, receives the chosen face (0..5) of every group
+  ///        (order of problem.groups) when HasSolution(status), else -1s.
+  /// @throws std::invalid_argument if the problem is not the avoid formulation,
+  ///         a binary has a cost (H or f nonzero on it), a row with a binary is
+  ///         not one of the groups' encoding rows, a face half-space involves a
+  ///         binary, CheckShapes() fails, the problem exceeds the sizes, the hint
+  ///         is malformed, or result is null.
+  BnbStatus Solve(const HybridMpcProblem& problem, const BinaryHint& hint, BnbResult* result,
+                  Eigen::VectorXi* faces = nullptr);
+
+  [[nodiscard]] const BnbSettings& settings() const { return settings_; }
+  /// @throws std::invalid_argument if settings.Validate() fails (nothing changes then).
+  void set_settings(const BnbSettings& settings);
+
+  [[nodiscard]] int max_variables() const { return max_variables_; }
+  [[nodiscard]] int max_constraints() const { return max_constraints_; }
+  [[nodiscard]] int max_binaries() const { return max_binaries_; }
+
+ private:
+  enum class Relaxation { kSolved, kPruned, kInfeasible, kTimeLimit, kFailed };
+
+  struct FaceRows {
+    int first_row = 0;  // in qp_
+    int num_rows = 0;
+    bool possible = true;
+    bool forced = false;  // its binary has x_lower = 1: the face always holds
+  };
+
+  // Sets qp_.upper of the face rows for the path ending at `decision`.
+  void ApplyPath(int decision);
+  Relaxation SolveRelaxation(const WorkingSet& warm_start, BnbResult* result);
+  // Largest violation of face f of group g at the relaxed x (−∞ if it has no row).
+  [[nodiscard]] double FaceViolation(int group, int face, const Eigen::VectorXd& x) const;
+  // Offers qp_result_.x as an incumbent (every group satisfied).
+  void OfferIncumbent(const HybridMpcProblem& problem, bool from_hint, BnbResult* result);
+  [[nodiscard]] bool TimeUp() const;
+
+  int max_variables_ = 0;
+  int max_constraints_ = 0;
+  int max_binaries_ = 0;
+  BnbSettings settings_;
+  DenseQpSolver qp_solver_;
+
+  DenseQp qp_;  // over the continuous variables: base rows, then every face row
+  QpResult qp_result_;
+  WorkingSet cold_start_;
+  std::vector<int> continuous_;   // continuous variable a is w[continuous_[a]]
+  std::vector<FaceRows> faces_;   // 6 per group
+  std::vector<int> group_order_;  // groups by (step, box)
+  std::vector<int> decided_;      // per group: face decided on the current path, or -1
+  std::vector<int> hint_face_;    // per group: the hint's face, or -1
+  Eigen::VectorXd face_upper_;    // h of every face row, by qp_ row
+  Eigen::VectorXd incumbent_x_;   // over the continuous variables
+  std::vector<int> incumbent_faces_;
+  Eigen::VectorXd w_;  // scratch over all Miqp variables
+  Eigen::VectorXd hw_;
+  std::vector<internal::Decision> decisions_;
+  internal::OpenNodeSet open_;
+  internal::WorkingSetPool warm_pool_;
+  int num_base_rows_ = 0;
+  BnbStatus failure_ = BnbStatus::kRelaxationFailed;
+  double constant_ = 0.0;
+  double upper_bound_ = kInfinity;
+  double pruned_bound_ = kInfinity;
+  bool matrices_factored_ = false;
+  bool has_incumbent_ = false;
+  bool incumbent_is_hint_ = false;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace hmpc::mpc

@@ -1,0 +1,148 @@
+#pragma once
+
+/// @file
+/// Bookkeeping shared by BranchAndBound and FaceBranchAndBound: the chain of
+/// decisions that defines a node, the set of open nodes (a stack, then a heap
+/// ordered by bound) and the pool of parent working sets used as warm starts.
+/// Not part of the API.
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mpc/miqp/bnb_types.h"
+#include "mpc/qp/dense_qp_solver.h"
+
+namespace hmpc::mpc::internal {
+
+/// One decision on the path from the root: `item` (a binary's position, or a
+/// disjunction group) takes `choice` (0/1, or a face). `parent` is the
+/// previous decision of the path, -1 at the root.
+struct Decision {
+  int parent = -1;
+  int item = -1;
+  int choice = -1;
+};
+
+/// A node created but not yet relaxed.
+struct OpenNode {
+  int decision = -1;          ///< Last decision of its path (-1: the root).
+  int depth = 0;              ///< Number of decisions on its path.
+  int warm_slot = -1;         ///< Parent's working set in the WorkingSetPool; -1 = cold start.
+  double bound = -kInfinity;  ///< Parent's relaxation cost: a lower bound for this node.
+  long long order = 0;        ///< Creation counter: ties broken deterministically.
+};
+
+/// The open nodes: a LIFO stack (depth-first) until SwitchToBestBound(), a
+/// binary heap on (bound, deepest, newest) after. Deterministic.
+class OpenNodeSet {
+ public:
+  void Reserve(int capacity) { nodes_.reserve(static_cast<size_t>(capacity)); }
+  void Clear() {
+    nodes_.clear();
+    best_bound_ = false;
+  }
+  [[nodiscard]] bool empty() const { return nodes_.empty(); }
+  [[nodiscard]] int size() const { return static_cast<int>(nodes_.size()); }
+  [[nodiscard]] const std::vector<OpenNode>& nodes() const { return nodes_; }
+
+  void Push(const OpenNode& node) {
+    nodes_.push_back(node);
+    if (best_bound_) std::push_heap(nodes_.begin(), nodes_.end(), Worse);
+  }
+  OpenNode Pop() {
+    if (best_bound_) std::pop_heap(nodes_.begin(), nodes_.end(), Worse);
+    const OpenNode node = nodes_.back();
+    nodes_.pop_back();
+    return node;
+  }
+  void SwitchToBestBound() {
+    if (best_bound_) return;
+    best_bound_ = true;
+    std::make_heap(nodes_.begin(), nodes_.end(), Worse);
+  }
+  /// The smallest bound among the open nodes; +∞ if none.
+  [[nodiscard]] double MinBound() const {
+    double bound = kInfinity;
+    for (const OpenNode& node : nodes_) bound = std::min(bound, node.bound);
+    return bound;
+  }
+
+ private:
+  // Heap order: "a comes out after b".
+  static bool Worse(const OpenNode& a, const OpenNode& b) {
+    if (a.bound != b.bound) return a.bound > b.bound;
+    if (a.depth != b.depth) return a.depth < b.depth;
+    return a.order < b.order;
+  }
+
+  std::vector<OpenNode> nodes_;
+  bool best_bound_ = false;
+};
+
+/// Working sets of relaxed parents, each shared by its open children
+/// (reference counted). Slots are recycled, so the pool only grows to the
+/// largest number of parents with open children.
+class WorkingSetPool {
+ public:
+  void Reserve(int slots, int rows, int variables) {
+    slots_.resize(static_cast<size_t>(slots));
+    for (Slot& slot : slots_) {
+      slot.set.rows.reserve(static_cast<size_t>(rows));
+      slot.set.bounds.reserve(static_cast<size_t>(variables));
+    }
+    Clear();
+  }
+  void Clear() {
+    free_.clear();
+    for (int i = static_cast<int>(slots_.size()) - 1; i >= 0; --i) free_.push_back(i);
+    for (Slot& slot : slots_) slot.references = 0;
+  }
+  /// Stores a copy of `set` for `references` children; returns its slot.
+  int Store(const WorkingSet& set, int references) {
+    if (free_.empty()) {
+      slots_.emplace_back();
+      free_.push_back(static_cast<int>(slots_.size()) - 1);
+    }
+    const int index = free_.back();
+    free_.pop_back();
+    slots_[static_cast<size_t>(index)].set.rows = set.rows;
+    slots_[static_cast<size_t>(index)].set.bounds = set.bounds;
+    slots_[static_cast<size_t>(index)].references = references;
+    return index;
+  }
+  [[nodiscard]] const WorkingSet& Get(int slot) const {
+    return slots_[static_cast<size_t>(slot)].set;
+  }
+  /// One child is done with `slot` (-1 is ignored).
+  void Release(int slot) {
+    if (slot < 0) return;
+    Slot& entry = slots_[static_cast<size_t>(slot)];
+    if (--entry.references == 0) free_.push_back(slot);
+  }
+
+ private:
+  struct Slot {
+    WorkingSet set;
+    int references = 0;
+  };
+  std::vector<Slot> slots_;
+  std::vector<int> free_;
+};
+
+/// True iff |H_ij − H_ji| ≤ 1e-9 · max(1, max |H_ij|) everywhere. No allocation.
+inline bool IsSymmetric(const Eigen::MatrixXd& H) {
+  double scale = 1.0;
+  double asymmetry = 0.0;
+  for (Eigen::Index j = 0; j < H.cols(); ++j) {
+    for (Eigen::Index i = 0; i < H.rows(); ++i) {
+      scale = std::max(scale, std::abs(H(i, j)));
+      asymmetry = std::max(asymmetry, std::abs(H(i, j) - H(j, i)));
+    }
+  }
+  return asymmetry <= 1e-9 * scale;
+}
+
+}  // namespace hmpc::mpc::internal

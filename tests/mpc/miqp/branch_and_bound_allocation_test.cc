@@ -1,0 +1,85 @@
+// A second Solve() of the same problem allocates nothing (STYLE.md 7): a
+// counting global operator new, in its own executable. Both solvers, both
+// node-selection rules, cold and with a full hint.
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include <gtest/gtest.h>
+
+#include "mpc/miqp/branch_and_bound.h"
+#include "mpc/miqp/face_branch_and_bound.h"
+#include "tests/mpc/miqp/r50_instances.h"
+#include "tests/test_utilities/random_miqp.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) {
+  return operator new(size);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+namespace hmpc::mpc {
+namespace {
+
+TEST(BranchAndBoundAllocationTest, SecondSolveDoesNotAllocate) {
+  for (const BnbNodeSelection selection :
+       {BnbNodeSelection::kBestBoundAfterDive, BnbNodeSelection::kDepthFirst}) {
+    const Miqp problem = test::MakeRandomMiqp(5, test::RandomOptions(5, 10));
+    BnbSettings settings;
+    settings.node_selection = selection;
+    BranchAndBound dut(problem.num_variables(), problem.num_constraints(), problem.num_binaries(),
+                       settings);
+    BnbResult result;
+    ASSERT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
+    ASSERT_GT(result.info.nodes_explored, 1);
+    const Eigen::VectorXi hint = result.delta;
+    ASSERT_EQ(dut.Solve(problem, hint, &result), BnbStatus::kOptimal);
+    const long before = g_allocations.load();
+    EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
+    EXPECT_EQ(dut.Solve(problem, hint, &result), BnbStatus::kOptimal);
+    EXPECT_EQ(g_allocations.load() - before, 0);
+  }
+}
+
+TEST(FaceBranchAndBoundAllocationTest, SecondSolveDoesNotAllocate) {
+  r50::InstanceOptions options;
+  options.num_boxes = 3;
+  options.horizon = 6;
+  options.segment_safe = true;
+  const HybridMpcProblem problem = r50::MakeProblem(options);
+  const Miqp& q = problem.miqp;
+  FaceBranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries());
+  BnbResult result;
+  Eigen::VectorXi faces;
+  ASSERT_EQ(dut.Solve(problem, std::nullopt, &result, &faces), BnbStatus::kOptimal);
+  ASSERT_GT(result.info.nodes_explored, 1);
+  const Eigen::VectorXi hint = result.delta;
+  ASSERT_EQ(dut.Solve(problem, hint, &result, &faces), BnbStatus::kOptimal);
+  const long before = g_allocations.load();
+  EXPECT_EQ(dut.Solve(problem, std::nullopt, &result, &faces), BnbStatus::kOptimal);
+  EXPECT_EQ(dut.Solve(problem, hint, &result, &faces), BnbStatus::kOptimal);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+}  // namespace
+}  // namespace hmpc::mpc

@@ -1,0 +1,477 @@
+#include "mpc/miqp/branch_and_bound.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "tests/test_utilities/brute_force_miqp.h"
+#include "tests/test_utilities/random_miqp.h"
+
+namespace hmpc::mpc {
+namespace {
+
+using test::EnumerationResult;
+using test::MakeRandomMiqp;
+using test::MaxViolation;
+using test::RandomMiqpOptions;
+using test::RandomOptions;
+using test::SolveByEnumeration;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+constexpr double kCostTolerance = 1e-8;         // the fixtures are well scaled
+constexpr double kOracleTolerance = 1e-6;       // relative, per the issue: both sides solve QPs
+constexpr double kFeasibilityTolerance = 1e-5;  // QP primal tolerance 1e-6 times row norms
+
+// minimize ½x² − x + 2δ  subject to  x − 3δ ≤ 0,  δ ∈ {0, 1}.
+// The binary has no quadratic cost: H = diag(1, 0) is singular, so this also
+// exercises the ε(δ² − δ) regularization.
+// Root relaxation: with x = 3δ active, 4.5δ² − δ is least at δ = 1/9, x = 1/3,
+// cost −1/18: fractional, so the solver must branch.
+// δ = 0 gives x = 0, cost 0; δ = 1 gives x = 1, cost −½ + 2 = 1.5. Optimum: δ = 0.
+Miqp MakeTwoLeafMiqp() {
+  Miqp p;
+  p.H = Eigen::Matrix2d(Eigen::Vector2d(1, 0).asDiagonal());
+  p.f = Eigen::Vector2d(-1, 2);
+  p.A = Eigen::RowVector2d(1, -3);
+  p.lower = Eigen::VectorXd::Constant(1, -kInfinity);
+  p.upper = Eigen::VectorXd::Constant(1, 0.0);
+  p.x_lower = Eigen::Vector2d(-kInfinity, 0);
+  p.x_upper = Eigen::Vector2d(kInfinity, 1);
+  p.binary_indices = {1};
+  return p;
+}
+
+// δ ∈ {0, 1} with 0.3 ≤ δ ≤ 0.7 (as a row), minimize ½x² + δ. The root
+// relaxation is feasible (δ = 0.3, cost 0.3), both children are not.
+Miqp MakeInfeasibleMiqp() {
+  Miqp p;
+  p.H = Eigen::Matrix2d(Eigen::Vector2d(1, 0).asDiagonal());
+  p.f = Eigen::Vector2d(0, 1);
+  p.A = Eigen::RowVector2d(0, 1);
+  p.lower = Eigen::VectorXd::Constant(1, 0.3);
+  p.upper = Eigen::VectorXd::Constant(1, 0.7);
+  p.x_lower = Eigen::Vector2d(-kInfinity, 0);
+  p.x_upper = Eigen::Vector2d(kInfinity, 1);
+  p.binary_indices = {1};
+  return p;
+}
+
+BranchAndBound MakeSolverFor(const Miqp& problem, const BnbSettings& settings = {}) {
+  return BranchAndBound(problem.num_variables(), problem.num_constraints(), problem.num_binaries(),
+                        settings);
+}
+
+// Checks status and cost against the oracle, and that the point is what it claims.
+void ExpectMatchesOracle(const Miqp& problem, const EnumerationResult& expected,
+                         const BnbResult& result) {
+  if (!expected.feasible) {
+    EXPECT_EQ(result.status, BnbStatus::kInfeasible);
+    EXPECT_EQ(result.info.lower_bound, kInfinity);
+    return;
+  }
+  ASSERT_EQ(result.status, BnbStatus::kOptimal) << result.info.message;
+  EXPECT_NEAR(result.info.upper_bound, expected.cost,
+              kOracleTolerance * std::max(1.0, std::abs(expected.cost)));
+  EXPECT_NEAR(problem.Objective(result.x), result.info.upper_bound, kCostTolerance);
+  EXPECT_LE(MaxViolation(problem, result.x), kFeasibilityTolerance);
+  for (int k = 0; k < problem.num_binaries(); ++k) {
+    EXPECT_EQ(result.x[problem.binary_indices[static_cast<size_t>(k)]], result.delta[k]);
+  }
+  EXPECT_LE(result.info.lower_bound, result.info.upper_bound);
+  // Pruning stops at absolute_gap 1e-6 (relative_gap 1e-9 is smaller here).
+  EXPECT_LE(result.info.gap, 1e-6 * (1 + 1e-9));
+}
+
+TEST(BranchAndBoundTest, SolvesTwoLeafProblem) {
+  const Miqp problem = MakeTwoLeafMiqp();
+  BranchAndBound dut = MakeSolverFor(problem);
+  BnbResult result;
+  ASSERT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
+  EXPECT_NEAR(result.info.upper_bound, 0.0, kCostTolerance);
+  EXPECT_EQ(result.delta(0), 0);
+  EXPECT_NEAR(result.x(0), 0.0, kCostTolerance);
+  EXPECT_EQ(result.info.nodes_explored, 3);  // root, then δ = 0 (rounding) and δ = 1
+  EXPECT_EQ(result.info.max_depth, 1);
+  EXPECT_FALSE(result.info.hint_feasible);
+  EXPECT_TRUE(result.info.message.empty());
+}
+
+TEST(BranchAndBoundTest, FullHintBecomesFirstIncumbent) {
+  const Miqp problem = MakeTwoLeafMiqp();
+  BranchAndBound dut = MakeSolverFor(problem);
+  BnbResult result;
+  // The optimal hint δ = 0: root (cost −1/18 < 0) must still be branched; δ = 1 is pruned.
+  ASSERT_EQ(dut.Solve(problem, Eigen::VectorXi::Constant(1, 0), &result), BnbStatus::kOptimal);
+  EXPECT_TRUE(result.info.hint_feasible);
+  EXPECT_TRUE(result.info.incumbent_from_hint);
+  EXPECT_EQ(result.info.incumbent_updates, 1);
+  EXPECT_NEAR(result.info.upper_bound, 0.0, kCostTolerance);
+  // A worse hint, δ = 1 (cost 1.5): feasible, then improved on.
+  ASSERT_EQ(dut.Solve(problem, Eigen::VectorXi::Constant(1, 1), &result), BnbStatus::kOptimal);
+  EXPECT_TRUE(result.info.hint_feasible);
+  EXPECT_FALSE(result.info.incumbent_from_hint);
+  EXPECT_EQ(result.info.incumbent_updates, 2);
+  EXPECT_NEAR(result.info.upper_bound, 0.0, kCostTolerance);
+}
+
+TEST(BranchAndBoundTest, ReportsInfeasible) {
+  const Miqp problem = MakeInfeasibleMiqp();
+  BranchAndBound dut = MakeSolverFor(problem);
+  BnbResult result;
+  ASSERT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kInfeasible);
+  EXPECT_EQ(result.info.nodes_explored, 3);
+  EXPECT_EQ(result.info.nodes_infeasible, 2);
+  EXPECT_EQ(result.info.upper_bound, kInfinity);
+  EXPECT_EQ(result.info.lower_bound, kInfinity);
+  EXPECT_EQ(result.info.gap, 0.0);
+  EXPECT_FALSE(HasSolution(result.status));
+}
+
+TEST(BranchAndBoundTest, BinaryWithoutIntegerValueIsInfeasible) {
+  Miqp problem = MakeTwoLeafMiqp();
+  problem.x_lower[1] = 0.2;
+  problem.x_upper[1] = 0.8;
+  BranchAndBound dut = MakeSolverFor(problem);
+  BnbResult result;
+  EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kInfeasible);
+  EXPECT_THAT(result.info.message, HasSubstr("no integer value"));
+}
+
+TEST(BranchAndBoundTest, ContinuousQpWithoutBinariesIsOneNode) {
+  // minimize ½x² − x: x = 1, cost −½.
+  Miqp problem;
+  problem.H = Eigen::MatrixXd::Identity(1, 1);
+  problem.f = Eigen::VectorXd::Constant(1, -1);
+  problem.A.resize(0, 1);
+  problem.x_lower = Eigen::VectorXd::Constant(1, -kInfinity);
+  problem.x_upper = Eigen::VectorXd::Constant(1, kInfinity);
+  BranchAndBound dut(1, 0, 0);
+  BnbResult result;
+  ASSERT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
+  EXPECT_NEAR(result.info.upper_bound, -0.5, kCostTolerance);
+  EXPECT_EQ(result.info.nodes_explored, 1);
+}
+
+// The oracle: the tree search agrees with enumerating every assignment, on
+// 330 random problems of mixed sizes (1 to 8 binaries, and 30 with up to 12),
+// feasible and infeasible, with and without binary costs, for both node
+// selection rules.
+TEST(BranchAndBoundTest, MatchesEnumerationOnRandomProblems) {
+  int feasible = 0;
+  int infeasible = 0;
+  int branched = 0;
+  for (std::uint32_t seed = 1; seed <= 330; ++seed) {
+    SCOPED_TRACE(testing::Message() << "seed = " << seed);
+    const int max_binaries = seed <= 300 ? 8 : 12;
+    const Miqp problem = MakeRandomMiqp(seed, RandomOptions(seed, max_binaries));
+    const EnumerationResult expected = SolveByEnumeration(problem);
+    ASSERT_EQ(expected.qp_failures, 0);
+    (expected.feasible ? feasible : infeasible) += 1;
+    for (const BnbNodeSelection selection :
+         {BnbNodeSelection::kBestBoundAfterDive, BnbNodeSelection::kDepthFirst}) {
+      BnbSettings settings;
+      settings.node_selection = selection;
+      BranchAndBound dut = MakeSolverFor(problem, settings);
+      BnbResult result;
+      dut.Solve(problem, std::nullopt, &result);
+      ExpectMatchesOracle(problem, expected, result);
+      if (result.info.nodes_explored > 1) ++branched;
+    }
+  }
+  // The mix is what the test claims it is.
+  EXPECT_GE(feasible, 150);
+  EXPECT_GE(infeasible, 30);
+  EXPECT_GE(branched, 200);
+}
+
+// The hint orders children but never changes the branching variable, so the
+// optimal assignment as a hint can only shrink the tree, and never changes
+// the optimum. Any other hint (partial, random, infeasible) changes only the work.
+TEST(BranchAndBoundTest, HintChangesTheWorkNeverTheAnswer) {
+  int compared = 0;
+  for (std::uint32_t seed = 1; seed <= 120; ++seed) {
+    SCOPED_TRACE(testing::Message() << "seed = " << seed);
+    const Miqp problem = MakeRandomMiqp(seed, RandomOptions(seed, 8));
+    const EnumerationResult optimum = SolveByEnumeration(problem);
+    BranchAndBound dut = MakeSolverFor(problem);
+    BnbResult cold;
+    dut.Solve(problem, std::nullopt, &cold);
+    ExpectMatchesOracle(problem, optimum, cold);
+    const int nb = problem.num_binaries();
+    if (optimum.feasible) {
+      BnbResult warm;
+      ASSERT_EQ(dut.Solve(problem, optimum.delta, &warm), BnbStatus::kOptimal);
+      EXPECT_TRUE(warm.info.hint_feasible);
+      EXPECT_LE(warm.info.nodes_explored, cold.info.nodes_explored);
+      EXPECT_NEAR(warm.info.upper_bound, cold.info.upper_bound,
+                  kOracleTolerance * std::max(1.0, std::abs(cold.info.upper_bound)));
+      ++compared;
+    }
+    // Partial and wrong hints.
+    Eigen::VectorXi partial = Eigen::VectorXi::Constant(nb, -1);
+    Eigen::VectorXi flipped(nb);
+    for (int k = 0; k < nb; ++k) {
+      const int value = optimum.feasible ? optimum.delta[k] : static_cast<int>(seed >> k) & 1;
+      if (k % 2 == 0) partial[k] = value;
+      flipped[k] = 1 - value;
+    }
+    for (const Eigen::VectorXi& hint : {partial, flipped}) {
+      BnbResult hinted;
+      dut.Solve(problem, hint, &hinted);
+      ExpectMatchesOracle(problem, optimum, hinted);
+    }
+  }
+  EXPECT_GE(compared, 60);
+}
+
+// Node limit 1: only the root is relaxed, so a problem that needs branching
+// ends at the limit, with an incumbent only if the hint gave one, and a correct
+// gap. (With the optimal hint the root itself may be cut off by the hint's
+// cost; then the tree is exhausted and kOptimal is right.)
+TEST(BranchAndBoundTest, NodeLimitOneNeverClaimsOptimal) {
+  int limited = 0;
+  int with_incumbent = 0;
+  for (std::uint32_t seed = 1; seed <= 150; ++seed) {
+    SCOPED_TRACE(testing::Message() << "seed = " << seed);
+    const Miqp problem = MakeRandomMiqp(seed, RandomOptions(seed, 8));
+    const EnumerationResult optimum = SolveByEnumeration(problem);
+    BranchAndBound full = MakeSolverFor(problem);
+    BnbResult reference;
+    full.Solve(problem, std::nullopt, &reference);
+    if (reference.info.nodes_explored <= 1) continue;
+    BnbSettings settings;
+    settings.max_nodes = 1;
+    BranchAndBound dut = MakeSolverFor(problem, settings);
+    for (const bool hinted : {false, true}) {
+      if (hinted && !optimum.feasible) continue;
+      BnbResult result;
+      const BnbStatus status =
+          dut.Solve(problem, hinted ? BinaryHint(optimum.delta) : std::nullopt, &result);
+      EXPECT_EQ(result.info.nodes_explored, 1);
+      if (hinted && status == BnbStatus::kOptimal) {
+        // The optimal hint's cost cut the root off: the tree really is exhausted.
+        EXPECT_EQ(result.info.nodes_pruned_by_bound, 1);
+        EXPECT_LE(result.info.gap, 1e-6);
+        continue;
+      }
+      EXPECT_THAT(result.info.message, HasSubstr("node limit"));
+      ++limited;
+      const BnbInfo& info = result.info;
+      if (status == BnbStatus::kFeasible) {
+        ++with_incumbent;
+        ASSERT_TRUE(optimum.feasible);
+        EXPECT_NEAR(problem.Objective(result.x), info.upper_bound, kCostTolerance);
+        EXPECT_LE(MaxViolation(problem, result.x), kFeasibilityTolerance);
+        EXPECT_GE(info.upper_bound, optimum.cost - kOracleTolerance * std::abs(optimum.cost));
+        EXPECT_DOUBLE_EQ(info.gap, (info.upper_bound - info.lower_bound) /
+                                       std::max(1.0, std::abs(info.upper_bound)));
+      } else {
+        ASSERT_EQ(status, BnbStatus::kLimitNoSolution);
+        EXPECT_EQ(info.upper_bound, kInfinity);
+        EXPECT_EQ(info.gap, kInfinity);
+      }
+      // The proven bound is a bound: the root relaxation's cost.
+      if (optimum.feasible) {
+        EXPECT_LE(info.lower_bound, optimum.cost + kCostTolerance);
+      }
+      EXPECT_GT(info.lower_bound, -kInfinity);
+    }
+  }
+  EXPECT_GE(limited, 50);
+  EXPECT_GE(with_incumbent, 20);
+}
+
+TEST(BranchAndBoundTest, TimeLimitStopsWithoutSolution) {
+  const Miqp problem = MakeTwoLeafMiqp();
+  BnbSettings settings;
+  settings.time_limit_s = 1e-12;  // already over when the first node is due
+  BranchAndBound dut = MakeSolverFor(problem, settings);
+  BnbResult result;
+  EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kLimitNoSolution);
+  EXPECT_EQ(result.info.nodes_explored, 0);
+  EXPECT_EQ(result.info.lower_bound, -kInfinity);
+  EXPECT_THAT(result.info.message, HasSubstr("time limit"));
+}
+
+TEST(BranchAndBoundTest, QpIterationLimitIsRelaxationFailure) {
+  Miqp problem = MakeRandomMiqp(3, RandomMiqpOptions{});
+  BnbSettings settings;
+  settings.qp.max_iterations = 1;
+  BranchAndBound dut = MakeSolverFor(problem, settings);
+  BnbResult result;
+  EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kRelaxationFailed);
+  EXPECT_THAT(result.info.message, HasSubstr("iteration limit"));
+  EXPECT_FALSE(HasSolution(result.status));
+}
+
+TEST(BranchAndBoundTest, BadValuesAreInvalidInput) {
+  BnbResult result;
+  {
+    Miqp problem = MakeTwoLeafMiqp();
+    problem.f[0] = std::numeric_limits<double>::quiet_NaN();
+    BranchAndBound dut = MakeSolverFor(problem);
+    EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kInvalidInput);
+    EXPECT_THAT(result.info.message, HasSubstr("Miqp::f"));
+  }
+  {
+    Miqp problem = MakeTwoLeafMiqp();
+    problem.H(0, 1) = 0.5;  // H(1, 0) stays 0
+    BranchAndBound dut = MakeSolverFor(problem);
+    EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kInvalidInput);
+    EXPECT_THAT(result.info.message, HasSubstr("symmetric"));
+  }
+  {
+    // Singular on the continuous variable: outside the contract, said clearly.
+    Miqp problem = MakeTwoLeafMiqp();
+    problem.H(0, 0) = 0.0;
+    problem.x_lower[0] = -1;
+    problem.x_upper[0] = 1;
+    BranchAndBound dut = MakeSolverFor(problem);
+    EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kInvalidInput);
+    EXPECT_THAT(result.info.message, HasSubstr("not positive definite"));
+  }
+  {
+    Miqp problem = MakeTwoLeafMiqp();
+    problem.lower[0] = 1;
+    problem.upper[0] = 0;
+    BranchAndBound dut = MakeSolverFor(problem);
+    EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kInvalidInput);
+    EXPECT_FALSE(HasSolution(result.status));
+  }
+}
+
+TEST(BranchAndBoundTest, ContractViolationsThrow) {
+  const Miqp problem = MakeTwoLeafMiqp();
+  BranchAndBound dut = MakeSolverFor(problem);
+  BnbResult result;
+  EXPECT_THAT(
+      [&] {
+        dut.Solve(problem, std::nullopt, nullptr);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("result is null")));
+  EXPECT_THAT(
+      [&] {
+        dut.Solve(problem, Eigen::VectorXi::Zero(2), &result);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("hint has 2 entries")));
+  EXPECT_THAT(
+      [&] {
+        dut.Solve(problem, Eigen::VectorXi::Constant(1, 2), &result);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("hint[0] = 2")));
+  BranchAndBound small(1, 1, 1);
+  EXPECT_THAT(
+      [&] {
+        small.Solve(problem, std::nullopt, &result);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("this BranchAndBound holds")));
+  Miqp bad = problem;
+  bad.f.resize(3);
+  EXPECT_THROW(dut.Solve(bad, std::nullopt, &result), std::invalid_argument);
+  EXPECT_THAT(
+      [&] {
+        BranchAndBound(1, 1, 2);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("max_binaries <= max_variables")));
+}
+
+TEST(BranchAndBoundTest, IsDeterministic) {
+  const Miqp problem = MakeRandomMiqp(11, RandomOptions(11, 10));
+  BranchAndBound a = MakeSolverFor(problem);
+  BranchAndBound b = MakeSolverFor(problem);
+  BnbResult first, second, again;
+  a.Solve(problem, std::nullopt, &first);
+  b.Solve(problem, std::nullopt, &second);
+  a.Solve(problem, std::nullopt, &again);  // a reused instance
+  for (const BnbResult* other : {&second, &again}) {
+    EXPECT_EQ(first.status, other->status);
+    EXPECT_EQ(first.info.nodes_explored, other->info.nodes_explored);
+    EXPECT_EQ(first.info.qp_iterations, other->info.qp_iterations);
+    EXPECT_EQ(first.info.upper_bound, other->info.upper_bound);
+  }
+}
+
+TEST(BnbStatusTest, NamesAndSolutions) {
+  EXPECT_EQ(ToString(BnbStatus::kNotSolved), "not solved");
+  EXPECT_EQ(ToString(BnbStatus::kOptimal), "optimal");
+  EXPECT_EQ(ToString(BnbStatus::kFeasible), "feasible");
+  EXPECT_EQ(ToString(BnbStatus::kInfeasible), "infeasible");
+  EXPECT_EQ(ToString(BnbStatus::kLimitNoSolution), "limit without solution");
+  EXPECT_EQ(ToString(BnbStatus::kRelaxationFailed), "relaxation failed");
+  EXPECT_EQ(ToString(BnbStatus::kInvalidInput), "invalid input");
+  EXPECT_TRUE(HasSolution(BnbStatus::kOptimal));
+  EXPECT_TRUE(HasSolution(BnbStatus::kFeasible));
+  EXPECT_FALSE(HasSolution(BnbStatus::kLimitNoSolution));
+  EXPECT_FALSE(HasSolution(BnbStatus::kNotSolved));
+  EXPECT_EQ(BnbResult{}.status, BnbStatus::kNotSolved);
+}
+
+// One rejection test per settings field, through the constructor and set_settings().
+struct SettingsCase {
+  const char* message;
+  void (*corrupt)(BnbSettings*);
+};
+
+TEST(BnbSettingsTest, RejectsEachFieldOutOfRange) {
+  const SettingsCase cases[] = {
+      {"BnbSettings::max_nodes = 0",
+       [](BnbSettings* s) {
+         s->max_nodes = 0;
+       }},
+      {"BnbSettings::time_limit_s = -1",
+       [](BnbSettings* s) {
+         s->time_limit_s = -1;
+       }},
+      {"BnbSettings::absolute_gap = nan",
+       [](BnbSettings* s) {
+         s->absolute_gap = std::numeric_limits<double>::quiet_NaN();
+       }},
+      {"BnbSettings::relative_gap = 1",
+       [](BnbSettings* s) {
+         s->relative_gap = 1.0;
+       }},
+      {"BnbSettings::integrality_tolerance = 0.5",
+       [](BnbSettings* s) {
+         s->integrality_tolerance = 0.5;
+       }},
+      {"BnbSettings::binary_regularization = -1",
+       [](BnbSettings* s) {
+         s->binary_regularization = -1;
+       }},
+      {"BnbSettings::node_selection = 7",
+       [](BnbSettings* s) {
+         s->node_selection = static_cast<BnbNodeSelection>(7);
+       }},
+      {"BnbSettings::qp: QpSettings::max_iterations = 0",
+       [](BnbSettings* s) {
+         s->qp.max_iterations = 0;
+       }},
+  };
+  for (const SettingsCase& c : cases) {
+    SCOPED_TRACE(c.message);
+    BnbSettings settings;
+    c.corrupt(&settings);
+    ASSERT_TRUE(settings.Validate().has_value());
+    EXPECT_THAT(*settings.Validate(), HasSubstr(c.message));
+    EXPECT_THAT(
+        [&] {
+          BranchAndBound dut(2, 1, 1, settings);
+        },
+        ThrowsMessage<std::invalid_argument>(HasSubstr(c.message)));
+    BranchAndBound dut(2, 1, 1);
+    EXPECT_THAT(
+        [&] {
+          dut.set_settings(settings);
+        },
+        ThrowsMessage<std::invalid_argument>(HasSubstr(c.message)));
+    EXPECT_EQ(dut.settings().max_nodes, BnbSettings{}.max_nodes);  // unchanged
+  }
+  EXPECT_FALSE(BnbSettings{}.Validate().has_value());
+}
+
+}  // namespace
+}  // namespace hmpc::mpc

@@ -1,0 +1,376 @@
+#include "mpc/miqp/face_branch_and_bound.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "mpc/miqp/branch_and_bound.h"
+#include "tests/mpc/miqp/r50_instances.h"
+#include "tests/test_utilities/brute_force_miqp.h"
+
+namespace hmpc::mpc {
+namespace {
+
+using test::EnumerationResult;
+using test::FixedBinarySolver;
+using test::MaxViolation;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+constexpr double kOracleTolerance = 1e-6;       // relative, per the issue
+constexpr double kFeasibilityTolerance = 1e-4;  // QP primal tolerance 1e-6 times row norms ~100
+constexpr double kCostTolerance = 1e-6;         // relative: Objective(x) vs reported cost
+
+double Relative(double cost) {
+  return kOracleTolerance * std::max(1.0, std::abs(cost));
+}
+
+// The avoid oracle: enumerate one face per group (6^G assignments; impossible
+// faces skipped), solving the QP with those face binaries 1 and the others 0.
+// This is the MIQP's optimum: a feasible binary assignment has at least one
+// face per group, and setting the extra face binaries to 0 only drops rows, so
+// some one-face-per-group assignment is at least as good.
+EnumerationResult SolveByFaceEnumeration(const HybridMpcProblem& problem) {
+  const Miqp& miqp = problem.miqp;
+  const int num_groups = static_cast<int>(problem.groups.size());
+  std::vector<int> position(static_cast<size_t>(miqp.num_variables()), -1);
+  for (int k = 0; k < miqp.num_binaries(); ++k) {
+    position[static_cast<size_t>(miqp.binary_indices[static_cast<size_t>(k)])] = k;
+  }
+  std::vector<std::vector<int>> options(static_cast<size_t>(num_groups));
+  for (int g = 0; g < num_groups; ++g) {
+    for (int f = 0; f < 6; ++f) {
+      const DisjunctionFace& face =
+          problem.groups[static_cast<size_t>(g)].faces[static_cast<size_t>(f)];
+      if (!face.impossible && miqp.x_upper[face.binary] > 0.5)
+        options[static_cast<size_t>(g)].push_back(f);
+    }
+  }
+  FixedBinarySolver solver(miqp);
+  EnumerationResult best;
+  std::vector<size_t> choice(static_cast<size_t>(num_groups), 0);
+  for (const auto& o : options) {
+    if (o.empty()) return best;
+  }
+  while (true) {
+    Eigen::VectorXi delta = Eigen::VectorXi::Zero(miqp.num_binaries());
+    for (int g = 0; g < num_groups; ++g) {
+      const int f = options[static_cast<size_t>(g)][choice[static_cast<size_t>(g)]];
+      delta[position[static_cast<size_t>(
+          problem.groups[static_cast<size_t>(g)].faces[static_cast<size_t>(f)].binary)]] = 1;
+    }
+    const EnumerationResult one = solver.Solve(delta);
+    best.qp_solves += one.qp_solves;
+    best.qp_failures += one.qp_failures;
+    if (one.feasible && (!best.feasible || one.cost < best.cost)) {
+      best.feasible = true;
+      best.cost = one.cost;
+      best.x = one.x;
+      best.delta = delta;
+    }
+    int g = 0;
+    for (; g < num_groups; ++g) {
+      if (++choice[static_cast<size_t>(g)] < options[static_cast<size_t>(g)].size()) break;
+      choice[static_cast<size_t>(g)] = 0;
+    }
+    if (g == num_groups) break;
+  }
+  return best;
+}
+
+struct Solved {
+  BnbResult generic;
+  BnbResult face;
+  Eigen::VectorXi faces;
+};
+
+Solved SolveBoth(const HybridMpcProblem& problem, int max_nodes = 100'000) {
+  const Miqp& q = problem.miqp;
+  BnbSettings settings;
+  settings.max_nodes = max_nodes;
+  BranchAndBound generic(q.num_variables(), q.num_constraints(), q.num_binaries(), settings);
+  FaceBranchAndBound face(q.num_variables(), q.num_constraints(), q.num_binaries(), settings);
+  Solved out;
+  generic.Solve(q, std::nullopt, &out.generic);
+  face.Solve(problem, std::nullopt, &out.face, &out.faces);
+  return out;
+}
+
+// The face solver's point is a point of the Miqp, with the cost it reports.
+void ExpectValidPoint(const HybridMpcProblem& problem, const BnbResult& result) {
+  ASSERT_TRUE(HasSolution(result.status));
+  EXPECT_LE(MaxViolation(problem.miqp, result.x), kFeasibilityTolerance);
+  EXPECT_NEAR(problem.miqp.Objective(result.x), result.info.upper_bound,
+              kCostTolerance * std::abs(result.info.upper_bound));
+  for (int k = 0; k < problem.miqp.num_binaries(); ++k) {
+    EXPECT_EQ(result.x[problem.miqp.binary_indices[static_cast<size_t>(k)]], result.delta[k]);
+  }
+}
+
+std::string Describe(const r50::InstanceOptions& o) {
+  return "boxes " + std::to_string(o.num_boxes) + ", horizon " + std::to_string(o.horizon) +
+         (o.segment_safe ? ", segment-safe" : ", point") + ", seed " + std::to_string(o.seed);
+}
+
+// Small R-50 avoid instances: the face and the generic branch and bound both
+// equal the enumeration of every face choice.
+TEST(FaceBranchAndBoundTest, MatchesEnumerationOnSmallR50Instances) {
+  struct Size {
+    int boxes;
+    int horizon;
+  };
+  int branched = 0;
+  for (const Size size : {Size{1, 1}, Size{1, 2}, Size{1, 3}, Size{2, 1}, Size{2, 2}, Size{3, 1}}) {
+    for (const bool segment_safe : {false, true}) {
+      for (std::uint32_t seed = 1; seed <= 2; ++seed) {
+        r50::InstanceOptions options;
+        options.num_boxes = size.boxes;
+        options.horizon = size.horizon;
+        options.segment_safe = segment_safe;
+        options.seed = seed;
+        SCOPED_TRACE(Describe(options));
+        const HybridMpcProblem problem = r50::MakeProblem(options);
+        const EnumerationResult expected = SolveByFaceEnumeration(problem);
+        ASSERT_EQ(expected.qp_failures, 0);
+        ASSERT_TRUE(expected.feasible);  // terminal cost: always feasible
+        const Solved solved = SolveBoth(problem);
+        ASSERT_EQ(solved.face.status, BnbStatus::kOptimal) << solved.face.info.message;
+        ASSERT_EQ(solved.generic.status, BnbStatus::kOptimal) << solved.generic.info.message;
+        EXPECT_NEAR(solved.face.info.upper_bound, expected.cost, Relative(expected.cost));
+        EXPECT_NEAR(solved.generic.info.upper_bound, expected.cost, Relative(expected.cost));
+        ExpectValidPoint(problem, solved.face);
+        ExpectValidPoint(problem, solved.generic);
+        if (solved.face.info.nodes_explored > 1) ++branched;
+      }
+    }
+  }
+  EXPECT_GE(branched, 12);  // the boxes are in the way: the search has work to do
+}
+
+// Up to 3 boxes and horizon 6: the face branch and bound proves the same
+// optimum as the generic one (the reference), in far fewer nodes. (3 boxes at
+// horizon 3 already takes the generic search beyond 10^5 nodes.)
+TEST(FaceBranchAndBoundTest, MatchesGenericBranchAndBoundOnR50Instances) {
+  struct Size {
+    int boxes;
+    int horizon;
+  };
+  for (const Size size : {Size{1, 6}, Size{2, 4}, Size{3, 2}}) {
+    for (const bool segment_safe : {false, true}) {
+      r50::InstanceOptions options;
+      options.num_boxes = size.boxes;
+      options.horizon = size.horizon;
+      options.segment_safe = segment_safe;
+      SCOPED_TRACE(Describe(options));
+      const HybridMpcProblem problem = r50::MakeProblem(options);
+      const Solved solved = SolveBoth(problem);
+      ASSERT_EQ(solved.generic.status, BnbStatus::kOptimal) << solved.generic.info.message;
+      ASSERT_EQ(solved.face.status, BnbStatus::kOptimal) << solved.face.info.message;
+      EXPECT_NEAR(solved.face.info.upper_bound, solved.generic.info.upper_bound,
+                  Relative(solved.generic.info.upper_bound));
+      EXPECT_LT(solved.face.info.nodes_explored, solved.generic.info.nodes_explored);
+      ExpectValidPoint(problem, solved.face);
+      // One face per group, and it holds at the solution.
+      ASSERT_EQ(solved.faces.size(), static_cast<Eigen::Index>(problem.groups.size()));
+      for (size_t g = 0; g < problem.groups.size(); ++g) {
+        const int f = solved.faces[static_cast<Eigen::Index>(g)];
+        ASSERT_GE(f, 0);
+        for (const HalfSpaceRow& half :
+             problem.groups[g].faces[static_cast<size_t>(f)].half_spaces) {
+          EXPECT_LE(half.g.dot(solved.face.x), half.h + kFeasibilityTolerance);
+        }
+      }
+    }
+  }
+}
+
+// The issue's claim: with every face free, the big-M relaxation is nearly
+// vacuous. The generic root bound is within 0.1% of the obstacle-free optimum
+// (the QP without any box), far below the true optimum, while the face
+// relaxation with no face decided is that obstacle-free QP exactly.
+TEST(FaceBranchAndBoundTest, BigMRootRelaxationIsNearlyVacuous) {
+  r50::InstanceOptions options;
+  options.num_boxes = 3;
+  options.horizon = 6;
+  const HybridMpcProblem problem = r50::MakeProblem(options);
+  const Miqp& q = problem.miqp;
+
+  HybridMpcSpec free_spec = r50::BaseSpec(options);
+  const HybridMpcProblem free_problem = BuildHybridMpcProblem(free_spec, r50::Start());
+  BranchAndBound free_solver(free_problem.miqp.num_variables(), free_problem.miqp.num_constraints(),
+                             0);
+  BnbResult free_result;
+  ASSERT_EQ(free_solver.Solve(free_problem.miqp, std::nullopt, &free_result), BnbStatus::kOptimal);
+  const double free_cost = free_result.info.upper_bound;
+
+  BnbSettings root_only;
+  root_only.max_nodes = 1;
+  BranchAndBound generic(q.num_variables(), q.num_constraints(), q.num_binaries(), root_only);
+  FaceBranchAndBound face_root(q.num_variables(), q.num_constraints(), q.num_binaries(), root_only);
+  BnbResult generic_root, face_root_result;
+  EXPECT_EQ(generic.Solve(q, std::nullopt, &generic_root), BnbStatus::kLimitNoSolution);
+  EXPECT_EQ(face_root.Solve(problem, std::nullopt, &face_root_result), BnbStatus::kLimitNoSolution);
+
+  FaceBranchAndBound face(q.num_variables(), q.num_constraints(), q.num_binaries());
+  BnbResult optimum;
+  ASSERT_EQ(face.Solve(problem, std::nullopt, &optimum), BnbStatus::kOptimal);
+
+  EXPECT_NEAR(face_root_result.info.lower_bound, free_cost, Relative(free_cost));
+  EXPECT_LE(generic_root.info.lower_bound, free_cost + Relative(free_cost));
+  EXPECT_GE(generic_root.info.lower_bound, free_cost * (1 - 1e-3));
+  // The obstacles cost far more than what the big-M root sees.
+  EXPECT_GT(optimum.info.upper_bound - free_cost, 10 * (free_cost - generic_root.info.lower_bound));
+  RecordProperty("free_cost", std::to_string(free_cost));
+  RecordProperty("generic_root_bound", std::to_string(generic_root.info.lower_bound));
+  RecordProperty("optimum", std::to_string(optimum.info.upper_bound));
+}
+
+// Larger instances (3 boxes, horizon 6): the optimal faces as a hint never add
+// nodes; a guide hint (partial: the free path crosses the boxes) and a flipped
+// hint change only the work.
+TEST(FaceBranchAndBoundTest, HintChangesTheWorkNeverTheAnswer) {
+  for (const bool segment_safe : {false, true}) {
+    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+      r50::InstanceOptions options;
+      options.num_boxes = 3;
+      options.horizon = 6;
+      options.segment_safe = segment_safe;
+      options.seed = seed;
+      SCOPED_TRACE(Describe(options));
+      const HybridMpcProblem problem = r50::MakeProblem(options);
+      const Miqp& q = problem.miqp;
+      FaceBranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries());
+      BnbResult cold, warm, guided, flipped_result;
+      ASSERT_EQ(dut.Solve(problem, std::nullopt, &cold), BnbStatus::kOptimal);
+      ASSERT_EQ(dut.Solve(problem, cold.delta, &warm), BnbStatus::kOptimal);
+      EXPECT_TRUE(warm.info.hint_feasible);
+      EXPECT_LE(warm.info.nodes_explored, cold.info.nodes_explored);
+      EXPECT_NEAR(warm.info.upper_bound, cold.info.upper_bound, Relative(cold.info.upper_bound));
+
+      const Eigen::VectorXi guide = HintFromGuide(problem, r50::FreePath(r50::BaseSpec(options)));
+      ASSERT_EQ(dut.Solve(problem, guide, &guided), BnbStatus::kOptimal);
+      EXPECT_NEAR(guided.info.upper_bound, cold.info.upper_bound, Relative(cold.info.upper_bound));
+
+      Eigen::VectorXi flipped = cold.delta;
+      for (Eigen::Index k = 0; k < flipped.size(); ++k) flipped[k] = 1 - flipped[k];
+      ASSERT_EQ(dut.Solve(problem, flipped, &flipped_result), BnbStatus::kOptimal);
+      EXPECT_NEAR(flipped_result.info.upper_bound, cold.info.upper_bound,
+                  Relative(cold.info.upper_bound));
+    }
+  }
+}
+
+TEST(FaceBranchAndBoundTest, NodeLimitOneNeverClaimsOptimal) {
+  r50::InstanceOptions options;
+  options.num_boxes = 3;
+  options.horizon = 6;
+  const HybridMpcProblem problem = r50::MakeProblem(options);
+  const Miqp& q = problem.miqp;
+  FaceBranchAndBound full(q.num_variables(), q.num_constraints(), q.num_binaries());
+  BnbResult optimum;
+  ASSERT_EQ(full.Solve(problem, std::nullopt, &optimum), BnbStatus::kOptimal);
+  ASSERT_GT(optimum.info.nodes_explored, 1);
+
+  BnbSettings settings;
+  settings.max_nodes = 1;
+  FaceBranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries(), settings);
+  BnbResult result;
+  EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kLimitNoSolution);
+  EXPECT_EQ(result.info.gap, kInfinity);
+  EXPECT_LE(result.info.lower_bound, optimum.info.upper_bound);
+  // Even the optimal full hint gives an incumbent but no proof: the root's
+  // bound (the obstacle-free cost) is far below it.
+  ASSERT_EQ(dut.Solve(problem, optimum.delta, &result), BnbStatus::kFeasible);
+  EXPECT_TRUE(result.info.hint_feasible);
+  EXPECT_NEAR(result.info.gap,
+              (result.info.upper_bound - result.info.lower_bound) /
+                  std::max(1.0, std::abs(result.info.upper_bound)),
+              1e-15);
+  EXPECT_GT(result.info.gap, 0.0);
+  EXPECT_LE(result.info.lower_bound, optimum.info.upper_bound);
+}
+
+TEST(FaceBranchAndBoundTest, ReportsInfeasible) {
+  // Terminal equality in 2 steps: the goal is out of reach, with or without boxes.
+  r50::InstanceOptions options;
+  options.horizon = 2;
+  options.terminal = TerminalKind::kEquality;
+  options.seed_box = true;
+  const HybridMpcProblem problem = r50::MakeProblem(options);
+  const Solved solved = SolveBoth(problem);
+  EXPECT_EQ(solved.face.status, BnbStatus::kInfeasible);
+  EXPECT_EQ(solved.generic.status, BnbStatus::kInfeasible);
+  EXPECT_EQ(solved.face.info.lower_bound, kInfinity);
+}
+
+TEST(FaceBranchAndBoundTest, ContractViolationsThrow) {
+  r50::InstanceOptions options;
+  options.horizon = 2;
+  options.seed_box = true;
+  options.formulation = Formulation::kPaper;
+  const HybridMpcProblem paper = r50::MakeProblem(options);
+  const Miqp& q = paper.miqp;
+  FaceBranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries());
+  BnbResult result;
+  EXPECT_THAT(
+      [&] {
+        dut.Solve(paper, std::nullopt, &result);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("avoid formulation")));
+
+  options.formulation = Formulation::kAvoid;
+  HybridMpcProblem avoid = r50::MakeProblem(options);
+  EXPECT_THAT(
+      [&] {
+        dut.Solve(avoid, std::nullopt, nullptr);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("result is null")));
+  avoid.miqp.f[avoid.miqp.binary_indices[0]] = 1.0;
+  FaceBranchAndBound sized(avoid.miqp.num_variables(), avoid.miqp.num_constraints(),
+                           avoid.miqp.num_binaries());
+  EXPECT_THAT(
+      [&] {
+        sized.Solve(avoid, std::nullopt, &result);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("has a cost")));
+}
+
+// The paper formulation (the seed's PWA trap as MLD) is the generic branch and
+// bound's job: it equals enumeration of all 2^(7N) binaries for N = 1, 2, and
+// solves the seed's own instance (scenarios/paper_box.yaml: horizon 4, terminal
+// equality) to optimality.
+TEST(BranchAndBoundR50Test, PaperFormulationMatchesEnumeration) {
+  for (const int horizon : {1, 2}) {
+    r50::InstanceOptions options;
+    options.horizon = horizon;
+    options.formulation = Formulation::kPaper;
+    options.seed_box = true;
+    SCOPED_TRACE(horizon);
+    const HybridMpcProblem problem = r50::MakeProblem(options);
+    const EnumerationResult expected = test::SolveByEnumeration(problem.miqp);
+    ASSERT_EQ(expected.qp_failures, 0);
+    ASSERT_TRUE(expected.feasible);
+    const Miqp& q = problem.miqp;
+    BranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries());
+    BnbResult result;
+    ASSERT_EQ(dut.Solve(q, std::nullopt, &result), BnbStatus::kOptimal) << result.info.message;
+    EXPECT_NEAR(result.info.upper_bound, expected.cost, Relative(expected.cost));
+    ExpectValidPoint(problem, result);
+  }
+  r50::InstanceOptions seed_instance;
+  seed_instance.formulation = Formulation::kPaper;
+  seed_instance.seed_box = true;
+  seed_instance.terminal = TerminalKind::kEquality;
+  const HybridMpcProblem problem = r50::MakeProblem(seed_instance);
+  const Miqp& q = problem.miqp;
+  BranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries());
+  BnbResult result;
+  ASSERT_EQ(dut.Solve(q, std::nullopt, &result), BnbStatus::kOptimal) << result.info.message;
+  ExpectValidPoint(problem, result);
+}
+
+}  // namespace
+}  // namespace hmpc::mpc

@@ -1,0 +1,122 @@
+// `hmpc solve PROBLEM.qps [--json] [--repeat K] [--node-limit N] [--time-limit S]`: our branch
+// and bound on any MIQP in QPS form (mpc/miqp/qps.h: free MPS by default, --fixed for fixed
+// MPS). Prints one line: with --json
+//   {"status", "objective", "bound", "nodes", "qp_solves", "qp_iterations", "time_ms"}
+// (objective and bound null when not finite), otherwise the status and BnbInfo::BriefReport().
+// time_ms is the median of K solves of the same problem (the counts are the last solve's; they
+// are the same every time: the solver is deterministic). Exit status: 0 optimal, 1 any other
+// outcome, 2 bad input (command line, file, or values the solver rejects as kInvalidInput).
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mpc/miqp/branch_and_bound.h"
+#include "mpc/miqp/qps.h"
+#include "tools/commands.h"
+
+namespace hmpc::tools {
+namespace {
+
+struct SolveOptions {
+  std::string file;
+  bool json = false;
+  bool fixed = false;
+  int repeat = 1;
+  int node_limit = mpc::BnbSettings{}.max_nodes;
+  double time_limit_s = 0.0;
+};
+
+nlohmann::json FiniteOrNull(double value) {
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+int RunSolve(const SolveOptions& options) {
+  mpc::Miqp problem;
+  try {
+    problem = mpc::ReadQpsFile(options.file,
+                               options.fixed ? mpc::MpsFormat::kFixed : mpc::MpsFormat::kFree);
+  } catch (const mpc::QpsError& e) {
+    std::cerr << "hmpc solve: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  mpc::BnbSettings settings;
+  settings.max_nodes = options.node_limit;
+  settings.time_limit_s = options.time_limit_s;
+  mpc::BranchAndBound solver(problem.num_variables(), problem.num_constraints(),
+                             problem.num_binaries(), settings);
+  mpc::BnbResult result;
+  std::vector<double> times_s;
+  for (int r = 0; r < options.repeat; ++r) {
+    solver.Solve(problem, std::nullopt, &result);
+    times_s.push_back(result.info.solve_time_s);
+  }
+  std::sort(times_s.begin(), times_s.end());
+  const size_t half = times_s.size() / 2;
+  const double median_s =
+      times_s.size() % 2 == 1 ? times_s[half] : 0.5 * (times_s[half - 1] + times_s[half]);
+  const mpc::BnbInfo& info = result.info;
+  const bool solved = mpc::HasSolution(result.status);
+  if (options.json) {
+    const nlohmann::ordered_json line = {
+        {"status", std::string(mpc::ToString(result.status))},
+        {"objective", solved ? FiniteOrNull(info.upper_bound) : nlohmann::json(nullptr)},
+        {"bound", FiniteOrNull(info.lower_bound)},
+        {"nodes", info.nodes_explored},
+        {"qp_solves", info.qp_solves},
+        {"qp_iterations", info.qp_iterations},
+        {"time_ms", median_s * 1e3}};
+    std::cout << line.dump() << "\n";
+  } else {
+    std::cout << options.file << ": " << mpc::ToString(result.status) << "; " << info.BriefReport()
+              << "; median time " << median_s * 1e3 << " ms over " << options.repeat
+              << " solve(s)\n";
+  }
+  switch (result.status) {
+    case mpc::BnbStatus::kOptimal:
+      return kExitOk;
+    case mpc::BnbStatus::kInvalidInput:
+      if (!options.json) std::cerr << "hmpc solve: " << info.message << "\n";
+      return kExitBadInput;
+    case mpc::BnbStatus::kNotSolved:
+    case mpc::BnbStatus::kFeasible:
+    case mpc::BnbStatus::kInfeasible:
+    case mpc::BnbStatus::kLimitNoSolution:
+    case mpc::BnbStatus::kRelaxationFailed:
+      return kExitFailed;
+  }
+  return kExitFailed;
+}
+
+}  // namespace
+
+void RegisterSolveCommand(CLI::App& app, CommandRun* run) {
+  CLI::App* cmd =
+      app.add_subcommand("solve", "Solve an MIQP file (QPS) with hmpc's branch and bound");
+  auto options = std::make_shared<SolveOptions>();
+  cmd->add_option("problem", options->file, "MIQP in QPS form (free MPS; --fixed for fixed MPS)")
+      ->required();
+  cmd->add_flag("--json", options->json, "Print one JSON line");
+  cmd->add_flag("--fixed", options->fixed, "Read fixed-format MPS");
+  cmd->add_option("--repeat", options->repeat, "Solves to time (the median is reported), >= 1")
+      ->check(CLI::Range(1, 1'000'000))
+      ->capture_default_str();
+  cmd->add_option("--node-limit", options->node_limit, "Most node relaxations, > 0")
+      ->check(CLI::Range(1, 2'000'000'000))
+      ->capture_default_str();
+  cmd->add_option("--time-limit", options->time_limit_s, "Seconds per solve; 0 = off")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->callback([run, options] {
+    *run = [options] {
+      return RunSolve(*options);
+    };
+  });
+}
+
+}  // namespace hmpc::tools
