@@ -1,0 +1,264 @@
+#include "mpc/closed_loop.h"
+
+#include <array>
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include "geometry/contract.h"
+#include "mpc/miqp/branch_and_bound.h"
+#include "mpc/miqp/face_branch_and_bound.h"
+
+namespace hmpc::mpc {
+namespace {
+
+// The branch and bound of the step, kept across steps so its workspaces are
+// reused; rebuilt only when a step's MIQP is larger than any before. The avoid
+// formulation goes to the branch and bound over face choices, whose relaxations
+// keep only the decided faces (orders of magnitude fewer nodes than big-M, see
+// face_branch_and_bound.h); the paper formulation to the generic one.
+class StepSolver {
+ public:
+  explicit StepSolver(const BnbSettings& settings) : settings_(settings) {}
+
+  BnbStatus Solve(const HybridMpcProblem& problem, const BinaryHint& hint, BnbResult* result) {
+    const Miqp& miqp = problem.miqp;
+    if (problem.formulation == Formulation::kAvoid) {
+      if (!face_ ||
+          !Fits(face_->max_variables(), face_->max_constraints(), face_->max_binaries(), miqp)) {
+        face_ = std::make_unique<FaceBranchAndBound>(miqp.num_variables(), miqp.num_constraints(),
+                                                     miqp.num_binaries(), settings_);
+      }
+      return face_->Solve(problem, hint, result);
+    }
+    if (!generic_ || !Fits(generic_->max_variables(), generic_->max_constraints(),
+                           generic_->max_binaries(), miqp)) {
+      generic_ = std::make_unique<BranchAndBound>(miqp.num_variables(), miqp.num_constraints(),
+                                                  miqp.num_binaries(), settings_);
+    }
+    return generic_->Solve(miqp, hint, result);
+  }
+
+ private:
+  static bool Fits(int max_variables, int max_constraints, int max_binaries, const Miqp& miqp) {
+    return max_variables >= miqp.num_variables() && max_constraints >= miqp.num_constraints() &&
+           max_binaries >= miqp.num_binaries();
+  }
+
+  BnbSettings settings_;
+  std::unique_ptr<BranchAndBound> generic_;
+  std::unique_ptr<FaceBranchAndBound> face_;
+};
+
+BinaryHint MakeHint(WarmStartStrategy strategy, const HybridMpcProblem& problem,
+                    const GuideSamples& guide_samples, const StepReport* previous) {
+  const int nb = problem.miqp.num_binaries();
+  if (nb == 0) return std::nullopt;
+  const bool has_previous = previous != nullptr && previous->delta.size() == nb;
+  switch (strategy) {
+    case WarmStartStrategy::kNone:
+      return std::nullopt;
+    case WarmStartStrategy::kGuide:
+      return HintFromGuide(problem, guide_samples.positions);
+    case WarmStartStrategy::kShift:
+      if (!has_previous) return std::nullopt;
+      return ShiftBinaryAssignment(problem, previous->delta, Eigen::VectorXi::Constant(nb, -1));
+    case WarmStartStrategy::kGuideAndShift: {
+      Eigen::VectorXi from_guide = HintFromGuide(problem, guide_samples.positions);
+      if (!has_previous) return from_guide;
+      return ShiftBinaryAssignment(problem, previous->delta, from_guide);
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::string_view ToString(WarmStartStrategy strategy) {
+  switch (strategy) {
+    case WarmStartStrategy::kNone:
+      return "none";
+    case WarmStartStrategy::kGuide:
+      return "guide";
+    case WarmStartStrategy::kShift:
+      return "shift";
+    case WarmStartStrategy::kGuideAndShift:
+      return "guide+shift";
+  }
+  return "unknown WarmStartStrategy";
+}
+
+std::ostream& operator<<(std::ostream& out, WarmStartStrategy strategy) {
+  return out << ToString(strategy);
+}
+
+std::string_view ToString(ClosedLoopStatus status) {
+  switch (status) {
+    case ClosedLoopStatus::kNotRun:
+      return "not_run";
+    case ClosedLoopStatus::kReached:
+      return "reached";
+    case ClosedLoopStatus::kNotReached:
+      return "not_reached";
+    case ClosedLoopStatus::kInfeasible:
+      return "infeasible";
+    case ClosedLoopStatus::kLimit:
+      return "limit";
+    case ClosedLoopStatus::kError:
+      return "error";
+  }
+  return "unknown ClosedLoopStatus";
+}
+
+std::ostream& operator<<(std::ostream& out, ClosedLoopStatus status) {
+  return out << ToString(status);
+}
+
+std::optional<std::string> ClosedLoopSettings::Validate() const {
+  std::ostringstream out;
+  if (!(max_steps >= 1)) {
+    out << "ClosedLoopSettings::max_steps = " << max_steps << "; must be >= 1";
+    return out.str();
+  }
+  if (!(goal_tolerance_m > 0.0 && std::isfinite(goal_tolerance_m))) {
+    out << "ClosedLoopSettings::goal_tolerance_m = " << goal_tolerance_m
+        << "; must be finite and > 0";
+    return out.str();
+  }
+  if (std::optional<std::string> error = bnb.Validate()) return error;
+  return std::nullopt;
+}
+
+ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd& x_start,
+                               const ClosedLoopSettings& settings, const GuideSampler& guide,
+                               const std::function<void(const StepReport&)>& on_step) {
+  if (std::optional<std::string> error = settings.Validate()) {
+    throw std::invalid_argument(*error);
+  }
+  Validate(spec);
+  const DiscreteModel& model = spec.model;
+  HMPC_THROW_UNLESS(x_start.size() == model.num_states() && x_start.allFinite(),
+                    "x_start must hold " + std::to_string(model.num_states()) + " finite values");
+  const bool needs_guide =
+      settings.warm_start != WarmStartStrategy::kNone || settings.reference_from_guide;
+  HMPC_THROW_UNLESS(!needs_guide || static_cast<bool>(guide),
+                    "a guide sampler is required by the warm start or the reference");
+
+  const Eigen::Vector3d p_goal = model.C * spec.x_goal;
+  const std::array<int, 3> position_states = PositionStates(model.C);
+  const bool shrinking = settings.shrink_horizon && spec.terminal == TerminalKind::kEquality;
+  ClosedLoopResult result;
+  result.states.push_back(x_start);
+  StepSolver solver(settings.bnb);
+  HybridMpcSpec step_spec = spec;
+  BnbResult bnb_result;
+
+  for (int k = 0;; ++k) {
+    const Eigen::VectorXd& x = result.states.back();
+    const double distance = (model.C * x - p_goal).norm();
+    if (distance <= settings.goal_tolerance_m) {
+      result.status = ClosedLoopStatus::kReached;
+      std::ostringstream message;
+      message << "reached the goal in " << k << " steps (" << distance << " m from it)";
+      result.message = message.str();
+      break;
+    }
+    if (k == settings.max_steps) {
+      result.status = ClosedLoopStatus::kNotReached;
+      std::ostringstream message;
+      message << "not reached after max_steps = " << k << " steps (" << distance
+              << " m from the goal)";
+      result.message = message.str();
+      break;
+    }
+
+    if (shrinking) {
+      step_spec.horizon = spec.horizon - k;
+      if (step_spec.horizon < 1) {
+        result.status = ClosedLoopStatus::kNotReached;
+        std::ostringstream message;
+        message << "the terminal equality's arrival step " << spec.horizon << " has passed, "
+                << distance << " m from the goal";
+        result.message = message.str();
+        break;
+      }
+    }
+    const int horizon = step_spec.horizon;
+    GuideSamples samples;
+    if (needs_guide) {
+      samples = guide(x, k, horizon);
+      HMPC_THROW_UNLESS(static_cast<int>(samples.positions.size()) == horizon + 1,
+                        "the guide sampler returned " + std::to_string(samples.positions.size()) +
+                            " positions; expected horizon + 1 = " + std::to_string(horizon + 1));
+    }
+    if (settings.reference_from_guide) {
+      step_spec.x_goal = spec.x_goal;
+      for (int axis = 0; axis < 3; ++axis) {
+        step_spec.x_goal(position_states[axis]) = samples.reference[axis];
+      }
+    }
+    if (spec.formulation == Formulation::kPaper && settings.reachable_state_bounds) {
+      step_spec.state_bounds =
+          ReachableStateBounds(model, x, spec.u_lower, spec.u_upper, horizon, spec.workspace);
+      step_spec.enforce_state_bounds = false;  // they hold for every admissible input
+    }
+    const HybridMpcProblem problem = BuildHybridMpcProblem(step_spec, x);
+    const StepReport* previous = result.steps.empty() ? nullptr : &result.steps.back();
+    const BinaryHint hint = MakeHint(settings.warm_start, problem, samples, previous);
+
+    solver.Solve(problem, hint, &bnb_result);
+
+    StepReport step;
+    step.k = k;
+    step.state = x;
+    step.status = bnb_result.status;
+    step.info = bnb_result.info;
+    step.hint_given = hint.has_value();
+    step.incumbent_from_warm_start = bnb_result.info.incumbent_from_hint;
+    result.total_nodes += step.info.nodes_explored;
+    result.total_qp_solves += step.info.qp_solves;
+    result.total_qp_iterations += step.info.qp_iterations;
+    result.total_solve_time_s += step.info.solve_time_s;
+    const bool has_solution = HasSolution(bnb_result.status);
+    if (has_solution) {
+      step.objective = bnb_result.info.upper_bound;
+      step.delta = bnb_result.delta;
+      step.input.resize(model.num_inputs());
+      for (int i = 0; i < model.num_inputs(); ++i) {
+        step.input[i] = bnb_result.x[problem.index.Input(0, i)];
+      }
+      for (int j = 0; j <= horizon; ++j) {
+        step.predicted_positions.push_back(model.C * problem.PredictedState(j, bnb_result.x));
+      }
+    }
+    result.steps.push_back(step);
+    if (on_step) on_step(result.steps.back());
+
+    if (!has_solution) {
+      std::ostringstream message;
+      message << "step " << k << ": branch and bound ended " << ToString(bnb_result.status);
+      if (!bnb_result.info.message.empty()) message << " (" << bnb_result.info.message << ")";
+      result.message = message.str();
+      switch (bnb_result.status) {
+        case BnbStatus::kInfeasible:
+          result.status = ClosedLoopStatus::kInfeasible;
+          break;
+        case BnbStatus::kLimitNoSolution:
+          result.status = ClosedLoopStatus::kLimit;
+          break;
+        case BnbStatus::kNotSolved:
+        case BnbStatus::kOptimal:
+        case BnbStatus::kFeasible:
+        case BnbStatus::kRelaxationFailed:
+        case BnbStatus::kInvalidInput:
+          result.status = ClosedLoopStatus::kError;
+          break;
+      }
+      break;
+    }
+    result.states.push_back(model.Ad * x + model.Bd * result.steps.back().input);
+  }
+  return result;
+}
+
+}  // namespace hmpc::mpc

@@ -1,0 +1,133 @@
+#pragma once
+
+/// @file
+/// The receding-horizon loop of a planning query (DESIGN.md, data flow):
+///
+///   for k = 0, 1, …:   stop if |p_k − p_goal| ≤ tolerance (reached) or k = max_steps
+///                      build the step's MIQP from x_k        (hybrid_mpc_problem.h)
+///                      warm start from the guide and/or the previous step
+///                      solve it by branch and bound, apply u_0:
+///                      x_{k+1} = Ad x_k + Bd u_0
+///
+/// The plant is the linear model itself (the paper formulation's identity
+/// dynamics inside a box model a trapped vehicle inside the optimizer; the
+/// executed trajectory is checked against the boxes afterwards, geometry/).
+/// Guide positions arrive through a callback as plain data, so this file knows
+/// nothing of OMPL or FCL.
+
+#include <functional>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mpc/hybrid_mpc_problem.h"
+#include "mpc/miqp/bnb_types.h"
+
+namespace hmpc::mpc {
+
+/// What seeds each step's branch and bound (DESIGN.md, warm starts).
+enum class WarmStartStrategy {
+  kNone,   ///< Cold: no hint.
+  kGuide,  ///< The binaries read off the guide samples (a full hint).
+  kShift,  ///< The previous step's optimal binaries moved one step earlier; the last
+           ///< step has no opinion (a partial hint: it only orders children). Cold at k = 0.
+  kGuideAndShift,  ///< The shifted binaries with the last step from the guide (a full hint);
+                   ///< the guide alone at k = 0.
+};
+
+[[nodiscard]] std::string_view ToString(WarmStartStrategy strategy);
+std::ostream& operator<<(std::ostream& out, WarmStartStrategy strategy);
+
+/// What the guide path says for one step.
+struct GuideSamples {
+  std::vector<Eigen::Vector3d> positions;  ///< p_0..p_N on the guide, N = horizon, p_0 the
+                                           ///< point nearest the current position [m].
+  Eigen::Vector3d reference = Eigen::Vector3d::Zero();  ///< x_f's position when
+                                                        ///< reference_from_guide [m].
+};
+
+/// The guide's samples for step k from state x over `horizon` steps (the
+/// step's horizon, see ClosedLoopSettings::shrink_horizon). Used for the warm
+/// start and, with reference_from_guide, for x_f.
+using GuideSampler = std::function<GuideSamples(const Eigen::VectorXd& x, int k, int horizon)>;
+
+/// Knobs of the closed loop.
+struct ClosedLoopSettings {
+  int max_steps = 50;             ///< Steps before the query gives up. >= 1.
+  double goal_tolerance_m = 1.0;  ///< Reached when |p − p_goal| ≤ this [m]. > 0.
+  WarmStartStrategy warm_start = WarmStartStrategy::kGuide;
+  /// x_f of each step: the goal state with its position replaced by the guide's
+  /// reference point (GuideSamples::reference).
+  bool reference_from_guide = false;
+  /// Paper formulation: compute the big-Ms of each step from the states that
+  /// step can reach (ReachableStateBounds), which is exact and much tighter than
+  /// the spec's state_bounds; false uses spec.state_bounds as given.
+  bool reachable_state_bounds = true;
+  /// With a terminal equality, step k plans over N − k steps instead of N: the
+  /// arrival time of the first plan is kept (shrinking-horizon MPC), so the
+  /// loop executes the optimal N-step transfer (Bellman's principle) and
+  /// arrives at step N. A receding fixed horizon can postpone the arrival for
+  /// ever when x_goal is not an equilibrium of the model (the seed's x_f has
+  /// u = 1 m/s and θ ≠ 0); measured on paper_box it settles 21 m from the goal.
+  /// Ignored with a terminal cost.
+  bool shrink_horizon = true;
+  BnbSettings bnb;  ///< Per step: node and time limits, gap.
+
+  /// std::nullopt if every field is in range; otherwise a message naming the first bad one.
+  [[nodiscard]] std::optional<std::string> Validate() const;
+};
+
+/// How a closed loop ended (the result file's "status").
+enum class ClosedLoopStatus {
+  kNotRun,      ///< Run() has not been called.
+  kReached,     ///< |p − p_goal| ≤ tolerance at the last state.
+  kNotReached,  ///< max_steps ran out first.
+  kInfeasible,  ///< A step's MIQP was proven infeasible; the loop stopped there.
+  kLimit,       ///< A step hit its node or time limit without any feasible point.
+  kError,       ///< A step's relaxation failed or its data were invalid; see message.
+};
+
+[[nodiscard]] std::string_view ToString(ClosedLoopStatus status);
+std::ostream& operator<<(std::ostream& out, ClosedLoopStatus status);
+
+/// One MPC step.
+struct StepReport {
+  int k = 0;
+  Eigen::VectorXd state;  ///< x_k, before the step.
+  Eigen::VectorXd input;  ///< u_0 applied (empty if the step had no solution).
+  BnbStatus status = BnbStatus::kNotSolved;
+  BnbInfo info;                            ///< Nodes, QP solves and iterations, bounds, time.
+  double objective = kInfinity;            ///< J at the returned solution (= info.upper_bound).
+  bool hint_given = false;                 ///< A warm start was passed to the solver.
+  bool incumbent_from_warm_start = false;  ///< The optimum is the warm start's point.
+  std::vector<Eigen::Vector3d> predicted_positions;  ///< p_0..p_N of the returned plan.
+  Eigen::VectorXi delta;  ///< The returned binaries (for the shift warm start).
+};
+
+/// The whole loop.
+struct ClosedLoopResult {
+  ClosedLoopStatus status = ClosedLoopStatus::kNotRun;
+  std::string message;  ///< Why it stopped, for people.
+  std::vector<StepReport> steps;
+  std::vector<Eigen::VectorXd> states;  ///< x_0..x_K (K = steps executed).
+  long long total_nodes = 0;
+  long long total_qp_solves = 0;
+  long long total_qp_iterations = 0;
+  double total_solve_time_s = 0.0;
+};
+
+/// Runs the loop from spec's x0 = x_start toward spec.x_goal.
+/// @param guide may be empty only with WarmStartStrategy::kNone and without
+///        reference_from_guide.
+/// @param on_step, if set, is called after every step (for progress output).
+/// @throws std::invalid_argument for invalid settings or spec (Validate()), an
+///         x_start of the wrong size, or a missing guide.
+[[nodiscard]] ClosedLoopResult RunClosedLoop(
+    const HybridMpcSpec& spec, const Eigen::VectorXd& x_start, const ClosedLoopSettings& settings,
+    const GuideSampler& guide, const std::function<void(const StepReport&)>& on_step = {});
+
+}  // namespace hmpc::mpc

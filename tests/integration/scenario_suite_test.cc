@@ -1,0 +1,93 @@
+// Every scenario of the suite, end to end: guide path -> closed-loop hybrid MPC
+// -> independent verification, cold and warm-started. Node limits only: the
+// solver's time limit is lifted so that nothing depends on the machine's speed.
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "geometry/path_checks.h"
+#include "scenarios/load_scenario.h"
+#include "tools/pipeline.h"
+
+namespace hmpc::tools {
+namespace {
+
+// Step optima of two strategies must agree to this, relative to max(1, |J|).
+constexpr double kObjectiveTolerance = 1e-6;
+
+// What each scenario must end in when it is not "reached" (the README explains each).
+const std::map<std::string, mpc::ClosedLoopStatus> kExpectedStatus = {
+    // ±30° read as radians: the horizon-4 terminal equality cannot be met (PAPER_NOTES.md, 1).
+    {"paper_box_deg", mpc::ClosedLoopStatus::kInfeasible},
+};
+
+std::vector<std::string> SuiteFiles() {
+  std::vector<std::string> names;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(HMPC_SOURCE_DIR) + "/scenarios")) {
+    if (entry.path().extension() == ".yaml") names.push_back(entry.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+class ScenarioSuiteTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsOnlySaveWork) {
+  scenarios::Scenario scenario =
+      scenarios::LoadScenario(std::string(HMPC_SOURCE_DIR) + "/scenarios/" + GetParam() + ".yaml");
+  scenarios::ApplyOverride(&scenario, "time-limit", "1e6");  // node limits decide, not the clock
+  const auto world = MakeWorld(scenario);
+  const planning::GuidePath guide = PlanGuide(scenario, world);
+
+  const LoopOutcome cold = RunLoop(scenario, *world, guide, mpc::WarmStartStrategy::kNone);
+  const LoopOutcome warm = RunLoop(scenario, *world, guide, ToStrategy(scenario.solver.warm_start));
+
+  const auto expected = kExpectedStatus.count(scenario.name) > 0 ? kExpectedStatus.at(scenario.name)
+                                                                 : mpc::ClosedLoopStatus::kReached;
+  EXPECT_EQ(cold.loop.status, expected) << cold.loop.message;
+  EXPECT_EQ(warm.loop.status, expected) << warm.loop.message;
+
+  // The independent check (a slab test, not FCL) of every sample and segment,
+  // against the obstacles inflated by the clearance.
+  std::vector<geometry::Box> boxes;
+  for (const scenarios::Obstacle& obstacle : scenario.obstacles) {
+    boxes.push_back(obstacle.box.Inflated(scenario.mpc.clearance_m));
+  }
+  for (const LoopOutcome* outcome : {&cold, &warm}) {
+    EXPECT_TRUE(outcome->check.IsCollisionFree())
+        << outcome->check.sample_collisions << " sample and " << outcome->check.segment_collisions
+        << " segment collisions (FCL)";
+    if (scenario.mpc.formulation == scenarios::Formulation::kAvoid) {
+      EXPECT_TRUE(geometry::IsPathCollisionFree(outcome->executed, boxes));
+    }
+  }
+
+  ASSERT_EQ(warm.loop.steps.size(), cold.loop.steps.size());
+  for (std::size_t k = 0; k < cold.loop.steps.size(); ++k) {
+    SCOPED_TRACE(testing::Message() << "step " << k);
+    const mpc::StepReport& c = cold.loop.steps[k];
+    const mpc::StepReport& w = warm.loop.steps[k];
+    EXPECT_EQ(c.status, w.status);
+    if (std::isfinite(c.objective)) {
+      EXPECT_NEAR(w.objective, c.objective,
+                  kObjectiveTolerance * std::max(1.0, std::abs(c.objective)));
+    }
+    EXPECT_LE(w.info.nodes_explored, c.info.nodes_explored);
+  }
+  EXPECT_LE(warm.loop.total_nodes, cold.loop.total_nodes);
+}
+
+INSTANTIATE_TEST_SUITE_P(Suite, ScenarioSuiteTest, ::testing::ValuesIn(SuiteFiles()),
+                         [](const testing::TestParamInfo<std::string>& param) {
+                           return param.param;
+                         });
+
+}  // namespace
+}  // namespace hmpc::tools

@@ -1,0 +1,231 @@
+// `hmpc compare`: the same closed loop under several warm-start strategies, with
+// the same guide path, and whether every step's optimum agrees across them.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scenarios/load_scenario.h"
+#include "tools/commands.h"
+#include "tools/outputs.h"
+#include "tools/pipeline.h"
+
+namespace hmpc::tools {
+namespace {
+
+using nlohmann::json;
+
+// Two strategies agree on a step when their optima differ by at most this,
+// relative to max(1, |J|) (the issue's 1e-6 relative).
+constexpr double kAgreementTolerance = 1e-6;
+
+struct CompareOptions {
+  std::string file;
+  std::string strategies = "none,guide,shift,guide+shift";
+  std::string out;
+  std::vector<std::pair<std::string, std::string>> override_values;
+};
+
+struct StrategyRun {
+  mpc::WarmStartStrategy strategy;
+  LoopOutcome outcome;
+};
+
+std::optional<mpc::WarmStartStrategy> ParseStrategy(const std::string& name) {
+  for (const mpc::WarmStartStrategy s :
+       {mpc::WarmStartStrategy::kNone, mpc::WarmStartStrategy::kGuide,
+        mpc::WarmStartStrategy::kShift, mpc::WarmStartStrategy::kGuideAndShift}) {
+    if (mpc::ToString(s) == name) return s;
+  }
+  return std::nullopt;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double Max(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+}
+
+json Finite(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
+
+// Empty if every step's objective agrees with the first strategy's; else the first disagreement.
+std::string FindDisagreement(const std::vector<StrategyRun>& runs) {
+  const std::vector<mpc::StepReport>& reference = runs.front().outcome.loop.steps;
+  for (const StrategyRun& run : runs) {
+    const std::vector<mpc::StepReport>& steps = run.outcome.loop.steps;
+    std::ostringstream message;
+    if (steps.size() != reference.size()) {
+      message << mpc::ToString(run.strategy) << " ran " << steps.size() << " steps, "
+              << mpc::ToString(runs.front().strategy) << " " << reference.size();
+      return message.str();
+    }
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      const double a = reference[k].objective;
+      const double b = steps[k].objective;
+      const bool both_infinite = !std::isfinite(a) && !std::isfinite(b);
+      if (!both_infinite &&
+          !(std::abs(a - b) <= kAgreementTolerance * std::max(1.0, std::abs(a)))) {
+        message.precision(12);
+        message << "step " << k << ": " << mpc::ToString(run.strategy) << " J = " << b << ", "
+                << mpc::ToString(runs.front().strategy) << " J = " << a;
+        return message.str();
+      }
+    }
+  }
+  return "";
+}
+
+int RunCompare(const CompareOptions& options) {
+  scenarios::Scenario scenario;
+  std::vector<mpc::WarmStartStrategy> strategies;
+  try {
+    scenario = scenarios::LoadScenario(options.file);
+    scenarios::ApplyOverrides(&scenario, options.override_values);
+  } catch (const scenarios::ScenarioError& e) {
+    std::cerr << "hmpc compare: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  std::stringstream names(options.strategies);
+  for (std::string name; std::getline(names, name, ',');) {
+    const std::optional<mpc::WarmStartStrategy> s = ParseStrategy(name);
+    if (!s) {
+      std::cerr << "hmpc compare: --strategies: unknown strategy \"" << name
+                << "\"; must be none, guide, shift or guide+shift\n";
+      return kExitBadInput;
+    }
+    strategies.push_back(*s);
+  }
+  if (strategies.empty()) {
+    std::cerr << "hmpc compare: --strategies: must name at least one strategy\n";
+    return kExitBadInput;
+  }
+  if (!options.out.empty()) {
+    if (std::optional<std::string> error = CheckWritable(options.out)) {
+      std::cerr << "hmpc compare: " << *error << "\n";
+      return kExitBadInput;
+    }
+  }
+
+  const auto world = MakeWorld(scenario);
+  const planning::GuidePath guide = PlanGuide(scenario, world);
+  std::vector<StrategyRun> runs;
+  for (const mpc::WarmStartStrategy strategy : strategies) {
+    runs.push_back({strategy, RunLoop(scenario, *world, guide, strategy)});
+  }
+  const std::string disagreement = FindDisagreement(runs);
+
+  std::printf("%s (%s, horizon %d, guide: %s %s, %.1f ms)\n", scenario.name.c_str(),
+              std::string(scenarios::ToString(scenario.mpc.formulation)).c_str(),
+              scenario.mpc.horizon,
+              std::string(scenarios::ToString(scenario.planner.algorithm)).c_str(),
+              std::string(planning::ToString(guide.status)).c_str(), 1e3 * guide.time_s);
+  std::printf("%-12s %-12s %5s | %8s %6s %6s %6s | %8s %6s %6s %6s | %9s %9s | %11s | %s\n",
+              "strategy", "status", "steps", "nodes", "first", "median", "max", "QPs", "first",
+              "median", "max", "t med ms", "t max ms", "1st+guide", "all optimal");
+  json strategies_json = json::array();
+  for (const StrategyRun& run : runs) {
+    const mpc::ClosedLoopResult& loop = run.outcome.loop;
+    std::vector<double> nodes, qps, times_ms;
+    json steps = json::array();
+    bool all_optimal = !loop.steps.empty();
+    for (const mpc::StepReport& step : loop.steps) {
+      nodes.push_back(step.info.nodes_explored);
+      qps.push_back(step.info.qp_solves);
+      times_ms.push_back(1e3 * step.info.solve_time_s);
+      all_optimal = all_optimal && step.status == mpc::BnbStatus::kOptimal;
+      steps.push_back({{"k", step.k},
+                       {"objective", Finite(step.objective)},
+                       {"status", std::string(mpc::ToString(step.status))},
+                       {"nodes", step.info.nodes_explored},
+                       {"qp_solves", step.info.qp_solves},
+                       {"solve_time_ms", 1e3 * step.info.solve_time_s}});
+    }
+    const double first_ms = times_ms.empty() ? 0.0 : times_ms.front();
+    const double guide_ms = run.strategy == mpc::WarmStartStrategy::kNone ||
+                                    run.strategy == mpc::WarmStartStrategy::kShift
+                                ? 0.0
+                                : 1e3 * guide.time_s;
+    std::printf(
+        "%-12s %-12s %5zu | %8lld %6.0f %6.0f %6.0f | %8lld %6.0f %6.0f %6.0f | %9.3f %9.3f | "
+        "%11.3f | %s\n",
+        std::string(mpc::ToString(run.strategy)).c_str(),
+        std::string(mpc::ToString(loop.status)).c_str(), loop.steps.size(), loop.total_nodes,
+        nodes.empty() ? 0.0 : nodes.front(), Median(nodes), Max(nodes), loop.total_qp_solves,
+        qps.empty() ? 0.0 : qps.front(), Median(qps), Max(qps), Median(times_ms), Max(times_ms),
+        first_ms + guide_ms, all_optimal ? "yes" : "no");
+    strategies_json.push_back({{"name", std::string(mpc::ToString(run.strategy))},
+                               {"status", std::string(mpc::ToString(loop.status))},
+                               {"all_optimal", all_optimal},
+                               {"steps", std::move(steps)},
+                               {"guide_time_ms", guide_ms},
+                               {"totals",
+                                {{"nodes", loop.total_nodes},
+                                 {"qp_solves", loop.total_qp_solves},
+                                 {"solve_time_ms", 1e3 * loop.total_solve_time_s}}}});
+  }
+  const json result = {{"scenario", scenario.name},
+                       {"objectives_agree", disagreement.empty()},
+                       {"strategies", std::move(strategies_json)}};
+  if (!options.out.empty()) {
+    try {
+      WriteFileAtomically(options.out, result.dump(1) + "\n");
+    } catch (const std::runtime_error& e) {
+      std::cerr << "hmpc compare: " << e.what() << "\n";
+      return kExitFailed;
+    }
+  }
+  if (!disagreement.empty()) {
+    std::printf("objectives: DISAGREE (%s)\n", disagreement.c_str());
+    std::cerr << "hmpc compare: the strategies' optima disagree: " << disagreement << "\n";
+    return kExitFailed;
+  }
+  std::printf("objectives: every step agrees across strategies (to %g relative)\n",
+              kAgreementTolerance);
+  return kExitOk;
+}
+
+}  // namespace
+
+void RegisterCompareCommand(CLI::App& app, CommandRun* run) {
+  CLI::App* cmd = app.add_subcommand(
+      "compare", "Run one scenario under several warm-start strategies and compare the work");
+  auto options = std::make_shared<CompareOptions>();
+  cmd->add_option("file", options->file, "Scenario YAML file")->required();
+  cmd->add_option("--strategies", options->strategies,
+                  "Comma-separated: none, guide, shift, guide+shift")
+      ->capture_default_str();
+  cmd->add_option("--out", options->out, "Write the comparison JSON here");
+  auto values = std::make_shared<std::vector<std::string>>(scenarios::OverridableKeys().size());
+  for (std::size_t i = 0; i < scenarios::OverridableKeys().size(); ++i) {
+    const scenarios::OverridableKey& key = scenarios::OverridableKeys()[i];
+    if (key.option == "warm-start") continue;  // the strategies are the point of compare
+    cmd->add_option("--" + key.option, (*values)[i], key.help)->group("Scenario overrides");
+  }
+  cmd->callback([run, options, values, cmd] {
+    for (std::size_t i = 0; i < values->size(); ++i) {
+      const std::string& option = scenarios::OverridableKeys()[i].option;
+      if (option != "warm-start" && cmd->count("--" + option) > 0) {
+        options->override_values.emplace_back(option, (*values)[i]);
+      }
+    }
+    *run = [options] {
+      return RunCompare(*options);
+    };
+  });
+}
+
+}  // namespace hmpc::tools

@@ -1,0 +1,176 @@
+#include "tools/outputs.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <unistd.h>
+
+namespace hmpc::tools {
+namespace {
+
+using nlohmann::json;
+
+json Number(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
+
+json Vector(const Eigen::VectorXd& v) {
+  json out = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) out.push_back(Number(v[i]));
+  return out;
+}
+
+json Points(const std::vector<Eigen::Vector3d>& points) {
+  json out = json::array();
+  for (const Eigen::Vector3d& p : points) out.push_back(Vector(p));
+  return out;
+}
+
+}  // namespace
+
+json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& guide,
+                const LoopOutcome& outcome, mpc::WarmStartStrategy warm_start) {
+  const mpc::ClosedLoopResult& loop = outcome.loop;
+  json result;
+  result["scenario"] = scenario.name;
+  result["status"] = std::string(mpc::ToString(loop.status));
+  result["message"] = loop.message;
+  result["config"] = json::parse(scenarios::ToJson(scenario, -1));
+  result["guide"] = {{"planner", std::string(scenarios::ToString(scenario.planner.algorithm))},
+                     {"solved", planning::HasSolution(guide.status)},
+                     {"status", std::string(planning::ToString(guide.status))},
+                     {"time_ms", 1e3 * guide.time_s},
+                     {"length", guide.length_m},
+                     {"waypoints", Points(guide.waypoints)}};
+  json steps = json::array();
+  for (const mpc::StepReport& step : loop.steps) {
+    steps.push_back({{"k", step.k},
+                     {"state", Vector(step.state)},
+                     {"input", Vector(step.input)},
+                     {"objective", Number(step.objective)},
+                     {"bound", Number(step.info.lower_bound)},
+                     {"gap", Number(step.info.gap)},
+                     {"status", std::string(mpc::ToString(step.status))},
+                     {"nodes", step.info.nodes_explored},
+                     {"qp_solves", step.info.qp_solves},
+                     {"qp_iterations", step.info.qp_iterations},
+                     {"solve_time_ms", 1e3 * step.info.solve_time_s},
+                     {"warm_start", std::string(mpc::ToString(warm_start))},
+                     {"incumbent_from_warm_start", step.incumbent_from_warm_start},
+                     {"predicted_positions", Points(step.predicted_positions)}});
+  }
+  result["steps"] = std::move(steps);
+  json trajectory = json::array();
+  for (std::size_t k = 0; k < outcome.executed.size(); ++k) {
+    const Eigen::Vector3d& p = outcome.executed[k];
+    trajectory.push_back({static_cast<double>(k) * scenario.sample_time_s, Number(p.x()),
+                          Number(p.y()), Number(p.z())});
+  }
+  result["trajectory"] = std::move(trajectory);
+  const geometry::TrajectoryCheck& check = outcome.check;
+  result["verification"] = {{"sample_collisions", check.sample_collisions},
+                            {"segment_collisions", check.segment_collisions},
+                            {"outside_workspace_samples", check.outside_workspace_samples},
+                            {"min_clearance", Number(check.min_clearance)},
+                            {"min_segment_clearance", Number(check.min_segment_clearance)}};
+  result["totals"] = {{"steps", loop.steps.size()},
+                      {"nodes", loop.total_nodes},
+                      {"qp_solves", loop.total_qp_solves},
+                      {"qp_iterations", loop.total_qp_iterations},
+                      {"solve_time_ms", 1e3 * loop.total_solve_time_s}};
+  return result;
+}
+
+std::string TrajectoryCsv(const scenarios::Scenario& scenario, const LoopOutcome& outcome) {
+  std::ostringstream csv;
+  csv.precision(10);
+  csv << "t,x,y,z";
+  for (const std::string& name : scenario.model.state_names) csv << ",state_" << name;
+  for (const std::string& name : scenario.model.input_names) csv << ",input_" << name;
+  csv << "\n";
+  const std::vector<Eigen::VectorXd>& states = outcome.loop.states;
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    const Eigen::Vector3d& p = outcome.executed[k];
+    csv << static_cast<double>(k) * scenario.sample_time_s << "," << p.x() << "," << p.y() << ","
+        << p.z();
+    for (Eigen::Index i = 0; i < states[k].size(); ++i) csv << "," << states[k][i];
+    const bool has_input = k < outcome.loop.steps.size() && outcome.loop.steps[k].input.size() > 0;
+    for (int i = 0; i < scenario.model.num_inputs(); ++i) {
+      csv << ",";
+      if (has_input) csv << outcome.loop.steps[k].input[i];
+    }
+    csv << "\n";
+  }
+  return csv.str();
+}
+
+PlotData MakePlotData(const scenarios::Scenario& scenario, const planning::GuidePath& guide,
+                      const LoopOutcome& outcome) {
+  PlotData data;
+  std::ostringstream title;
+  title << scenario.name << ": " << mpc::ToString(outcome.loop.status) << " in "
+        << outcome.loop.steps.size() << " steps, "
+        << (outcome.check.IsCollisionFree() ? "collision-free" : "COLLISIONS");
+  data.title = title.str();
+  for (const scenarios::Obstacle& obstacle : scenario.obstacles) {
+    data.obstacles.push_back(obstacle.box);
+    if (scenario.mpc.clearance_m > 0.0) {
+      data.inflated.push_back(obstacle.box.Inflated(scenario.mpc.clearance_m));
+    }
+  }
+  data.guide = guide.waypoints;
+  data.executed = outcome.executed;
+  for (const mpc::StepReport& step : outcome.loop.steps) {
+    if (!step.predicted_positions.empty()) data.predicted.push_back(step.predicted_positions);
+    if (step.input.size() > 0) data.inputs.push_back(step.input);
+  }
+  data.start = scenario.start.p_W;
+  data.goal = scenario.goal.p_W;
+  data.sample_time_s = scenario.sample_time_s;
+  data.input_names = scenario.model.input_names;
+  data.input_lower = scenario.input.lower;
+  data.input_upper = scenario.input.upper;
+  return data;
+}
+
+std::optional<std::string> CheckWritable(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path file(path);
+  if (file.filename().empty()) return path + ": is a directory, not a file name";
+  std::error_code error;
+  const fs::path directory = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  if (!fs::is_directory(directory, error)) {
+    return path + ": directory " + directory.string() + " does not exist";
+  }
+  if (fs::is_directory(file, error)) return path + ": is a directory";
+  if (access(directory.c_str(), W_OK) != 0) {
+    return path + ": directory " + directory.string() + " is not writable";
+  }
+  return std::nullopt;
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& content) {
+  const std::string temporary = path + ".tmp" + std::to_string(getpid());
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << content;
+    out.flush();
+    if (!out) {
+      std::remove(temporary.c_str());
+      throw std::runtime_error(path + ": cannot be written (" + std::strerror(errno) + ")");
+    }
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    const std::string reason = std::strerror(errno);
+    std::remove(temporary.c_str());
+    throw std::runtime_error(path + ": cannot be written (" + reason + ")");
+  }
+}
+
+}  // namespace hmpc::tools

@@ -1,0 +1,45 @@
+#pragma once
+
+/// @file
+/// The files `hmpc plan` writes: the result JSON of SCENARIO_FORMAT.md, the
+/// trajectory CSV and the SVG plot, each written whole or not at all.
+
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "planning/guide_path.h"
+#include "scenarios/load_scenario.h"
+#include "scenarios/scenario.h"
+#include "tools/pipeline.h"
+#include "tools/svg_plot.h"
+
+namespace hmpc::tools {
+
+/// The result file's object (SCENARIO_FORMAT.md, "Result file"). Non-finite
+/// numbers (no objective, no bound) are written as null.
+[[nodiscard]] nlohmann::json ResultJson(const scenarios::Scenario& scenario,
+                                        const planning::GuidePath& guide,
+                                        const LoopOutcome& outcome,
+                                        mpc::WarmStartStrategy warm_start);
+
+/// One row per executed state: t, x, y, z, every state by name, then the input
+/// applied from that state on (empty in the last row).
+[[nodiscard]] std::string TrajectoryCsv(const scenarios::Scenario& scenario,
+                                        const LoopOutcome& outcome);
+
+/// What the SVG shows for this query.
+[[nodiscard]] PlotData MakePlotData(const scenarios::Scenario& scenario,
+                                    const planning::GuidePath& guide, const LoopOutcome& outcome);
+
+/// std::nullopt if a file can be created at `path` (its directory exists and
+/// is writable); otherwise why not. Checked before any work starts.
+[[nodiscard]] std::optional<std::string> CheckWritable(const std::string& path);
+
+/// Writes `content` to a temporary file next to `path` and renames it over
+/// `path`, so that a reader never sees half a file.
+/// @throws std::runtime_error naming the path if it cannot be written.
+void WriteFileAtomically(const std::string& path, const std::string& content);
+
+}  // namespace hmpc::tools

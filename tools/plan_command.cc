@@ -1,0 +1,149 @@
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mpc/model.h"
+#include "scenarios/load_scenario.h"
+#include "tools/commands.h"
+#include "tools/outputs.h"
+#include "tools/pipeline.h"
+
+#include <unistd.h>
+
+namespace hmpc::tools {
+namespace {
+
+struct PlanOptions {
+  std::string file;
+  std::string out;
+  std::string csv;
+  std::string svg;
+  bool quiet = false;
+  std::vector<std::pair<std::string, std::string>> override_values;  // option, value
+};
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+void PrintSummary(const scenarios::Scenario& scenario, const planning::GuidePath& guide,
+                  const LoopOutcome& outcome) {
+  const mpc::ClosedLoopResult& loop = outcome.loop;
+  std::vector<double> nodes, qp_solves, times_ms;
+  for (const mpc::StepReport& step : loop.steps) {
+    nodes.push_back(step.info.nodes_explored);
+    qp_solves.push_back(step.info.qp_solves);
+    times_ms.push_back(1e3 * step.info.solve_time_s);
+  }
+  auto max = [](const std::vector<double>& v) {
+    return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+  };
+  std::printf("%s: %s: %s\n", scenario.name.c_str(),
+              std::string(mpc::ToString(loop.status)).c_str(), loop.message.c_str());
+  std::printf("guide: %s %s, %zu waypoints, %.1f m, %.1f ms\n",
+              std::string(scenarios::ToString(scenario.planner.algorithm)).c_str(),
+              std::string(planning::ToString(guide.status)).c_str(), guide.waypoints.size(),
+              guide.length_m, 1e3 * guide.time_s);
+  std::printf(
+      "mpc: %zu steps; nodes %lld (per step median %.0f, max %.0f); QP solves %lld (median %.0f, "
+      "max %.0f); solve time %.2f ms (per step median %.3f ms, max %.3f ms)\n",
+      loop.steps.size(), loop.total_nodes, Median(nodes), max(nodes), loop.total_qp_solves,
+      Median(qp_solves), max(qp_solves), 1e3 * loop.total_solve_time_s, Median(times_ms),
+      max(times_ms));
+  std::printf(
+      "verification: %d sample collisions, %d segment collisions, %d samples outside the "
+      "workspace, min clearance %.3f m\n",
+      outcome.check.sample_collisions, outcome.check.segment_collisions,
+      outcome.check.outside_workspace_samples, outcome.check.min_clearance);
+}
+
+int RunPlan(const PlanOptions& options) {
+  scenarios::Scenario scenario;
+  try {
+    scenario = scenarios::LoadScenario(options.file);
+    scenarios::ApplyOverrides(&scenario, options.override_values);
+  } catch (const scenarios::ScenarioError& e) {
+    std::cerr << "hmpc plan: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  for (const std::string* path : {&options.out, &options.csv, &options.svg}) {
+    if (path->empty()) continue;
+    if (std::optional<std::string> error = CheckWritable(*path)) {
+      std::cerr << "hmpc plan: " << *error << "\n";
+      return kExitBadInput;
+    }
+  }
+
+  const auto world = MakeWorld(scenario);
+  const planning::GuidePath guide = PlanGuide(scenario, world);
+  const bool progress = !options.quiet && isatty(STDERR_FILENO) != 0;
+  const Eigen::Vector3d p_goal = scenario.goal.p_W;
+  const Eigen::MatrixXd C = scenario.model.C;
+  auto on_step = [&](const mpc::StepReport& step) {
+    if (!progress) return;
+    std::fprintf(stderr,
+                 "step %3d: %-10s J = %-12.6g nodes %5d  QP solves %5d  %8.3f ms  %.2f m to go\n",
+                 step.k, std::string(mpc::ToString(step.status)).c_str(), step.objective,
+                 step.info.nodes_explored, step.info.qp_solves, 1e3 * step.info.solve_time_s,
+                 (C * step.state - p_goal).norm());
+  };
+  const mpc::WarmStartStrategy strategy = ToStrategy(scenario.solver.warm_start);
+  const LoopOutcome outcome = RunLoop(scenario, *world, guide, strategy, on_step);
+
+  try {
+    if (!options.out.empty()) {
+      WriteFileAtomically(options.out,
+                          ResultJson(scenario, guide, outcome, strategy).dump(1) + "\n");
+    }
+    if (!options.csv.empty()) WriteFileAtomically(options.csv, TrajectoryCsv(scenario, outcome));
+    if (!options.svg.empty()) {
+      WriteFileAtomically(options.svg, RenderSvg(MakePlotData(scenario, guide, outcome)));
+    }
+  } catch (const std::runtime_error& e) {
+    std::cerr << "hmpc plan: " << e.what() << "\n";
+    return kExitFailed;
+  }
+  PrintSummary(scenario, guide, outcome);
+  const bool success =
+      outcome.loop.status == mpc::ClosedLoopStatus::kReached && outcome.check.IsCollisionFree();
+  if (outcome.loop.status == mpc::ClosedLoopStatus::kReached && !outcome.check.IsCollisionFree()) {
+    std::cerr << "hmpc plan: the goal was reached but the trajectory collides\n";
+  }
+  return success ? kExitOk : kExitFailed;
+}
+
+}  // namespace
+
+void RegisterPlanCommand(CLI::App& app, CommandRun* run) {
+  CLI::App* cmd = app.add_subcommand(
+      "plan", "Plan one scenario: guide path, closed-loop hybrid MPC, independent verification");
+  auto options = std::make_shared<PlanOptions>();
+  cmd->add_option("file", options->file, "Scenario YAML file")->required();
+  cmd->add_option("--out", options->out, "Write the result JSON here");
+  cmd->add_option("--csv", options->csv, "Write the executed trajectory as CSV here");
+  cmd->add_option("--svg", options->svg, "Write a plot (top and side views, inputs) here");
+  cmd->add_flag("--quiet", options->quiet, "No progress lines on stderr");
+  auto values = std::make_shared<std::vector<std::string>>(scenarios::OverridableKeys().size());
+  for (std::size_t i = 0; i < scenarios::OverridableKeys().size(); ++i) {
+    const scenarios::OverridableKey& key = scenarios::OverridableKeys()[i];
+    cmd->add_option("--" + key.option, (*values)[i], key.help)->group("Scenario overrides");
+  }
+  cmd->callback([run, options, values, cmd] {
+    for (std::size_t i = 0; i < values->size(); ++i) {
+      const std::string& option = scenarios::OverridableKeys()[i].option;
+      if (cmd->count("--" + option) > 0)
+        options->override_values.emplace_back(option, (*values)[i]);
+    }
+    *run = [options] {
+      return RunPlan(*options);
+    };
+  });
+}
+
+}  // namespace hmpc::tools

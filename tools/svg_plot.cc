@@ -1,0 +1,296 @@
+#include "tools/svg_plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+namespace hmpc::tools {
+namespace {
+
+constexpr double kWidth = 1200;
+constexpr double kHeight = 980;
+constexpr const char* kGuideColor = "#2b8a3e";
+constexpr const char* kExecutedColor = "#1864ab";
+constexpr const char* kPredictedColor = "#f08c00";
+constexpr const char* kBoxColor = "#868e96";
+
+std::string Number(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.2f", v);
+  return buffer;
+}
+
+// A "nice" tick step for a range: 1, 2 or 5 times a power of ten, about 6 ticks.
+double TickStep(double range) {
+  const double raw = range / 6.0;
+  const double power = std::pow(10.0, std::floor(std::log10(raw)));
+  for (const double m : {1.0, 2.0, 5.0}) {
+    if (raw <= m * power) return m * power;
+  }
+  return 10.0 * power;
+}
+
+std::string Escape(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// Maps data coordinates (a, b) to a panel's pixels.
+class Panel {
+ public:
+  Panel(double left, double top, double width, double height, double a_min, double a_max,
+        double b_min, double b_max, bool equal_aspect)
+      : left_(left), top_(top), width_(width), height_(height) {
+    if (equal_aspect) {
+      // Same scale on both axes, so that boxes and turns look as they are.
+      const double scale = std::min(width / (a_max - a_min), height / (b_max - b_min));
+      const double a_mid = 0.5 * (a_min + a_max);
+      const double b_mid = 0.5 * (b_min + b_max);
+      a_min = a_mid - 0.5 * width / scale;
+      a_max = a_mid + 0.5 * width / scale;
+      b_min = b_mid - 0.5 * height / scale;
+      b_max = b_mid + 0.5 * height / scale;
+    }
+    a_min_ = a_min;
+    a_max_ = a_max;
+    b_min_ = b_min;
+    b_max_ = b_max;
+  }
+
+  double X(double a) const { return left_ + (a - a_min_) / (a_max_ - a_min_) * width_; }
+  double Y(double b) const { return top_ + height_ - (b - b_min_) / (b_max_ - b_min_) * height_; }
+
+  void Frame(std::ostringstream& svg, const std::string& title, const std::string& a_label,
+             const std::string& b_label) const {
+    svg << "<rect x='" << left_ << "' y='" << top_ << "' width='" << width_ << "' height='"
+        << height_ << "' fill='white' stroke='#343a40'/>\n";
+    const double a_step = TickStep(a_max_ - a_min_);
+    for (double a = std::ceil(a_min_ / a_step) * a_step; a <= a_max_; a += a_step) {
+      svg << "<line x1='" << Number(X(a)) << "' y1='" << top_ << "' x2='" << Number(X(a))
+          << "' y2='" << top_ + height_ << "' stroke='#e9ecef'/>\n"
+          << "<text x='" << Number(X(a)) << "' y='" << top_ + height_ + 14
+          << "' font-size='11' text-anchor='middle'>"
+          << Number(std::abs(a) < 1e-9 * a_step ? 0.0 : a) << "</text>\n";
+    }
+    const double b_step = TickStep(b_max_ - b_min_);
+    for (double b = std::ceil(b_min_ / b_step) * b_step; b <= b_max_; b += b_step) {
+      svg << "<line x1='" << left_ << "' y1='" << Number(Y(b)) << "' x2='" << left_ + width_
+          << "' y2='" << Number(Y(b)) << "' stroke='#e9ecef'/>\n"
+          << "<text x='" << left_ - 4 << "' y='" << Number(Y(b) + 4)
+          << "' font-size='11' text-anchor='end'>" << Number(std::abs(b) < 1e-9 * b_step ? 0.0 : b)
+          << "</text>\n";
+    }
+    svg << "<text x='" << left_ + width_ / 2 << "' y='" << top_ - 8
+        << "' font-size='14' font-weight='bold' text-anchor='middle'>" << Escape(title)
+        << "</text>\n"
+        << "<text x='" << left_ + width_ / 2 << "' y='" << top_ + height_ + 30
+        << "' font-size='12' text-anchor='middle'>" << Escape(a_label) << "</text>\n"
+        << "<text x='" << left_ - 42 << "' y='" << top_ + height_ / 2
+        << "' font-size='12' text-anchor='middle' transform='rotate(-90 " << left_ - 42 << " "
+        << top_ + height_ / 2 << ")'>" << Escape(b_label) << "</text>\n";
+  }
+
+  void Polyline(std::ostringstream& svg, const std::vector<Eigen::Vector2d>& points,
+                const std::string& style) const {
+    if (points.empty()) return;
+    svg << "<polyline fill='none' " << style << " points='";
+    for (const Eigen::Vector2d& p : points)
+      svg << Number(X(p.x())) << "," << Number(Y(p.y())) << " ";
+    svg << "'/>\n";
+  }
+
+  void Dots(std::ostringstream& svg, const std::vector<Eigen::Vector2d>& points, double radius,
+            const std::string& color) const {
+    for (const Eigen::Vector2d& p : points) {
+      svg << "<circle cx='" << Number(X(p.x())) << "' cy='" << Number(Y(p.y())) << "' r='" << radius
+          << "' fill='" << color << "'/>\n";
+    }
+  }
+
+  void Rect(std::ostringstream& svg, double a0, double b0, double a1, double b1,
+            const std::string& style) const {
+    svg << "<rect x='" << Number(X(a0)) << "' y='" << Number(Y(b1)) << "' width='"
+        << Number(X(a1) - X(a0)) << "' height='" << Number(Y(b0) - Y(b1)) << "' " << style
+        << "/>\n";
+  }
+
+  void ClipStart(std::ostringstream& svg, const std::string& id) const {
+    svg << "<clipPath id='" << id << "'><rect x='" << left_ << "' y='" << top_ << "' width='"
+        << width_ << "' height='" << height_ << "'/></clipPath>\n<g clip-path='url(#" << id
+        << ")'>\n";
+  }
+
+ private:
+  double left_, top_, width_, height_;
+  double a_min_ = 0, a_max_ = 1, b_min_ = 0, b_max_ = 1;
+};
+
+std::vector<Eigen::Vector2d> Project(const std::vector<Eigen::Vector3d>& points, int a, int b) {
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(points.size());
+  for (const Eigen::Vector3d& p : points) out.emplace_back(p[a], p[b]);
+  return out;
+}
+
+// One geometric view (axes a, b of the world frame).
+void DrawView(std::ostringstream& svg, const PlotData& data, const Panel& panel, int a, int b,
+              const std::string& id) {
+  panel.ClipStart(svg, id);
+  for (const geometry::Box& box : data.inflated) {
+    panel.Rect(svg, box.min_W[a], box.min_W[b], box.max_W[a], box.max_W[b],
+               "fill='none' stroke='#adb5bd' stroke-dasharray='4 3'");
+  }
+  for (const geometry::Box& box : data.obstacles) {
+    panel.Rect(svg, box.min_W[a], box.min_W[b], box.max_W[a], box.max_W[b],
+               std::string("fill='") + kBoxColor + "' fill-opacity='0.45' stroke='#495057'");
+  }
+  for (const std::vector<Eigen::Vector3d>& plan : data.predicted) {
+    panel.Polyline(svg, Project(plan, a, b),
+                   std::string("stroke='") + kPredictedColor +
+                       "' stroke-width='1' stroke-opacity='0.55' stroke-dasharray='3 2'");
+  }
+  panel.Polyline(svg, Project(data.guide, a, b),
+                 std::string("stroke='") + kGuideColor + "' stroke-width='2'");
+  panel.Dots(svg, Project(data.guide, a, b), 2.5, kGuideColor);
+  panel.Polyline(svg, Project(data.executed, a, b),
+                 std::string("stroke='") + kExecutedColor + "' stroke-width='2.5'");
+  panel.Dots(svg, Project(data.executed, a, b), 3, kExecutedColor);
+  panel.Dots(svg, {Eigen::Vector2d(data.start[a], data.start[b])}, 6, "#212529");
+  panel.Dots(svg, {Eigen::Vector2d(data.goal[a], data.goal[b])}, 6, "#c92a2a");
+  svg << "</g>\n";
+}
+
+}  // namespace
+
+std::string RenderSvg(const PlotData& data) {
+  // The views show what matters: the start, the goal, the boxes and the paths,
+  // not the (often huge) workspace.
+  Eigen::Vector3d lo = data.start.cwiseMin(data.goal);
+  Eigen::Vector3d hi = data.start.cwiseMax(data.goal);
+  auto grow = [&](const Eigen::Vector3d& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  };
+  for (const geometry::Box& box : data.obstacles) {
+    grow(box.min_W);
+    grow(box.max_W);
+  }
+  for (const Eigen::Vector3d& p : data.guide) grow(p);
+  for (const Eigen::Vector3d& p : data.executed) grow(p);
+  for (const auto& plan : data.predicted) {
+    for (const Eigen::Vector3d& p : plan) grow(p);
+  }
+  const Eigen::Vector3d pad = ((hi - lo) * 0.06).cwiseMax(Eigen::Vector3d::Constant(1.0));
+  lo -= pad;
+  hi += pad;
+
+  std::ostringstream svg;
+  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kWidth << "' height='" << kHeight
+      << "' viewBox='0 0 " << kWidth << " " << kHeight
+      << "' font-family='Helvetica, Arial, sans-serif'>\n"
+      << "<rect width='100%' height='100%' fill='#f8f9fa'/>\n"
+      << "<text x='" << kWidth / 2 << "' y='26' font-size='18' font-weight='bold' "
+      << "text-anchor='middle'>" << Escape(data.title) << "</text>\n";
+
+  const Panel top(70, 70, 500, 420, lo.x(), hi.x(), lo.y(), hi.y(), true);
+  top.Frame(svg, "Top view (x-y)", "x [m]", "y [m]");
+  DrawView(svg, data, top, 0, 1, "top");
+  const Panel side(670, 70, 500, 420, lo.x(), hi.x(), lo.z(), hi.z(), true);
+  side.Frame(svg, "Side view (x-z)", "x [m]", "z [m]");
+  DrawView(svg, data, side, 0, 2, "side");
+
+  // Legend.
+  const double ly = 540;
+  const struct {
+    const char* label;
+    const char* color;
+    const char* dash;
+  } entries[] = {{"executed trajectory", kExecutedColor, ""},
+                 {"guide path (OMPL)", kGuideColor, ""},
+                 {"predicted plans", kPredictedColor, "3 2"},
+                 {"obstacle", kBoxColor, ""}};
+  double lx = 80;
+  for (const auto& e : entries) {
+    svg << "<line x1='" << lx << "' y1='" << ly << "' x2='" << lx + 28 << "' y2='" << ly
+        << "' stroke='" << e.color << "' stroke-width='"
+        << (std::string(e.label) == "obstacle" ? 8 : 2.5) << "' stroke-dasharray='" << e.dash
+        << "'/>\n<text x='" << lx + 34 << "' y='" << ly + 4 << "' font-size='12'>" << e.label
+        << "</text>\n";
+    lx += 190;
+  }
+  svg << "<circle cx='" << lx + 6 << "' cy='" << ly << "' r='6' fill='#212529'/><text x='"
+      << lx + 16 << "' y='" << ly + 4 << "' font-size='12'>start</text>\n"
+      << "<circle cx='" << lx + 76 << "' cy='" << ly << "' r='6' fill='#c92a2a'/><text x='"
+      << lx + 86 << "' y='" << ly + 4 << "' font-size='12'>goal</text>\n";
+
+  // The inputs over time, as held by the zero-order hold, with their limits.
+  const int num_inputs = static_cast<int>(data.input_names.size());
+  const double panel_width = (kWidth - 100 - 60 * (num_inputs - 1)) / std::max(1, num_inputs);
+  const double steps = std::max<double>(1.0, static_cast<double>(data.inputs.size()));
+  for (int i = 0; i < num_inputs; ++i) {
+    double u_lo = data.input_lower.size() > i ? data.input_lower[i] : -1.0;
+    double u_hi = data.input_upper.size() > i ? data.input_upper[i] : 1.0;
+    double v_lo = std::numeric_limits<double>::infinity();
+    double v_hi = -v_lo;
+    for (const Eigen::VectorXd& u : data.inputs) {
+      v_lo = std::min(v_lo, u[i]);
+      v_hi = std::max(v_hi, u[i]);
+    }
+    // Show the limits when they are near the signal; otherwise mark them on the frame only.
+    double b_lo = std::isfinite(v_lo) ? v_lo : u_lo;
+    double b_hi = std::isfinite(v_hi) ? v_hi : u_hi;
+    const bool show_limits = (u_hi - u_lo) <= 4.0 * std::max(1e-9, b_hi - b_lo);
+    if (show_limits) {
+      b_lo = std::min(b_lo, u_lo);
+      b_hi = std::max(b_hi, u_hi);
+    }
+    const double span = std::max(1e-6, b_hi - b_lo);
+    b_lo -= 0.08 * span;
+    b_hi += 0.08 * span;
+    const double left = 80 + i * (panel_width + 60);
+    const Panel panel(left, 620, panel_width, 290, 0.0, steps * data.sample_time_s, b_lo, b_hi,
+                      false);
+    const std::string name = i < num_inputs ? data.input_names[i] : "u";
+    panel.Frame(svg, name, "t [s]", "input [model units]");
+    std::vector<Eigen::Vector2d> stairs;
+    for (std::size_t k = 0; k < data.inputs.size(); ++k) {
+      const double t = static_cast<double>(k) * data.sample_time_s;
+      stairs.emplace_back(t, data.inputs[k][i]);
+      stairs.emplace_back(t + data.sample_time_s, data.inputs[k][i]);
+    }
+    panel.Polyline(svg, stairs, std::string("stroke='") + kExecutedColor + "' stroke-width='2'");
+    if (show_limits) {
+      for (const double limit : {u_lo, u_hi}) {
+        panel.Polyline(svg, {{0.0, limit}, {steps * data.sample_time_s, limit}},
+                       "stroke='#c92a2a' stroke-width='1.5' stroke-dasharray='6 4'");
+      }
+    }
+    svg << "<text x='" << left + panel_width - 4 << "' y='" << 620 + 14
+        << "' font-size='11' text-anchor='end' fill='#c92a2a'>limits [" << Number(u_lo) << ", "
+        << Number(u_hi) << "]" << (show_limits ? "" : " (off scale)") << "</text>\n";
+  }
+  svg << "</svg>\n";
+  return svg.str();
+}
+
+}  // namespace hmpc::tools

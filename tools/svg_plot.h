@@ -1,0 +1,38 @@
+#pragma once
+
+/// @file
+/// An SVG picture of one planning query, in the manner of the seed's Figures 3
+/// and 4: the boxes, the guide path, the executed trajectory and the predicted
+/// plans in a top (x-y) and a side (x-z) view, and each input over time with
+/// its limits. Plain data in, so it does not depend on how the plan was made.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "geometry/box.h"
+
+namespace hmpc::tools {
+
+/// What to draw. Positions in the world frame [m].
+struct PlotData {
+  std::string title;                      ///< Shown at the top.
+  std::vector<geometry::Box> obstacles;   ///< As given (not inflated).
+  std::vector<geometry::Box> inflated;    ///< Drawn dashed when clearance > 0; may be empty.
+  std::vector<Eigen::Vector3d> guide;     ///< The guide path's waypoints; may be empty.
+  std::vector<Eigen::Vector3d> executed;  ///< p(0), p(1), ... of the closed loop.
+  std::vector<std::vector<Eigen::Vector3d>> predicted;  ///< Each step's plan p_0..p_N.
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
+  Eigen::Vector3d goal = Eigen::Vector3d::Zero();
+  double sample_time_s = 1.0;            ///< Time between inputs [s], > 0.
+  std::vector<std::string> input_names;  ///< One per input.
+  std::vector<Eigen::VectorXd> inputs;   ///< u(0), u(1), ...; each input_names.size().
+  Eigen::VectorXd input_lower;           ///< Limits, input_names.size() each.
+  Eigen::VectorXd input_upper;
+};
+
+/// The picture as an SVG document (a standalone file, no external resources).
+[[nodiscard]] std::string RenderSvg(const PlotData& data);
+
+}  // namespace hmpc::tools
