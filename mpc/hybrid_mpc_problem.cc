@@ -8,6 +8,11 @@
 namespace hmpc::mpc {
 namespace {
 
+// How far p_0 may be beyond a face (into the box) and still count as on it [m]:
+// ten times the QP's default primal tolerance. Callers inflate the boxes by a
+// larger margin (tools/pipeline.cc), so the real boxes stay clear.
+constexpr double kCurrentPositionTolerance_m = 1e-5;
+
 constexpr std::array<const char*, 6> kFaceNames = {"x_min", "x_max", "y_min",
                                                    "y_max", "z_min", "z_max"};
 
@@ -348,6 +353,10 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
             half.g = (face.g.transpose() * C * S(e)).transpose();
             half.h = face.h - face.g.dot(C * c(e));
             if (e == 0) {  // p_0 is a constant: no row, maybe impossible
+              // In the closed loop p_0 is where the previous plan put the vehicle,
+              // on its face within the QP's tolerance: count that as on the face,
+              // or the plan that rides a face could not be continued.
+              if (half.h < 0.0 && half.h >= -kCurrentPositionTolerance_m) half.h = 0.0;
               out.impossible = half.h < 0.0;
               if (out.impossible) q.x_upper[out.binary] = 0.0;
             } else if (!out.impossible) {  // a binary fixed at 0 needs no row

@@ -124,7 +124,7 @@ int RunCompare(const CompareOptions& options) {
   const planning::GuidePath guide = PlanGuide(scenario, world);
   std::vector<StrategyRun> runs;
   for (const mpc::WarmStartStrategy strategy : strategies) {
-    runs.push_back({strategy, RunLoop(scenario, *world, guide, strategy)});
+    runs.push_back({strategy, RunLoop(scenario, world, guide, strategy)});
   }
   const std::string disagreement = FindDisagreement(runs);
 

@@ -42,7 +42,7 @@ bool StateAtStep(const scenarios::Scenario& scenario, int step, Eigen::VectorXd*
   upto.mpc.max_steps = step;
   const std::shared_ptr<const geometry::CollisionWorld> world = MakeWorld(upto);
   const planning::GuidePath guide = PlanGuide(upto, world);
-  const LoopOutcome outcome = RunLoop(upto, *world, guide, ToStrategy(upto.solver.warm_start));
+  const LoopOutcome outcome = RunLoop(upto, world, guide, ToStrategy(upto.solver.warm_start));
   if (static_cast<int>(outcome.loop.states.size()) <= step) {
     std::cerr << "hmpc export: --step " << step << ": the closed loop stopped after "
               << outcome.loop.states.size() - 1 << " steps (" << outcome.loop.message

@@ -119,12 +119,15 @@ planning::GuidePath PlanGuide(const scenarios::Scenario& scenario,
 // vehicle, into N equal pieces: a plan that must end at the target in N steps
 // (the seed's terminal equality) covers it exactly so, and the face each sample
 // selects is what matters for the warm start. Progress along the guide never
-// goes back. The reference (reference: guide) is the next guide vertex ahead,
-// so the cost pulls around the obstacles the guide goes around, not into them.
-mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide, const Eigen::MatrixXd& C) {
+// goes back. The reference (reference: guide) is the farthest guide vertex in
+// line of sight of the vehicle: the cost pulls around the obstacles the guide
+// goes around, and the next corner comes into sight before the vehicle stops at
+// the current one. The goal itself is the reference as soon as it is in sight.
+mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide, const Eigen::MatrixXd& C,
+                                   std::shared_ptr<const geometry::CollisionWorld> world) {
   auto path = std::make_shared<const planning::ArcLengthPath>(guide.waypoints);
   auto progress_m = std::make_shared<double>(0.0);
-  return [path, progress_m, C](const Eigen::VectorXd& x, int /*k*/, int horizon) {
+  return [path, progress_m, C, world](const Eigen::VectorXd& x, int /*k*/, int horizon) {
     const Eigen::Vector3d p = C * x;
     const planning::PathProjection here = path->Project(p, *progress_m);
     *progress_m = here.s_m;
@@ -133,14 +136,20 @@ mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide, const Eigen
     samples.positions = path->Sample(here.s_m, step_m, horizon);
     samples.positions.front() = p;
     const std::vector<Eigen::Vector3d>& w = path->waypoints();
-    std::size_t next = std::min<std::size_t>(here.segment + 1, w.size() - 1);
-    if ((w[next] - here.p_W).norm() <= 1e-9 && next + 1 < w.size()) ++next;
+    const std::size_t next = std::min<std::size_t>(here.segment + 1, w.size() - 1);
     samples.reference = w[next];
+    for (std::size_t j = w.size() - 1; j > next; --j) {
+      if (world->IsSegmentFree(p, w[j])) {
+        samples.reference = w[j];
+        break;
+      }
+    }
     return samples;
   };
 }
 
-LoopOutcome RunLoop(const scenarios::Scenario& scenario, const geometry::CollisionWorld& world,
+LoopOutcome RunLoop(const scenarios::Scenario& scenario,
+                    const std::shared_ptr<const geometry::CollisionWorld>& world,
                     const planning::GuidePath& guide, mpc::WarmStartStrategy warm_start,
                     const std::function<void(const mpc::StepReport&)>& on_step) {
   const mpc::HybridMpcSpec spec = MakeSpec(scenario);
@@ -153,11 +162,11 @@ LoopOutcome RunLoop(const scenarios::Scenario& scenario, const geometry::Collisi
   }
   LoopOutcome outcome;
   outcome.loop = mpc::RunClosedLoop(spec, scenario.start.state, settings,
-                                    MakeGuideSampler(used, spec.model.C), on_step);
+                                    MakeGuideSampler(used, spec.model.C, world), on_step);
   for (const Eigen::VectorXd& x : outcome.loop.states) {
     outcome.executed.push_back(spec.model.C * x);
   }
-  outcome.check = world.CheckTrajectory(outcome.executed);
+  outcome.check = world->CheckTrajectory(outcome.executed);
   return outcome;
 }
 

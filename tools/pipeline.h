@@ -37,10 +37,12 @@ namespace hmpc::tools {
 [[nodiscard]] planning::GuidePath PlanGuide(const scenarios::Scenario& scenario,
                                             std::shared_ptr<const geometry::CollisionWorld> world);
 
-/// The guide's samples for each MPC step (see the .cc for the rule).
+/// The guide's samples for each MPC step (see the .cc for the rule); `world`
+/// decides which guide vertices the vehicle can see.
 /// @pre guide.waypoints is not empty.
-[[nodiscard]] mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide,
-                                                 const Eigen::MatrixXd& C);
+[[nodiscard]] mpc::GuideSampler MakeGuideSampler(
+    const planning::GuidePath& guide, const Eigen::MatrixXd& C,
+    std::shared_ptr<const geometry::CollisionWorld> world);
 
 /// Everything one closed loop produced, checked.
 struct LoopOutcome {
@@ -52,7 +54,7 @@ struct LoopOutcome {
 /// Runs the closed loop with `warm_start` and checks its trajectory.
 /// @param on_step as in mpc::RunClosedLoop.
 [[nodiscard]] LoopOutcome RunLoop(const scenarios::Scenario& scenario,
-                                  const geometry::CollisionWorld& world,
+                                  const std::shared_ptr<const geometry::CollisionWorld>& world,
                                   const planning::GuidePath& guide,
                                   mpc::WarmStartStrategy warm_start,
                                   const std::function<void(const mpc::StepReport&)>& on_step = {});

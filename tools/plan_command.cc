@@ -94,7 +94,7 @@ int RunPlan(const PlanOptions& options) {
                  (C * step.state - p_goal).norm());
   };
   const mpc::WarmStartStrategy strategy = ToStrategy(scenario.solver.warm_start);
-  const LoopOutcome outcome = RunLoop(scenario, *world, guide, strategy, on_step);
+  const LoopOutcome outcome = RunLoop(scenario, world, guide, strategy, on_step);
 
   try {
     if (!options.out.empty()) {

@@ -46,8 +46,8 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsOnl
   const auto world = MakeWorld(scenario);
   const planning::GuidePath guide = PlanGuide(scenario, world);
 
-  const LoopOutcome cold = RunLoop(scenario, *world, guide, mpc::WarmStartStrategy::kNone);
-  const LoopOutcome warm = RunLoop(scenario, *world, guide, ToStrategy(scenario.solver.warm_start));
+  const LoopOutcome cold = RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kNone);
+  const LoopOutcome warm = RunLoop(scenario, world, guide, ToStrategy(scenario.solver.warm_start));
 
   const auto expected = kExpectedStatus.count(scenario.name) > 0 ? kExpectedStatus.at(scenario.name)
                                                                  : mpc::ClosedLoopStatus::kReached;

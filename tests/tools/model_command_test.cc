@@ -40,12 +40,5 @@ TEST(ModelCommandTest, RejectsBadModelAndSampleTime) {
   EXPECT_THAT(run.err, HasSubstr("must be finite and > 0"));
 }
 
-TEST(PlanCommandTest, SaysNotImplementedYetAndFails) {
-  const test::CommandOutput run =
-      test::RunCommand(kHmpc + " plan " + HMPC_SOURCE_DIR + "/scenarios/paper_box.yaml");
-  EXPECT_NE(run.exit_status, 0);
-  EXPECT_THAT(run.err, HasSubstr("not implemented yet"));
-}
-
 }  // namespace
 }  // namespace hmpc::tools

@@ -1,0 +1,145 @@
+// `hmpc plan` and `hmpc compare` as a user runs them: exit statuses, the
+// result file's fields (SCENARIO_FORMAT.md), and nothing written on bad input.
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/test_utilities/run_command.h"
+
+namespace hmpc::tools {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+const std::string kHmpc = HMPC_EXECUTABLE;
+const std::string kScenarios = std::string(HMPC_SOURCE_DIR) + "/scenarios/";
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+class PlanCommandTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("hmpc_plan_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(PlanCommandTest, WritesTheResultCsvAndSvgAndExitsZeroWhenReached) {
+  const fs::path out = dir_ / "result.json";
+  const fs::path csv = dir_ / "trajectory.csv";
+  const fs::path svg = dir_ / "plot.svg";
+  const test::CommandOutput run =
+      test::RunCommand(kHmpc + " plan " + kScenarios + "box.yaml --quiet --out " + out.string() +
+                       " --csv " + csv.string() + " --svg " + svg.string());
+  ASSERT_EQ(run.exit_status, 0) << run.out << run.err;
+  EXPECT_THAT(run.out, HasSubstr("box: reached"));
+  EXPECT_THAT(run.out, HasSubstr("0 sample collisions, 0 segment collisions"));
+
+  const nlohmann::json result = nlohmann::json::parse(ReadFile(out));
+  for (const char* key : {"scenario", "status", "message", "config", "guide", "steps",
+                          "trajectory", "verification", "totals"}) {
+    EXPECT_TRUE(result.contains(key)) << key;
+  }
+  EXPECT_EQ(result["scenario"], "box");
+  EXPECT_EQ(result["status"], "reached");
+  EXPECT_EQ(result["guide"]["planner"], "rrtconnect");
+  EXPECT_TRUE(result["guide"]["solved"]);
+  ASSERT_FALSE(result["steps"].empty());
+  const nlohmann::json& step = result["steps"][0];
+  for (const char* key : {"k", "state", "input", "objective", "bound", "gap", "status", "nodes",
+                          "qp_solves", "qp_iterations", "solve_time_ms", "warm_start",
+                          "incumbent_from_warm_start", "predicted_positions"}) {
+    EXPECT_TRUE(step.contains(key)) << key;
+  }
+  EXPECT_EQ(step["status"], "optimal");
+  EXPECT_EQ(step["state"].size(), 14u);
+  EXPECT_EQ(step["input"].size(), 4u);
+  EXPECT_LE(step["bound"].get<double>(), step["objective"].get<double>() + 1e-9);
+  EXPECT_EQ(result["verification"]["sample_collisions"], 0);
+  EXPECT_EQ(result["verification"]["segment_collisions"], 0);
+  EXPECT_EQ(result["totals"]["steps"], result["steps"].size());
+  EXPECT_EQ(result["trajectory"].size(), result["steps"].size() + 1);
+  EXPECT_EQ(result["config"]["name"], "box");
+
+  const std::string csv_text = ReadFile(csv);
+  EXPECT_EQ(csv_text.rfind("t,x,y,z,state_x", 0), 0u);
+  EXPECT_THAT(ReadFile(svg), HasSubstr("<svg"));
+  EXPECT_THAT(ReadFile(svg), HasSubstr("Side view (x-z)"));
+}
+
+TEST_F(PlanCommandTest, InfeasibleScenarioExitsOneAndSaysSo) {
+  const fs::path out = dir_ / "result.json";
+  const test::CommandOutput run = test::RunCommand(kHmpc + " plan " + kScenarios +
+                                                   "paper_box_deg.yaml --quiet --out " +
+                                                   out.string());
+  EXPECT_EQ(run.exit_status, 1) << run.out << run.err;
+  EXPECT_THAT(run.out, HasSubstr("infeasible"));
+  const nlohmann::json result = nlohmann::json::parse(ReadFile(out));
+  EXPECT_EQ(result["status"], "infeasible");
+  EXPECT_EQ(result["steps"][0]["status"], "infeasible");
+  EXPECT_TRUE(result["steps"][0]["objective"].is_null());
+}
+
+TEST_F(PlanCommandTest, BadInputExitsTwoAndWritesNothing) {
+  const fs::path out = dir_ / "result.json";
+  test::CommandOutput run = test::RunCommand(kHmpc + " plan " + kScenarios +
+                                             "box.yaml --horizon 0 --out " + out.string());
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_THAT(run.err, HasSubstr("--horizon"));
+  EXPECT_FALSE(fs::exists(out));
+
+  run = test::RunCommand(kHmpc + " plan " + kScenarios + "box.yaml --out " +
+                         (dir_ / "missing_dir" / "result.json").string());
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_THAT(run.err, HasSubstr("does not exist"));
+
+  run = test::RunCommand(kHmpc + " plan " + (dir_ / "nonexistent.yaml").string());
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_THAT(run.err, HasSubstr("nonexistent.yaml"));
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+TEST_F(PlanCommandTest, CompareAgreesAcrossStrategiesAndWritesItsJson) {
+  const fs::path out = dir_ / "compare.json";
+  const test::CommandOutput run = test::RunCommand(
+      kHmpc + " compare " + kScenarios + "box.yaml --strategies none,guide+shift --out " +
+      out.string());
+  ASSERT_EQ(run.exit_status, 0) << run.out << run.err;
+  EXPECT_THAT(run.out, HasSubstr("every step agrees"));
+  const nlohmann::json result = nlohmann::json::parse(ReadFile(out));
+  EXPECT_EQ(result["scenario"], "box");
+  EXPECT_TRUE(result["objectives_agree"]);
+  ASSERT_EQ(result["strategies"].size(), 2u);
+  EXPECT_EQ(result["strategies"][0]["name"], "none");
+  EXPECT_EQ(result["strategies"][1]["name"], "guide+shift");
+  for (const nlohmann::json& strategy : result["strategies"]) {
+    for (const char* key : {"name", "status", "steps", "guide_time_ms", "totals"}) {
+      EXPECT_TRUE(strategy.contains(key)) << key;
+    }
+    EXPECT_TRUE(strategy["steps"][0].contains("objective"));
+    EXPECT_TRUE(strategy["totals"].contains("qp_solves"));
+  }
+  const test::CommandOutput bad =
+      test::RunCommand(kHmpc + " compare " + kScenarios + "box.yaml --strategies none,warm");
+  EXPECT_EQ(bad.exit_status, 2);
+  EXPECT_THAT(bad.err, HasSubstr("unknown strategy \"warm\""));
+}
+
+}  // namespace
+}  // namespace hmpc::tools
