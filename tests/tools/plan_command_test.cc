@@ -52,8 +52,8 @@ TEST_F(PlanCommandTest, WritesTheResultCsvAndSvgAndExitsZeroWhenReached) {
   EXPECT_THAT(run.out, HasSubstr("0 sample collisions, 0 segment collisions"));
 
   const nlohmann::json result = nlohmann::json::parse(ReadFile(out));
-  for (const char* key : {"scenario", "status", "message", "config", "guide", "steps",
-                          "trajectory", "verification", "totals"}) {
+  for (const char* key : {"scenario", "status", "message", "config", "guide", "steps", "trajectory",
+                          "verification", "totals"}) {
     EXPECT_TRUE(result.contains(key)) << key;
   }
   EXPECT_EQ(result["scenario"], "box");
@@ -85,9 +85,8 @@ TEST_F(PlanCommandTest, WritesTheResultCsvAndSvgAndExitsZeroWhenReached) {
 
 TEST_F(PlanCommandTest, InfeasibleScenarioExitsOneAndSaysSo) {
   const fs::path out = dir_ / "result.json";
-  const test::CommandOutput run = test::RunCommand(kHmpc + " plan " + kScenarios +
-                                                   "paper_box_deg.yaml --quiet --out " +
-                                                   out.string());
+  const test::CommandOutput run = test::RunCommand(
+      kHmpc + " plan " + kScenarios + "paper_box_deg.yaml --quiet --out " + out.string());
   EXPECT_EQ(run.exit_status, 1) << run.out << run.err;
   EXPECT_THAT(run.out, HasSubstr("infeasible"));
   const nlohmann::json result = nlohmann::json::parse(ReadFile(out));
@@ -117,9 +116,9 @@ TEST_F(PlanCommandTest, BadInputExitsTwoAndWritesNothing) {
 
 TEST_F(PlanCommandTest, CompareAgreesAcrossStrategiesAndWritesItsJson) {
   const fs::path out = dir_ / "compare.json";
-  const test::CommandOutput run = test::RunCommand(
-      kHmpc + " compare " + kScenarios + "box.yaml --strategies none,guide+shift --out " +
-      out.string());
+  const test::CommandOutput run =
+      test::RunCommand(kHmpc + " compare " + kScenarios +
+                       "box.yaml --strategies none,guide+shift --out " + out.string());
   ASSERT_EQ(run.exit_status, 0) << run.out << run.err;
   EXPECT_THAT(run.out, HasSubstr("every step agrees"));
   const nlohmann::json result = nlohmann::json::parse(ReadFile(out));
