@@ -39,7 +39,13 @@ std::vector<std::string> SuiteFiles() {
 
 class ScenarioSuiteTest : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsOnlySaveWork) {
+// The warm start must not change any step's optimum. Whether it saves work is
+// measured, not asserted: the face branch and bound's own child order (by the
+// relaxation's violation) often dives to the optimum at once, and a guide hint
+// that is not optimal can reorder the children for the worse (README, compare
+// table). The property that is guaranteed, an optimal hint never adds nodes, is
+// tested in tests/mpc/miqp/.
+TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKeepTheOptima) {
   scenarios::Scenario scenario =
       scenarios::LoadScenario(std::string(HMPC_SOURCE_DIR) + "/scenarios/" + GetParam() + ".yaml");
   scenarios::ApplyOverride(&scenario, "time-limit", "1e6");  // node limits decide, not the clock
@@ -79,9 +85,9 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsOnl
       EXPECT_NEAR(w.objective, c.objective,
                   kObjectiveTolerance * std::max(1.0, std::abs(c.objective)));
     }
-    EXPECT_LE(w.info.nodes_explored, c.info.nodes_explored);
   }
-  EXPECT_LE(warm.loop.total_nodes, cold.loop.total_nodes);
+  RecordProperty("cold_nodes", std::to_string(cold.loop.total_nodes));
+  RecordProperty("warm_nodes", std::to_string(warm.loop.total_nodes));
 }
 
 INSTANTIATE_TEST_SUITE_P(Suite, ScenarioSuiteTest, ::testing::ValuesIn(SuiteFiles()),
