@@ -65,6 +65,10 @@ add_dependencies(tools_model_command_test hmpc)
 hmpc_add_test(tools/plan_command_test.cc nlohmann_json::nlohmann_json GTest::gmock_main)
 target_compile_definitions(tools_plan_command_test PRIVATE HMPC_EXECUTABLE="$<TARGET_FILE:hmpc>")
 add_dependencies(tools_plan_command_test hmpc)
+hmpc_add_test(tools/export_solve_command_test.cc nlohmann_json::nlohmann_json GTest::gmock_main)
+target_compile_definitions(tools_export_solve_command_test PRIVATE
+  HMPC_EXECUTABLE="$<TARGET_FILE:hmpc>")
+add_dependencies(tools_export_solve_command_test hmpc)
 
 # The install works for another project: find_package(hmpc) on an installed tree (not a unit test:
 # it installs and configures a second project, so it is left out of the sanitizer run).
