@@ -1,5 +1,6 @@
 #include "mpc/closed_loop.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <memory>
@@ -198,8 +199,10 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
       }
     }
     if (spec.formulation == Formulation::kPaper && settings.reachable_state_bounds) {
-      step_spec.state_bounds =
-          ReachableStateBounds(model, x, spec.u_lower, spec.u_upper, horizon, spec.workspace);
+      // The hull of x_0..x_{N-1}; at N = 1 that is the single point x_0, whose
+      // position "box" is empty, so take one step more: a larger hull is as sound.
+      step_spec.state_bounds = ReachableStateBounds(model, x, spec.u_lower, spec.u_upper,
+                                                    std::max(horizon, 2), spec.workspace);
       step_spec.enforce_state_bounds = false;  // they hold for every admissible input
     }
     const HybridMpcProblem problem = BuildHybridMpcProblem(step_spec, x);

@@ -19,12 +19,21 @@ double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-std::string ToStringWithPrecision(double value) {
+std::string ToStringWithPrecision(double value, int precision = 17) {
   std::ostringstream out;
-  out.precision(17);
+  out.precision(precision);
   out << value;
   return out.str();
 }
+
+// What Workspace::CheckCertificate found for the candidate Farkas vector of a violated
+// constraint p that is linearly dependent on the working set.
+enum class CertificateCheck {
+  kValid,          // Aᵀy + z = 0 and a negative support value: p proves infeasibility.
+  kNotInSpan,      // Aᵀy + z is not small: the dependence (or r) is wrong numerically.
+  kNotSeparating,  // Aᵀy + z = 0 but the support value is not negative: p is implied by
+                   // the working set (its "violation" is roundoff in x), not infeasible.
+};
 
 }  // namespace
 
@@ -78,7 +87,8 @@ struct DenseQpSolver::Workspace {
         act_id(max_n, 0),
         act_sign(max_n, 0),
         act_eq(max_n, 0),
-        state(max_n + max_m, 0) {}
+        state(max_n + max_m, 0),
+        implied(max_n + max_m, 0) {}
 
   int cap_n;
   int cap_m;
@@ -97,6 +107,12 @@ struct DenseQpSolver::Workspace {
   std::vector<signed char> act_sign;
   std::vector<char> act_eq;
   std::vector<signed char> state;  // Per constraint id: 0 inactive, +1 lower, -1 upper.
+  // Per constraint id: a violated constraint found to be implied by the working set (a
+  // dependent normal whose bound the working set's combination already meets), so its
+  // violation is roundoff in x; the violation search skips it until a constraint leaves
+  // the working set, which can make it independent again.
+  std::vector<char> implied;
+  int num_implied = 0;
 
   int n = 0;  // Size of the problem being solved.
   int m = 0;
@@ -135,6 +151,15 @@ struct DenseQpSolver::Workspace {
   void ForgetNormals(int first_id, int end_id) {
     std::fill(normal_ready.begin() + first_id, normal_ready.begin() + end_id, 0);
   }
+  void MarkImplied(int id) {
+    implied[id] = 1;
+    ++num_implied;
+  }
+  void ForgetImplied() {
+    if (num_implied == 0) return;
+    std::fill(implied.begin(), implied.end(), 0);  // Rare: only after an implied constraint.
+    num_implied = 0;
+  }
 
   // Cholesky H = L Lᵀ into L, then L⁻¹; false if a pivot is not positive enough.
   bool Factor(const Eigen::MatrixXd& Hq, double pivot_tolerance) {
@@ -149,7 +174,12 @@ struct DenseQpSolver::Workspace {
         Lm.col(j).tail(k).noalias() -= Lm.bottomLeftCorner(k, j) * Lm.row(j).head(j).transpose();
       }
       const double pivot = Lm(j, j);
-      if (!(pivot > pivot_tolerance * max_diagonal) || !std::isfinite(pivot)) return false;
+      // Relative to the column's own diagonal: what elimination left of H_jj. A
+      // test against the largest diagonal would call a decoupled variable with a
+      // small weight (a binary's regularization next to 1e8 input weights) singular.
+      if (!(pivot > 0.0 && pivot > pivot_tolerance * Hq(j, j)) || !std::isfinite(pivot)) {
+        return false;
+      }
       const double root = std::sqrt(pivot);
       Lm.col(j).tail(k) /= root;
     }
@@ -195,11 +225,13 @@ struct DenseQpSolver::Workspace {
     ++q;
   }
 
-  // Removes working-set position j; Givens rotations restore R's triangle.
+  // Removes working-set position j; Givens rotations restore R's triangle. A smaller
+  // working set may no longer imply the constraints marked implied: they are checked again.
   void Remove(int j) {
     MatrixMap Rm = MatR();
     MatrixMap M = MatMW();
     state[act_id[j]] = 0;
+    ForgetImplied();
     for (int k = j; k + 1 < q; ++k) {
       Rm.col(k).head(k + 2) = Rm.col(k + 1).head(k + 2);
       M.col(k) = M.col(k + 1);
@@ -369,8 +401,15 @@ struct DenseQpSolver::Workspace {
   // The Farkas certificate (y, z) as written into the result, whose nonzero entries are
   // p and the working set: Aᵀy + z = 0 and a negative support value, both relative to
   // the weight Σ |λᵢ| (1 + ‖nᵢ‖∞), as documented on QpResult. Uses e. O(q n).
-  bool VerifyCertificate(const DenseQp& qp, int p, const Eigen::VectorXd& y,
-                         const Eigen::VectorXd& z, double tolerance, std::string* why) {
+  //
+  // With λ = (1, -r) the support value is -(σ_p b_p - Σ r_k σ_k b_k): minus the amount by
+  // which p is violated at every point where the working set holds with equality. When
+  // Aᵀy + z = 0 holds but the support is not negative, p is dependent and consistent
+  // with the working set (kNotSeparating), e.g. the second row of a big-M pair
+  // c x - M δ <= 0, -c x - M δ <= 0 once δ is fixed at 0 and the first is active: its
+  // violation at x is only the roundoff of M δ, not infeasibility.
+  CertificateCheck CheckCertificate(const DenseQp& qp, int p, const Eigen::VectorXd& y,
+                                    const Eigen::VectorXd& z, double tolerance, std::string* why) {
     e.head(n).setZero();
     double weight = 0.0;
     double support = 0.0;
@@ -384,14 +423,15 @@ struct DenseQpSolver::Workspace {
     add(p);
     for (int k = 0; k < q; ++k) add(act_id[k]);
     const double residual = e.head(n).lpNorm<Eigen::Infinity>();
-    if (!(weight > 0.0) || !(residual <= tolerance * weight) || !(support < -tolerance * weight)) {
-      if (why != nullptr) {
-        *why = "its Farkas certificate fails: |A'y + z| = " + std::to_string(residual) +
-               ", support " + std::to_string(support) + ", weight " + std::to_string(weight);
-      }
-      return false;
+    const bool in_span = weight > 0.0 && residual <= tolerance * weight;
+    if (in_span && support < -tolerance * weight) return CertificateCheck::kValid;
+    if (why != nullptr) {
+      *why = "its Farkas certificate fails: |A'y + z| = " + ToStringWithPrecision(residual, 6) +
+             ", support " + ToStringWithPrecision(support, 6) + ", weight " +
+             ToStringWithPrecision(weight, 6);
     }
-    return true;
+    return in_span && std::isfinite(support) ? CertificateCheck::kNotSeparating
+                                             : CertificateCheck::kNotInSpan;
   }
 };
 
@@ -487,7 +527,7 @@ QpStatus DenseQpSolver::Solve(const DenseQp& qp, const WorkingSet& warm_start,
     if (!ws.Factor(qp.H, settings_.hessian_pivot_tolerance)) {
       return fail(QpStatus::kNonConvex,
                   "H is not positive definite: a Cholesky pivot of its lower triangle is <= "
-                  "hessian_pivot_tolerance * max diagonal");
+                  "hessian_pivot_tolerance * H_jj");
     }
     ws.factored_n = n;
   }
@@ -562,6 +602,7 @@ QpStatus DenseQpSolver::Solve(const DenseQp& qp, const WorkingSet& warm_start,
   // factorization of W); a second failure is a kNumericalError.
   std::string verification_failure;
   for (int attempt = 0;; ++attempt) {
+    ws.ForgetImplied();
     if (attempt > 0) {
       ws.q = 0;
       std::fill(ws.state.begin(), ws.state.begin() + num_ids, static_cast<signed char>(0));
@@ -649,7 +690,7 @@ QpStatus DenseQpSolver::Solve(const DenseQp& qp, const WorkingSet& warm_start,
       double p_violation = tolerance;
       if (m > 0) ws.Ax.head(m).noalias() = qp.A * ws.x.head(n);
       for (int id = 0; id < num_ids; ++id) {
-        if (ws.state[id] != 0) continue;
+        if (ws.state[id] != 0 || ws.implied[id]) continue;
         const double value = id < m ? ws.Ax(id) : ws.x(id - m);
         const double below = ws.Bound(qp, id, 1) - value;
         const double above = value - ws.Bound(qp, id, -1);
@@ -702,7 +743,10 @@ QpStatus DenseQpSolver::Solve(const DenseQp& qp, const WorkingSet& warm_start,
         }
         if (dependent && blocking < 0) {
           // Farkas: σ_p n_p - Σ r_k σ_k n_k = 0 while σ_p b_p - Σ r_k σ_k b_k > 0, so the
-          // weights λ = (1, -r) >= 0 on the inequalities prove infeasibility.
+          // weights λ = (1, -r) >= 0 on the inequalities prove infeasibility. If instead
+          // σ_p b_p - Σ r_k σ_k b_k <= 0, p holds wherever the working set does: it is
+          // implied, its violation at x is roundoff, and it is set aside (only while no
+          // step with p has been taken, so that the dual iterate stays that of W).
           write_working_set();
           result->row_multipliers.setZero();
           result->bound_multipliers.setZero();
@@ -720,8 +764,16 @@ QpStatus DenseQpSolver::Solve(const DenseQp& qp, const WorkingSet& warm_start,
             const double lambda = ws.act_eq[k] ? -ws.r(k) : std::max(0.0, -ws.r(k));
             put(ws.act_id[k], lambda, ws.act_sign[k]);
           }
-          if (!ws.VerifyCertificate(qp, p, result->row_multipliers, result->bound_multipliers,
-                                    settings_.certificate_tolerance, &verification_failure)) {
+          const CertificateCheck check =
+              ws.CheckCertificate(qp, p, result->row_multipliers, result->bound_multipliers,
+                                  settings_.certificate_tolerance, nullptr);
+          if (check == CertificateCheck::kNotSeparating && u_p == 0.0) {
+            ws.MarkImplied(p);
+            break;
+          }
+          if (check != CertificateCheck::kValid) {
+            ws.CheckCertificate(qp, p, result->row_multipliers, result->bound_multipliers,
+                                settings_.certificate_tolerance, &verification_failure);
             verification_failure = "an infeasibility claim was rejected: " + verification_failure;
             restart = true;
             break;

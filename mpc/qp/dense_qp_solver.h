@@ -13,9 +13,14 @@
 /// picks the most violated constraint and either adds it (full step) or drops a
 /// blocking member of W (partial step); the objective of x, the dual objective,
 /// increases monotonically and bounds the optimum from below, which gives the
-/// cutoff. A violated constraint that is linearly dependent on W and has no
-/// blocking member proves infeasibility, and the step direction is the Farkas
-/// certificate.
+/// cutoff. A violated constraint p that is linearly dependent on W,
+/// σ_p n_p = Σ r_k σ_k n_k, with no blocking member proves infeasibility when
+/// σ_p b_p − Σ r_k σ_k b_k > 0, and λ = (1, −r) is the Farkas certificate. When that
+/// gap is not positive (within certificate_tolerance), p holds wherever W does: it is
+/// implied by W and its violation at x is roundoff (typically the second row of a big-M
+/// pair c x − M δ ≤ 0, −c x − M δ ≤ 0 once δ is fixed at 0 and the first row is active,
+/// violated by M times the roundoff in δ). Such a p is set aside, not claimed
+/// infeasible, until a constraint leaves W; the final KKT check still covers it.
 ///
 /// Factorizations. H = L Lᵀ (Cholesky) once per H. With Mᵂ = L⁻¹ N_W (the
 /// working set's normals in the metric of H), the solver keeps the triangular

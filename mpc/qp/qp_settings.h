@@ -24,7 +24,7 @@ struct QpSettings {
                                         ///< working set. In (0, 1).
   double hessian_pivot_tolerance = 1e-14;  ///< H is rejected as not positive definite if a
                                            ///< Cholesky pivot Lᵢᵢ² < hessian_pivot_tolerance ·
-                                           ///< max_j H_jj. In [0, 1).
+                                           ///< H_ii (what elimination left of it). In [0, 1).
   double kkt_tolerance = 1e-9;  ///< Before kSolved, the stationarity residual
                                 ///< ‖H x + f + Aᵀy + z‖∞ is recomputed from the data and must
                                 ///< be <= kkt_tolerance · max(1, ‖H x‖∞, ‖f‖∞, maxᵢ |λᵢ| ‖nᵢ‖∞),

@@ -5,14 +5,19 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/QR>
 #include <gtest/gtest.h>
 
+#include "geometry/box.h"
+#include "mpc/hybrid_mpc_problem.h"
 #include "mpc/miqp/branch_and_bound.h"
 #include "mpc/miqp/miqp.h"
+#include "mpc/mld/obstacle_encoding.h"
+#include "mpc/model.h"
 #include "mpc/qp/dense_qp_solver.h"
 #include "tests/mpc/qp/qp_test_problems.h"
 #include "tests/test_utilities/brute_force_miqp.h"
@@ -248,6 +253,81 @@ TEST(DenseQpSolverConditioningTest, IllConditionedRandomQpsGetHonestAnswers) {
   RecordProperty("solved", solved);
   RecordProperty("infeasible", infeasible);
   RecordProperty("numerical_errors", numerical_errors);
+}
+
+// scenarios/paper_box.yaml, step 0 (the seed's Section V query): the R-50 at horizon 4
+// with the seed's MLD (big-M coefficients up to ~1e5) and the terminal equality. Built
+// here from the mpc library as tools/pipeline.cc MakeSpec() does, without the scenario
+// loader.
+HybridMpcProblem MakePaperBoxProblem() {
+  HybridMpcSpec spec;
+  spec.model = Discretize(BuiltinModel("r50"), 1.0);
+  const int nx = spec.model.num_states();
+  Eigen::VectorXd x0(nx);
+  x0 << 5, 5, 5, 4, 0.001, 0, -0.0145, 0.0001, 0, 0, 0, 0, 0, 0;
+  spec.x_goal.resize(nx);
+  spec.x_goal << 80, 80, 80, 1, 0.001, 0, -0.0145, 0.0001, 0, 0, 0, 0, 0, 0;
+  spec.u_lower = Eigen::VectorXd::Constant(4, -30.0);
+  spec.u_upper = Eigen::VectorXd::Constant(4, 30.0);
+  spec.workspace.min_W = Eigen::Vector3d::Constant(-200.0);
+  spec.workspace.max_W = Eigen::Vector3d::Constant(300.0);
+  geometry::Box box;
+  box.min_W = Eigen::Vector3d::Constant(40.0 - 1e-4);  // the pipeline's solver margin
+  box.max_W = Eigen::Vector3d::Constant(60.0 + 1e-4);
+  spec.obstacles = {box};
+  spec.horizon = 4;
+  spec.formulation = Formulation::kPaper;
+  spec.terminal = TerminalKind::kEquality;
+  spec.segment_safe = false;
+  spec.state_bounds = ReachableStateBounds(spec.model, x0, spec.u_lower, spec.u_upper, spec.horizon,
+                                           spec.workspace);
+  spec.enforce_state_bounds = false;
+  return BuildHybridMpcProblem(spec, x0);
+}
+
+// The node relaxation of paper_box step 0 that failed with "an infeasibility claim was
+// rejected: ... support 0": with δ = x43 fixed at 0, the big-M pair of rows 304 and
+// 305 (c x - M x43 <= 0 and -c x - M x43 <= 0, M ~ 1e5) forces c x = 0. Row 304 is
+// active; row 305 is then violated only by the roundoff of M x43 (~1e-6) and is linearly
+// dependent on the working set (row 304 and the fixed bound of x43) with no blocking
+// inequality, so Goldfarb-Idnani's test called it infeasible, and its Farkas vector
+// (λ = 1 on 305, 1 on 304, 2M on the bound) has support value exactly 0: the row is
+// implied, not infeasible. The solver must set it aside and finish with kSolved.
+TEST(DenseQpSolverConditioningTest, ImpliedBigMRowIsNotInfeasible) {
+  const HybridMpcProblem problem = MakePaperBoxProblem();
+  const Miqp& miqp = problem.miqp;
+  ASSERT_EQ(miqp.num_variables(), 100);
+  DenseQp qp{miqp.H, miqp.f, miqp.A, miqp.lower, miqp.upper, miqp.x_lower, miqp.x_upper};
+  // The branch and bound's relaxation (BnbSettings::binary_regularization = 1e-6).
+  for (const int i : miqp.binary_indices) {
+    const double big_m = qp.A.col(i).cwiseAbs().maxCoeff();
+    const double epsilon = 1e-6 * std::max(1.0, big_m * big_m);
+    if (miqp.H(i, i) < 2.0 * epsilon) {
+      qp.H(i, i) += 2.0 * epsilon;
+      qp.f(i) -= epsilon;
+    }
+  }
+  // The failing node's fixings (variable index, value); the other binaries are free.
+  const std::vector<std::pair<int, double>> fixed = {
+      {16, 0.0}, {17, 1.0}, {18, 0.0}, {19, 1.0}, {20, 0.0}, {21, 1.0}, {22, 0.0},
+      {26, 1.0}, {29, 0.0}, {32, 1.0}, {33, 1.0}, {36, 0.0}, {43, 0.0}};
+  for (const auto& [i, value] : fixed) {
+    qp.x_lower(i) = value;
+    qp.x_upper(i) = value;
+  }
+  DenseQpSolver dut(qp.num_variables(), qp.num_constraints());
+  QpResult result;
+  ASSERT_EQ(dut.Solve(qp, WorkingSet{}, &result), QpStatus::kSolved) << result.info.message;
+  EXPECT_TRUE(SatisfiesKkt(qp, result, kKktTolerance));
+}
+
+// The whole step-0 MIQP of paper_box: the branch and bound reaches a proven optimum.
+TEST(DenseQpSolverConditioningTest, PaperBoxStepZeroIsOptimal) {
+  const HybridMpcProblem problem = MakePaperBoxProblem();
+  const Miqp& miqp = problem.miqp;
+  BranchAndBound dut(miqp.num_variables(), miqp.num_constraints(), miqp.num_binaries());
+  BnbResult result;
+  EXPECT_EQ(dut.Solve(miqp, std::nullopt, &result), BnbStatus::kOptimal) << result.info.message;
 }
 
 }  // namespace
