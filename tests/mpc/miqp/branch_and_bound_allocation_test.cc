@@ -2,41 +2,13 @@
 // counting global operator new, in its own executable. Both solvers, both
 // node-selection rules, cold and with a full hint.
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include <gtest/gtest.h>
 
 #include "mpc/miqp/branch_and_bound.h"
 #include "mpc/miqp/face_branch_and_bound.h"
 #include "tests/mpc/miqp/r50_instances.h"
+#include "tests/test_utilities/counting_new.h"
 #include "tests/test_utilities/random_miqp.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return operator new(size);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace hmpc::mpc {
 namespace {
@@ -54,10 +26,10 @@ TEST(BranchAndBoundAllocationTest, SecondSolveDoesNotAllocate) {
     ASSERT_GT(result.info.nodes_explored, 1);
     const Eigen::VectorXi hint = result.delta;
     ASSERT_EQ(dut.Solve(problem, hint, &result), BnbStatus::kOptimal);
-    const long before = g_allocations.load();
+    const long before = test::AllocationCount();
     EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
     EXPECT_EQ(dut.Solve(problem, hint, &result), BnbStatus::kOptimal);
-    EXPECT_EQ(g_allocations.load() - before, 0);
+    EXPECT_EQ(test::AllocationCount() - before, 0);
   }
 }
 
@@ -75,10 +47,10 @@ TEST(FaceBranchAndBoundAllocationTest, SecondSolveDoesNotAllocate) {
   ASSERT_GT(result.info.nodes_explored, 1);
   const Eigen::VectorXi hint = result.delta;
   ASSERT_EQ(dut.Solve(problem, hint, &result, &faces), BnbStatus::kOptimal);
-  const long before = g_allocations.load();
+  const long before = test::AllocationCount();
   EXPECT_EQ(dut.Solve(problem, std::nullopt, &result, &faces), BnbStatus::kOptimal);
   EXPECT_EQ(dut.Solve(problem, hint, &result, &faces), BnbStatus::kOptimal);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(test::AllocationCount() - before, 0);
 }
 
 }  // namespace

@@ -1,39 +1,11 @@
 // Solve() allocates nothing on its success path once the result has its
 // capacity: a counting global operator new, in its own executable.
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include <gtest/gtest.h>
 
 #include "mpc/qp/dense_qp_solver.h"
 #include "tests/mpc/qp/qp_test_problems.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return operator new(size);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "tests/test_utilities/counting_new.h"
 
 namespace hmpc::mpc {
 namespace {
@@ -53,7 +25,7 @@ TEST(DenseQpSolverAllocationTest, SolveDoesNotAllocateOnSuccessPaths) {
   WorkingSet warm = parent.working_set;
   QpSolveOptions cutoff;
   cutoff.cutoff = -testing_qp::kInf;
-  const long before = g_allocations.load();
+  const long before = test::AllocationCount();
   // Cold with a cached factorization; warm (hot) start; a new H; a bound change; a cutoff.
   EXPECT_EQ(dut.Solve(problem.qp, {}, &result), QpStatus::kSolved);
   EXPECT_EQ(dut.Solve(problem.qp, warm, &result), QpStatus::kSolved);
@@ -64,7 +36,7 @@ TEST(DenseQpSolverAllocationTest, SolveDoesNotAllocateOnSuccessPaths) {
   EXPECT_EQ(dut.Solve(problem.qp, warm, &result), QpStatus::kSolved);
   EXPECT_EQ(dut.Solve(problem.qp, result.working_set, &parent), QpStatus::kSolved);
   EXPECT_EQ(dut.Solve(problem.qp, warm, cutoff, &result), QpStatus::kCutoff);
-  const long after = g_allocations.load();
+  const long after = test::AllocationCount();
   EXPECT_EQ(after - before, 0);
 }
 
