@@ -10,4 +10,9 @@ if(HMPC_SANITIZE)
   # Applied globally so that every object, including GoogleTest's main, is instrumented alike.
   add_compile_options(-fsanitize=${HMPC_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${HMPC_SANITIZE})
+  # Eigen stops trusting glibc's 16-byte malloc alignment under AddressSanitizer and switches to
+  # its own offset allocations, while the uninstrumented OMPL frees Eigen storage with plain
+  # free(): a bad-free. glibc's and ASan's malloc are both 16-byte aligned on 64-bit Linux, so
+  # keep Eigen's normal allocation, matching the libraries we link.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
