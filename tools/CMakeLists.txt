@@ -4,9 +4,11 @@ add_library(hmpc_query STATIC
   pipeline.cc
   outputs.cc
   svg_plot.cc
+  scenario_overrides.cc
 )
 target_link_libraries(hmpc_query
   PUBLIC hmpc::scenarios hmpc::planning hmpc::geometry hmpc::mpc nlohmann_json::nlohmann_json
+         CLI11::CLI11
   PRIVATE hmpc::warnings)
 
 # The `hmpc` command-line tool: one source file per subcommand, registered in hmpc_main.cc.

@@ -16,6 +16,7 @@
 #include "tools/commands.h"
 #include "tools/outputs.h"
 #include "tools/pipeline.h"
+#include "tools/scenario_overrides.h"
 
 namespace hmpc::tools {
 namespace {
@@ -30,7 +31,7 @@ struct CompareOptions {
   std::string file;
   std::string strategies = "none,guide,shift,guide+shift";
   std::string out;
-  std::vector<std::pair<std::string, std::string>> override_values;
+  ScenarioOverrideOptions overrides;
 };
 
 struct StrategyRun {
@@ -45,17 +46,6 @@ std::optional<mpc::WarmStartStrategy> ParseStrategy(const std::string& name) {
     if (mpc::ToString(s) == name) return s;
   }
   return std::nullopt;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double Max(const std::vector<double>& v) {
-  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
 }
 
 json Finite(double v) {
@@ -94,7 +84,7 @@ int RunCompare(const CompareOptions& options) {
   std::vector<mpc::WarmStartStrategy> strategies;
   try {
     scenario = scenarios::LoadScenario(options.file);
-    scenarios::ApplyOverrides(&scenario, options.override_values);
+    scenarios::ApplyOverrides(&scenario, options.overrides.Given());
   } catch (const scenarios::ScenarioError& e) {
     std::cerr << "hmpc compare: " << e.what() << "\n";
     return kExitBadInput;
@@ -209,19 +199,8 @@ void RegisterCompareCommand(CLI::App& app, CommandRun* run) {
                   "Comma-separated: none, guide, shift, guide+shift")
       ->capture_default_str();
   cmd->add_option("--out", options->out, "Write the comparison JSON here");
-  auto values = std::make_shared<std::vector<std::string>>(scenarios::OverridableKeys().size());
-  for (std::size_t i = 0; i < scenarios::OverridableKeys().size(); ++i) {
-    const scenarios::OverridableKey& key = scenarios::OverridableKeys()[i];
-    if (key.option == "warm-start") continue;  // the strategies are the point of compare
-    cmd->add_option("--" + key.option, (*values)[i], key.help)->group("Scenario overrides");
-  }
-  cmd->callback([run, options, values, cmd] {
-    for (std::size_t i = 0; i < values->size(); ++i) {
-      const std::string& option = scenarios::OverridableKeys()[i].option;
-      if (option != "warm-start" && cmd->count("--" + option) > 0) {
-        options->override_values.emplace_back(option, (*values)[i]);
-      }
-    }
+  options->overrides.AddTo(cmd, {"warm-start"});  // the strategies are the point of compare
+  cmd->callback([run, options] {
     *run = [options] {
       return RunCompare(*options);
     };

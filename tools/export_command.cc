@@ -17,6 +17,7 @@
 #include "scenarios/load_scenario.h"
 #include "tools/commands.h"
 #include "tools/pipeline.h"
+#include "tools/scenario_overrides.h"
 
 namespace hmpc::tools {
 namespace {
@@ -25,9 +26,7 @@ struct ExportOptions {
   std::string file;
   std::string out;
   int step = 0;
-  // One slot per scenarios::OverridableKeys() entry; set iff the option was given.
-  std::vector<std::string> values = std::vector<std::string>(scenarios::OverridableKeys().size());
-  std::vector<CLI::Option*> options;
+  ScenarioOverrideOptions overrides;
 };
 
 // The state at `step`: the scenario's start for step 0; else the closed loop of
@@ -61,12 +60,7 @@ int Export(const ExportOptions& options) {
   scenarios::Scenario scenario;
   try {
     scenario = scenarios::LoadScenario(options.file);
-    std::vector<std::pair<std::string, std::string>> overrides;
-    const std::vector<scenarios::OverridableKey>& all = scenarios::OverridableKeys();
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      if (options.options[i]->count() > 0) overrides.emplace_back(all[i].option, options.values[i]);
-    }
-    scenarios::ApplyOverrides(&scenario, overrides);
+    scenarios::ApplyOverrides(&scenario, options.overrides.Given());
   } catch (const scenarios::ScenarioError& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;
@@ -112,11 +106,7 @@ void RegisterExportCommand(CLI::App& app, CommandRun* run) {
   cmd->add_option("--step", options->step,
                   "MPC step to export: 0 = from the start; k > 0 runs the closed loop k steps")
       ->capture_default_str();
-  const std::vector<scenarios::OverridableKey>& keys = scenarios::OverridableKeys();
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    options->options.push_back(cmd->add_option("--" + keys[i].option, options->values[i],
-                                               keys[i].help + " (overrides " + keys[i].key + ")"));
-  }
+  options->overrides.AddTo(cmd);
   cmd->callback([run, options] {
     *run = [options] {
       return Export(*options);

@@ -1,5 +1,6 @@
 #include "tools/outputs.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -137,6 +138,17 @@ PlotData MakePlotData(const scenarios::Scenario& scenario, const planning::Guide
   data.input_lower = scenario.input.lower;
   data.input_upper = scenario.input.upper;
   return data;
+}
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+double Max(const std::vector<double>& values) {
+  return values.empty() ? 0.0 : *std::max_element(values.begin(), values.end());
 }
 
 std::optional<std::string> CheckWritable(const std::string& path) {

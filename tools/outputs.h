@@ -33,6 +33,11 @@ namespace hmpc::tools {
 [[nodiscard]] PlotData MakePlotData(const scenarios::Scenario& scenario,
                                     const planning::GuidePath& guide, const LoopOutcome& outcome);
 
+/// The median of `values` (the mean of the middle two for an even count); 0 if empty.
+[[nodiscard]] double Median(std::vector<double> values);
+/// The largest of `values`; 0 if empty.
+[[nodiscard]] double Max(const std::vector<double>& values);
+
 /// std::nullopt if a file can be created at `path` (its directory exists and
 /// is writable); otherwise why not. Checked before any work starts.
 [[nodiscard]] std::optional<std::string> CheckWritable(const std::string& path);

@@ -10,6 +10,7 @@
 #include "tools/commands.h"
 #include "tools/outputs.h"
 #include "tools/pipeline.h"
+#include "tools/scenario_overrides.h"
 
 #include <unistd.h>
 
@@ -22,15 +23,8 @@ struct PlanOptions {
   std::string csv;
   std::string svg;
   bool quiet = false;
-  std::vector<std::pair<std::string, std::string>> override_values;  // option, value
+  ScenarioOverrideOptions overrides;
 };
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
 
 void PrintSummary(const scenarios::Scenario& scenario, const planning::GuidePath& guide,
                   const LoopOutcome& outcome) {
@@ -41,9 +35,6 @@ void PrintSummary(const scenarios::Scenario& scenario, const planning::GuidePath
     qp_solves.push_back(step.info.qp_solves);
     times_ms.push_back(1e3 * step.info.solve_time_s);
   }
-  auto max = [](const std::vector<double>& v) {
-    return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
-  };
   std::printf("%s: %s: %s\n", scenario.name.c_str(),
               std::string(mpc::ToString(loop.status)).c_str(), loop.message.c_str());
   std::printf("guide: %s %s, %zu waypoints, %.1f m, %.1f ms\n",
@@ -53,9 +44,9 @@ void PrintSummary(const scenarios::Scenario& scenario, const planning::GuidePath
   std::printf(
       "mpc: %zu steps; nodes %lld (per step median %.0f, max %.0f); QP solves %lld (median %.0f, "
       "max %.0f); solve time %.2f ms (per step median %.3f ms, max %.3f ms)\n",
-      loop.steps.size(), loop.total_nodes, Median(nodes), max(nodes), loop.total_qp_solves,
-      Median(qp_solves), max(qp_solves), 1e3 * loop.total_solve_time_s, Median(times_ms),
-      max(times_ms));
+      loop.steps.size(), loop.total_nodes, Median(nodes), Max(nodes), loop.total_qp_solves,
+      Median(qp_solves), Max(qp_solves), 1e3 * loop.total_solve_time_s, Median(times_ms),
+      Max(times_ms));
   std::printf(
       "verification: %d sample collisions, %d segment collisions, %d samples outside the "
       "workspace, min clearance %.3f m\n",
@@ -67,7 +58,7 @@ int RunPlan(const PlanOptions& options) {
   scenarios::Scenario scenario;
   try {
     scenario = scenarios::LoadScenario(options.file);
-    scenarios::ApplyOverrides(&scenario, options.override_values);
+    scenarios::ApplyOverrides(&scenario, options.overrides.Given());
   } catch (const scenarios::ScenarioError& e) {
     std::cerr << "hmpc plan: " << e.what() << "\n";
     return kExitBadInput;
@@ -129,17 +120,8 @@ void RegisterPlanCommand(CLI::App& app, CommandRun* run) {
   cmd->add_option("--csv", options->csv, "Write the executed trajectory as CSV here");
   cmd->add_option("--svg", options->svg, "Write a plot (top and side views, inputs) here");
   cmd->add_flag("--quiet", options->quiet, "No progress lines on stderr");
-  auto values = std::make_shared<std::vector<std::string>>(scenarios::OverridableKeys().size());
-  for (std::size_t i = 0; i < scenarios::OverridableKeys().size(); ++i) {
-    const scenarios::OverridableKey& key = scenarios::OverridableKeys()[i];
-    cmd->add_option("--" + key.option, (*values)[i], key.help)->group("Scenario overrides");
-  }
-  cmd->callback([run, options, values, cmd] {
-    for (std::size_t i = 0; i < values->size(); ++i) {
-      const std::string& option = scenarios::OverridableKeys()[i].option;
-      if (cmd->count("--" + option) > 0)
-        options->override_values.emplace_back(option, (*values)[i]);
-    }
+  options->overrides.AddTo(cmd);
+  cmd->callback([run, options] {
     *run = [options] {
       return RunPlan(*options);
     };
