@@ -137,6 +137,18 @@ EnumerationResult SolveWithBinariesFixed(const mpc::Miqp& problem, const Eigen::
   return qp.Solve(delta);
 }
 
+void Accumulate(const EnumerationResult& one, const Eigen::VectorXi& delta,
+                EnumerationResult* best) {
+  best->qp_solves += one.qp_solves;
+  best->qp_failures += one.qp_failures;
+  if (one.feasible && (!best->feasible || one.cost < best->cost)) {
+    best->feasible = true;
+    best->cost = one.cost;
+    best->x = one.x;
+    best->delta = delta;
+  }
+}
+
 EnumerationResult SolveByEnumeration(const mpc::Miqp& problem) {
   const int nb = problem.num_binaries();
   FixedBinaryQp qp(problem);
@@ -146,14 +158,7 @@ EnumerationResult SolveByEnumeration(const mpc::Miqp& problem) {
   for (long long code = 0; code < (1LL << nb); ++code) {
     for (int k = 0; k < nb; ++k) delta[k] = static_cast<int>((code >> k) & 1);
     const EnumerationResult one = qp.Solve(delta);
-    best.qp_solves += one.qp_solves;
-    best.qp_failures += one.qp_failures;
-    if (one.feasible && (!best.feasible || one.cost < best.cost)) {
-      best.feasible = true;
-      best.cost = one.cost;
-      best.x = one.x;
-      best.delta = delta;
-    }
+    Accumulate(one, delta, &best);
   }
   return best;
 }

@@ -39,6 +39,11 @@ class FixedBinarySolver {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Adds one assignment's QP counts to *best and keeps it if it is feasible and
+/// cheaper than *best (ties keep the earlier one).
+void Accumulate(const EnumerationResult& one, const Eigen::VectorXi& delta,
+                EnumerationResult* best);
+
 /// @pre problem.num_binaries() <= 20.
 [[nodiscard]] EnumerationResult SolveByEnumeration(const mpc::Miqp& problem);
 

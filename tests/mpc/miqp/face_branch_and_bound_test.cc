@@ -63,14 +63,7 @@ EnumerationResult SolveByFaceEnumeration(const HybridMpcProblem& problem) {
           problem.groups[static_cast<size_t>(g)].faces[static_cast<size_t>(f)].binary)]] = 1;
     }
     const EnumerationResult one = solver.Solve(delta);
-    best.qp_solves += one.qp_solves;
-    best.qp_failures += one.qp_failures;
-    if (one.feasible && (!best.feasible || one.cost < best.cost)) {
-      best.feasible = true;
-      best.cost = one.cost;
-      best.x = one.x;
-      best.delta = delta;
-    }
+    Accumulate(one, delta, &best);
     int g = 0;
     for (; g < num_groups; ++g) {
       if (++choice[static_cast<size_t>(g)] < options[static_cast<size_t>(g)].size()) break;
