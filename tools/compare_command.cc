@@ -142,7 +142,8 @@ int RunCompare(const CompareOptions& options) {
                        {"status", std::string(mpc::ToString(step.status))},
                        {"nodes", step.info.nodes_explored},
                        {"qp_solves", step.info.qp_solves},
-                       {"solve_time_ms", 1e3 * step.info.solve_time_s}});
+                       {"solve_time_ms", 1e3 * step.info.solve_time_s},
+                       {"hint_feasible", step.info.hint_feasible}});
     }
     const double first_ms = times_ms.empty() ? 0.0 : times_ms.front();
     const double guide_ms = run.strategy == mpc::WarmStartStrategy::kNone ||

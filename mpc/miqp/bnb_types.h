@@ -50,7 +50,10 @@ struct BnbSettings {
                                         ///< ε_i (δ_i² − δ_i) added to the relaxation of every
                                         ///< binary with H_ii < 2 ε_i (see BranchAndBound).
                                         ///< In [0, 1e-2].
-  bool hint_child_first = true;         ///< Explore first the child that agrees with the hint.
+  bool hint_child_first = true;         ///< Explore first the child that agrees with the hint,
+                                        ///< unless a full hint already gave the incumbent:
+                                        ///< its leaf is then evaluated, and depth-first, the
+                                        ///< search relaxes no node the cold one would not.
   BnbNodeSelection node_selection = BnbNodeSelection::kBestBoundAfterDive;
   QpSettings qp;  ///< Used for every node relaxation.
 

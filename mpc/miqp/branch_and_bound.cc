@@ -408,7 +408,9 @@ BnbStatus BranchAndBound::Solve(const Miqp& problem, const BinaryHint& hint, Bnb
 
     const int i = binaries[static_cast<size_t>(branch)];
     int first = qp_result_.x[i] >= 0.5 ? 1 : 0;
-    if (settings_.hint_child_first && hint && (*hint)[branch] >= 0) first = (*hint)[branch];
+    if (settings_.hint_child_first && !info.hint_feasible && hint && (*hint)[branch] >= 0) {
+      first = (*hint)[branch];
+    }
     const int slot = warm_pool_.Store(*children_warm, 2);
     for (const int choice : {1 - first, first}) {  // the preferred child on top of the stack
       decisions_.push_back({node.decision, branch, choice});

@@ -548,7 +548,9 @@ BnbStatus FaceBranchAndBound::Solve(const HybridMpcProblem& problem, const Binar
       if (faces_[static_cast<size_t>(kFaces * branch + f)].possible)
         children[static_cast<size_t>(num_children++)] = f;
     }
-    const int hinted = settings_.hint_child_first ? hint_face_[static_cast<size_t>(branch)] : -1;
+    const int hinted = settings_.hint_child_first && !info.hint_feasible
+                           ? hint_face_[static_cast<size_t>(branch)]
+                           : -1;
     const auto before = [&](int a, int b) {
       if ((a == hinted) != (b == hinted)) return a == hinted;
       return violation[static_cast<size_t>(a)] < violation[static_cast<size_t>(b)];

@@ -39,12 +39,12 @@ std::vector<std::string> SuiteFiles() {
 
 class ScenarioSuiteTest : public ::testing::TestWithParam<std::string> {};
 
-// The warm start must not change any step's optimum. Whether it saves work is
-// measured, not asserted: the face branch and bound's own child order (by the
-// relaxation's violation) often dives to the optimum at once, and a guide hint
-// that is not optimal can reorder the children for the worse (README, compare
-// table). The property that is guaranteed, an optimal hint never adds nodes, is
-// tested in tests/mpc/miqp/.
+// The warm start must not change any step's optimum, and where its full
+// assignment is feasible (it gave the first incumbent) it must not add nodes.
+// Where it is infeasible it only orders the children, and a wrong order can cost
+// nodes: that is measured (README, compare table), not asserted. Depth-first,
+// a feasible hint provably adds none (tests/mpc/miqp/); the loop's best-bound
+// order has no such proof, so this is a check on the suite's instances.
 TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKeepTheOptima) {
   scenarios::Scenario scenario =
       scenarios::LoadScenario(std::string(HMPC_SOURCE_DIR) + "/scenarios/" + GetParam() + ".yaml");
@@ -76,6 +76,7 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
   }
 
   ASSERT_EQ(warm.loop.steps.size(), cold.loop.steps.size());
+  int feasible_hints = 0;
   for (std::size_t k = 0; k < cold.loop.steps.size(); ++k) {
     SCOPED_TRACE(testing::Message() << "step " << k);
     const mpc::StepReport& c = cold.loop.steps[k];
@@ -85,7 +86,12 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
       EXPECT_NEAR(w.objective, c.objective,
                   kObjectiveTolerance * std::max(1.0, std::abs(c.objective)));
     }
+    if (w.info.hint_feasible) {
+      EXPECT_LE(w.info.nodes_explored, c.info.nodes_explored);
+      ++feasible_hints;
+    }
   }
+  RecordProperty("feasible_hint_steps", std::to_string(feasible_hints));
   RecordProperty("cold_nodes", std::to_string(cold.loop.total_nodes));
   RecordProperty("warm_nodes", std::to_string(warm.loop.total_nodes));
 }

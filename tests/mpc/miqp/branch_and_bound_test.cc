@@ -1,6 +1,7 @@
 #include "mpc/miqp/branch_and_bound.h"
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <stdexcept>
 
@@ -226,6 +227,54 @@ TEST(BranchAndBoundTest, HintChangesTheWorkNeverTheAnswer) {
     }
   }
   EXPECT_GE(compared, 60);
+}
+
+// A full hint whose QP is feasible gives the first incumbent and no longer
+// orders the children (its leaf is already evaluated), so a depth-first search
+// is the cold one with an upper bound from the start and relaxes no node that
+// the cold one would not: each node it skips is one whose bound is already beaten.
+// Best-bound order has no such guarantee (a weak incumbent lets it expand nodes
+// that a lucky cold dive never creates): there the answer is checked, the work
+// is counted in the log. Hints are random assignments, feasible but mostly not
+// optimal.
+TEST(BranchAndBoundTest, FeasibleHintNeverAddsNodesDepthFirst) {
+  for (const BnbNodeSelection selection :
+       {BnbNodeSelection::kDepthFirst, BnbNodeSelection::kBestBoundAfterDive}) {
+    BnbSettings settings;
+    settings.node_selection = selection;
+    const bool depth_first = selection == BnbNodeSelection::kDepthFirst;
+    int compared = 0, suboptimal = 0, more_nodes = 0;
+    for (std::uint32_t seed = 1; seed <= 150; ++seed) {
+      SCOPED_TRACE(testing::Message() << "seed = " << seed << (depth_first ? ", depth-first" : ""));
+      const Miqp problem = MakeRandomMiqp(seed, RandomOptions(seed, 8));
+      BranchAndBound dut = MakeSolverFor(problem, settings);
+      BnbResult cold;
+      dut.Solve(problem, std::nullopt, &cold);
+      if (cold.status != BnbStatus::kOptimal) continue;
+      const int nb = problem.num_binaries();
+      for (std::uint32_t variant = 0; variant < 4; ++variant) {
+        Eigen::VectorXi hint(nb);
+        for (int k = 0; k < nb; ++k) {
+          hint[k] = static_cast<int>(((seed * 2654435761U) >> (k + 3 * variant)) & 1U);
+        }
+        BnbResult warm;
+        ASSERT_EQ(dut.Solve(problem, hint, &warm), BnbStatus::kOptimal);
+        EXPECT_NEAR(warm.info.upper_bound, cold.info.upper_bound,
+                    kOracleTolerance * std::max(1.0, std::abs(cold.info.upper_bound)));
+        if (!warm.info.hint_feasible) continue;
+        if (depth_first) {
+          EXPECT_LE(warm.info.nodes_explored, cold.info.nodes_explored);
+        }
+        more_nodes += warm.info.nodes_explored > cold.info.nodes_explored ? 1 : 0;
+        ++compared;
+        suboptimal += warm.info.incumbent_from_hint ? 0 : 1;
+      }
+    }
+    EXPECT_GE(compared, 40);
+    EXPECT_GE(suboptimal, 20);  // the property is not only about optimal hints
+    std::cout << (depth_first ? "depth-first" : "best-bound after dive") << ": " << more_nodes
+              << " of " << compared << " feasible hints took more nodes than cold\n";
+  }
 }
 
 // Node limit 1: only the root is relaxed, so a problem that needs branching
