@@ -13,6 +13,12 @@ namespace {
 // larger margin (tools/pipeline.cc), so the real boxes stay clear.
 constexpr double kCurrentPositionTolerance_m = 1e-5;
 
+// How far a guide sample may be inside a box and still select the face it is
+// nearest to, rather than "no opinion" [m]. A taut guide touches the boxes it is
+// planned against (inflated by the clearance), and the MPC grows them by a
+// further 1e-4 m (tools/pipeline.cc): such a sample is on a face, not inside.
+constexpr double kGuideFaceTolerance_m = 1e-3;
+
 constexpr std::array<const char*, 6> kFaceNames = {"x_min", "x_max", "y_min",
                                                    "y_max", "z_min", "z_max"};
 
@@ -424,7 +430,7 @@ Eigen::VectorXi HintFromGuide(const HybridMpcProblem& problem,
           best = f;
         }
       }
-      if (best < 0 || best_margin < 0.0) {
+      if (best < 0 || best_margin < -kGuideFaceTolerance_m) {
         for (const DisjunctionFace& df : group.faces) {
           if (!df.impossible) hint[slot(df.binary)] = -1;
         }

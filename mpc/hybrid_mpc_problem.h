@@ -191,8 +191,9 @@ struct HybridMpcProblem {
 ///   avoid: per group, the face with the largest margin h_f − g_f·p_k
 ///          (segment-safe: the largest min of the margins at p_k and p_{k+1})
 ///          gets 1, the others 0; ties go to the lowest face index. If even the
-///          best margin is negative (the guide is inside the box there) the
-///          group gets −1 ("no opinion"). Impossible faces get 0.
+///          best margin is below −1 mm (the guide is inside the box there, not
+///          just touching it) the group gets −1 ("no opinion"). Impossible faces
+///          get 0.
 ///   paper: the logic of the MLD evaluated at p_k (k = 0..N−1) with the other
 ///          states and the inputs 0 (the propositions involve positions only):
 ///          face indicators from the sample, in-box indicators 0 for a guide

@@ -286,6 +286,54 @@ TEST(FaceBranchAndBoundTest, NodeLimitOneNeverClaimsOptimal) {
   EXPECT_LE(result.info.lower_bound, optimum.info.upper_bound);
 }
 
+// A guide whose face assignment is feasible (here: the optimal plan's own
+// positions, which clear every box) gives the incumbent before any branching:
+// with a node limit of 1 the search stops at the root with the hint's point as
+// incumbent, already optimal, and warm-started from there it needs no more
+// nodes than cold. Point and segment-safe encodings (the segment-safe hint picks
+// the face with the largest margin at both ends of each segment).
+TEST(FaceBranchAndBoundTest, FeasibleGuideHintGivesIncumbentBeforeBranching) {
+  for (const bool segment_safe : {false, true}) {
+    for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+      r50::InstanceOptions options;
+      options.num_boxes = 3;
+      options.horizon = 6;
+      options.segment_safe = segment_safe;
+      options.seed = seed;
+      SCOPED_TRACE(Describe(options));
+      const HybridMpcProblem problem = r50::MakeProblem(options);
+      const Miqp& q = problem.miqp;
+      FaceBranchAndBound full(q.num_variables(), q.num_constraints(), q.num_binaries());
+      BnbResult cold;
+      ASSERT_EQ(full.Solve(problem, std::nullopt, &cold), BnbStatus::kOptimal);
+      ASSERT_GT(cold.info.nodes_explored, 1);  // the instance needs branching
+      std::vector<Eigen::Vector3d> guide;
+      for (int k = 0; k <= options.horizon; ++k) {
+        guide.push_back(problem.PredictedState(k, cold.x).head<3>());
+      }
+      const Eigen::VectorXi hint = HintFromGuide(problem, guide);
+      ASSERT_TRUE((hint.array() >= 0).all()) << "the plan clears every box: a full hint";
+
+      BnbSettings settings;
+      settings.max_nodes = 1;
+      FaceBranchAndBound root_only(q.num_variables(), q.num_constraints(), q.num_binaries(),
+                                   settings);
+      BnbResult at_root;
+      const BnbStatus status = root_only.Solve(problem, hint, &at_root);
+      ASSERT_TRUE(HasSolution(status)) << at_root.info.message;
+      EXPECT_TRUE(at_root.info.hint_feasible);
+      EXPECT_TRUE(at_root.info.incumbent_from_hint);
+      EXPECT_LE(at_root.info.nodes_explored, 1);
+      EXPECT_NEAR(at_root.info.upper_bound, cold.info.upper_bound, Relative(cold.info.upper_bound));
+      ExpectValidPoint(problem, at_root);
+
+      BnbResult warm;
+      ASSERT_EQ(full.Solve(problem, hint, &warm), BnbStatus::kOptimal);
+      EXPECT_LE(warm.info.nodes_explored, cold.info.nodes_explored);
+    }
+  }
+}
+
 TEST(FaceBranchAndBoundTest, ReportsInfeasible) {
   // Terminal equality in 2 steps: the goal is out of reach, with or without boxes.
   r50::InstanceOptions options;
