@@ -1,5 +1,6 @@
 #include "mpc/hybrid_mpc_problem.h"
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -422,19 +423,46 @@ TEST(HybridMpcProblemTest, HintPicksTheFaceWithTheLargestMargin) {
   EXPECT_THROW((void)HintFromGuide(point, {{0, 0, 0}}), std::invalid_argument);
 }
 
+// The paper hint, by hand for kBox = [40, 60]³: δ_f = [p on the inner side of
+// face f] (0: p_x ≥ 40, 1: p_x ≤ 60, 2: p_y ≥ 40, 3: p_y ≤ 60, 4: p_z ≥ 40,
+// 5: p_z ≤ 60, closed), in = all six. Step 0 is x0 = (5, 5, 5); a sample on the
+// face x = 60 is on its inner side; a sample inside the box gives in = 1.
 TEST(HybridMpcProblemTest, PaperHintFollowsTheSamples) {
   const HybridMpcProblem dut = BuildHybridMpcProblem(
       MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false), PaperStart());
-  const std::vector<Eigen::Vector3d> guide = Guide();
-  const Eigen::VectorXi hint = HintFromGuide(dut, guide);
-  for (int k = 0; k < 4; ++k) {
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(14);
-    x.head<3>() = guide[k];
-    const MldEvaluation e = dut.paper->builder.Evaluate(x, Eigen::VectorXd::Zero(4));
-    for (int d = 0; d < dut.index.num_deltas_per_step; ++d) {
-      EXPECT_EQ(hint[dut.index.Delta(k, d) - dut.index.delta_offset], static_cast<int>(e.delta[d]));
+  ASSERT_EQ(dut.paper->face_binaries.size(), 1u);
+  const std::array<int, 6>& face = dut.paper->face_binaries[0];
+  const int inside = dut.paper->inside_binaries[0];
+  const auto value = [&](const Eigen::VectorXi& hint, int k, int d) {
+    return hint[dut.index.Delta(k, d) - dut.index.delta_offset];
+  };
+  struct HintCase {
+    std::vector<Eigen::Vector3d> guide;
+    std::vector<std::array<int, 7>> expected;  // per step: δ_0..δ_5, in
+  };
+  const std::vector<HintCase> cases = {
+      {Guide(),
+       {{0, 1, 0, 1, 0, 1, 0},
+        {0, 1, 0, 1, 1, 0, 0},
+        {1, 0, 0, 1, 1, 0, 0},
+        {1, 0, 1, 1, 1, 0, 0}}},
+      {{{5, 5, 5}, {60, 50, 20}, {50, 50, 50}, {80, 60, 80}, {80, 80, 80}},
+       {{0, 1, 0, 1, 0, 1, 0},
+        {1, 1, 1, 1, 0, 1, 0},
+        {1, 1, 1, 1, 1, 1, 1},
+        {1, 0, 1, 1, 1, 0, 0}}},
+  };
+  for (const HintCase& c : cases) {
+    const Eigen::VectorXi hint = HintFromGuide(dut, c.guide);
+    for (int k = 0; k < 4; ++k) {
+      SCOPED_TRACE(testing::Message() << "step " << k);
+      const std::array<int, 7>& e = c.expected[static_cast<std::size_t>(k)];
+      for (int f = 0; f < 6; ++f) {
+        EXPECT_EQ(value(hint, k, face[static_cast<std::size_t>(f)]), e[static_cast<std::size_t>(f)])
+            << "face " << f;
+      }
+      EXPECT_EQ(value(hint, k, inside), e[6]);
     }
-    EXPECT_EQ(hint[dut.index.Delta(k, dut.paper->inside_binaries[0]) - dut.index.delta_offset], 0);
   }
 }
 
