@@ -1,5 +1,5 @@
 # `cmake --install` puts the libraries, the public headers, `hmpc` and a package config in the
-# prefix, so that another project can `find_package(hmpc)` and link hmpc::scenarios etc.
+# prefix, so that another project can `find_package(hmpc)` and link hmpc::query, hmpc::scenarios etc.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -8,7 +8,7 @@ set(HMPC_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/hmpc")
 # hmpc_warnings and hmpc_ompl are linked privately into static libraries, so the export set must
 # name them; consumers get only their link dependencies, never our warning flags.
 install(TARGETS hmpc_warnings hmpc_ompl hmpc_geometry_types hmpc_geometry hmpc_planning
-                hmpc_mpc_qp hmpc_mpc hmpc_scenarios
+                hmpc_mpc_qp hmpc_mpc hmpc_scenarios hmpc_query
         EXPORT hmpcTargets
         ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}"
         LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}"
@@ -18,6 +18,9 @@ install(DIRECTORY geometry planning mpc scenarios
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
         FILES_MATCHING PATTERN "*.h"
         PATTERN "planning/internal" EXCLUDE)
+# The query library's headers; the command-line tool's own files stay out.
+install(FILES tools/pipeline.h tools/outputs.h tools/svg_plot.h
+        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/tools")
 install(EXPORT hmpcTargets NAMESPACE hmpc:: DESTINATION "${HMPC_INSTALL_CMAKEDIR}")
 
 configure_package_config_file(cmake/hmpcConfig.cmake.in

@@ -1,14 +1,16 @@
-# The planning query end to end (scenario -> guide -> closed loop -> verification) and its output
-# files, shared by the `hmpc` commands and the scenario tests.
-add_library(hmpc_query STATIC
+# hmpc::query: the planning query end to end (scenario -> guide -> closed loop -> verification)
+# and its output files (result JSON, CSV, SVG). Shared by the `hmpc` commands and the scenario
+# tests, and installed for other projects (README, "Use it from C++").
+add_library(hmpc_query
   pipeline.cc
   outputs.cc
   svg_plot.cc
-  scenario_overrides.cc
 )
+add_library(hmpc::query ALIAS hmpc_query)
+set_target_properties(hmpc_query PROPERTIES EXPORT_NAME query)
+target_compile_features(hmpc_query PUBLIC cxx_std_17)
 target_link_libraries(hmpc_query
   PUBLIC hmpc::scenarios hmpc::planning hmpc::geometry hmpc::mpc nlohmann_json::nlohmann_json
-         CLI11::CLI11
   PRIVATE hmpc::warnings)
 
 # The `hmpc` command-line tool: one source file per subcommand, registered in hmpc_main.cc.
@@ -23,6 +25,7 @@ add_executable(hmpc
   solve_command.cc
   bench_command.cc
   benchmarks/qp_cases.cc
+  scenario_overrides.cc
 )
 target_link_libraries(hmpc PRIVATE hmpc_query hmpc::mpc hmpc::scenarios CLI11::CLI11 nlohmann_json::nlohmann_json hmpc::warnings)
 

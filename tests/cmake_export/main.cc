@@ -1,9 +1,11 @@
-// Built against an installed hmpc by tests/cmake_export/run_export_test.sh: loads a scenario,
-// discretizes its model and prints what it read.
+// Built against an installed hmpc by tests/cmake_export/run_export_test.sh: the README's
+// "Use it from C++" example. Loads a scenario, plans it (guide, closed loop, verification) and
+// prints what a caller reads from the result.
+#include <exception>
 #include <iostream>
 
-#include "mpc/model.h"
 #include "scenarios/load_scenario.h"
+#include "tools/pipeline.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {
@@ -12,13 +14,21 @@ int main(int argc, char** argv) {
   }
   try {
     const hmpc::scenarios::Scenario scenario = hmpc::scenarios::LoadScenario(argv[1]);
-    const hmpc::mpc::DiscreteModel model =
-        hmpc::mpc::Discretize(scenario.model, scenario.sample_time_s);
-    std::cout << scenario.name << ": " << model.num_states() << " states, " << model.num_inputs()
-              << " inputs\n";
+    const auto world = hmpc::tools::MakeWorld(scenario);
+    const hmpc::planning::GuidePath guide = hmpc::tools::PlanGuide(scenario, world);
+    const hmpc::tools::LoopOutcome outcome = hmpc::tools::RunLoop(
+        scenario, world, guide, hmpc::tools::ToStrategy(scenario.solver.warm_start));
+    std::cout << scenario.name << ": " << hmpc::mpc::ToString(outcome.loop.status) << " in "
+              << outcome.loop.steps.size() << " steps, " << outcome.loop.total_nodes << " nodes, "
+              << outcome.check.sample_collisions << " sample and "
+              << outcome.check.segment_collisions << " segment collisions\n";
+    for (const hmpc::mpc::StepReport& step : outcome.loop.steps) {
+      std::cout << "  step " << step.k << ": " << hmpc::mpc::ToString(step.status) << ", objective "
+                << step.objective << ", u0 = " << step.input.transpose() << "\n";
+    }
+    return outcome.loop.status == hmpc::mpc::ClosedLoopStatus::kReached ? 0 : 1;
   } catch (const std::exception& e) {
     std::cerr << e.what() << "\n";
     return 2;
   }
-  return 0;
 }
