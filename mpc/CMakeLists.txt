@@ -31,6 +31,7 @@ add_library(hmpc_mpc
   # MLD-SOURCES (owned by the MLD work)
   # BNB-SOURCES (owned by the branch-and-bound work)
   miqp/bnb_types.cc
+  miqp/bnb_search.cc
   miqp/branch_and_bound.cc
   miqp/face_branch_and_bound.cc
 )

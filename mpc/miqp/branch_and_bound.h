@@ -47,13 +47,12 @@
 /// when best-bound search holds more open nodes than ever before in this
 /// instance. Not thread-safe: one instance per thread.
 
-#include <chrono>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "mpc/miqp/bnb_types.h"
-#include "mpc/miqp/internal/bnb_tree.h"
+#include "mpc/miqp/internal/bnb_search.h"
 #include "mpc/miqp/miqp.h"
 #include "mpc/qp/dense_qp.h"
 #include "mpc/qp/dense_qp_solver.h"
@@ -86,26 +85,25 @@ class BranchAndBound {
   [[nodiscard]] int max_binaries() const { return max_binaries_; }
 
  private:
-  enum class Relaxation { kSolved, kPruned, kInfeasible, kTimeLimit, kFailed };
-
   // Sets the binaries' bounds of qp_ for the path ending at `decision`.
   void ApplyPath(const std::vector<int>& binary_indices, int decision);
-  // Solves qp_ into qp_result_; counts; maps the QP status.
-  Relaxation SolveRelaxation(const WorkingSet& warm_start, BnbResult* result);
-  // Offers qp_result_.x (all binaries exactly integral) as an incumbent.
+  // Offers the last relaxation's point, binaries rounded, as an incumbent.
   void OfferIncumbent(const Miqp& problem, bool from_hint, BnbResult* result);
-  [[nodiscard]] bool TimeUp() const;
+  // Branches the relaxed `node` (cost with the constant), or polishes a point
+  // integral within the tolerance and offers it.
+  internal::Expansion Expand(const Miqp& problem, const BinaryHint& hint,
+                             const internal::OpenNode& node, double cost, BnbResult* result);
+  // Writes x and delta of the incumbent (NaN / -1 without one) into *result.
+  void WriteSolution(const Miqp& problem, BnbResult* result) const;
 
   int max_variables_ = 0;
   int max_constraints_ = 0;
   int max_binaries_ = 0;
   BnbSettings settings_;
-  DenseQpSolver qp_solver_;
+  internal::BnbSearch search_;
 
   // Per-Solve state, kept for its capacity.
-  DenseQp qp_;  // the regularized relaxation of the current node
-  QpResult qp_result_;
-  WorkingSet cold_start_;
+  DenseQp qp_;                    // the regularized relaxation of the current node
   Eigen::VectorXd binary_lower_;  // rounded-in original bounds of each binary
   Eigen::VectorXd binary_upper_;
   Eigen::VectorXd incumbent_x_;
@@ -113,17 +111,6 @@ class BranchAndBound {
   Eigen::VectorXd node_x_;
   Eigen::VectorXd hx_;
   WorkingSet polish_warm_;
-  std::vector<internal::Decision> decisions_;
-  internal::OpenNodeSet open_;
-  internal::WorkingSetPool warm_pool_;
-  BnbStatus failure_ = BnbStatus::kRelaxationFailed;  // status of the last kFailed relaxation
-  double constant_ = 0.0;
-  double upper_bound_ = kInfinity;
-  double pruned_bound_ = kInfinity;  // smallest bound of a node pruned by the incumbent
-  bool matrices_factored_ = false;
-  bool has_incumbent_ = false;
-  bool incumbent_is_hint_ = false;
-  std::chrono::steady_clock::time_point start_;
 };
 
 }  // namespace hmpc::mpc

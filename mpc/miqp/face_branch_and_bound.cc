@@ -11,39 +11,22 @@
 namespace hmpc::mpc {
 namespace {
 
-const BnbSettings& Validated(const BnbSettings& settings) {
-  const std::optional<std::string> error = settings.Validate();
-  HMPC_THROW_UNLESS(!error, *error);
-  return settings;
-}
-
-int CheckedSizes(int max_variables, int max_constraints, int max_binaries) {
-  HMPC_THROW_UNLESS(max_variables >= 0 && max_constraints >= 0 && max_binaries >= 0 &&
-                        max_binaries <= max_variables,
-                    "FaceBranchAndBound sizes (max_variables " + std::to_string(max_variables) +
-                        ", max_constraints " + std::to_string(max_constraints) + ", max_binaries " +
-                        std::to_string(max_binaries) +
-                        ") must be >= 0 with max_binaries <= max_variables");
-  return max_variables;
-}
-
 constexpr int kFaces = 6;
 
 }  // namespace
 
 FaceBranchAndBound::FaceBranchAndBound(int max_variables, int max_constraints, int max_binaries,
                                        BnbSettings settings)
-    : max_variables_(CheckedSizes(max_variables, max_constraints, max_binaries)),
+    : max_variables_(internal::CheckedSizes("FaceBranchAndBound", max_variables, max_constraints,
+                                            max_binaries)),
       max_constraints_(max_constraints),
       max_binaries_(max_binaries),
-      settings_(Validated(settings)),
+      settings_(internal::ValidatedSettings(settings)),
       // The QP: the continuous variables; the binary-free rows plus at most two
       // half-spaces per face binary (segment-safe).
-      qp_solver_(max_variables, max_constraints + 2 * max_binaries, settings_.qp) {
+      search_(max_variables, max_constraints + 2 * max_binaries, 5 * max_binaries + 2,
+              max_binaries + 2, std::min(6 * settings_.max_nodes + 2, 1 << 16), settings_) {
   const int max_rows = max_constraints + 2 * max_binaries;
-  open_.Reserve(5 * max_binaries + 2);
-  warm_pool_.Reserve(max_binaries + 2, max_rows, max_variables);
-  decisions_.reserve(static_cast<size_t>(std::min(6 * settings_.max_nodes + 2, 1 << 16)));
   continuous_.reserve(static_cast<size_t>(max_variables));
   faces_.reserve(static_cast<size_t>(max_binaries));
   group_order_.reserve(static_cast<size_t>(max_binaries));
@@ -57,15 +40,9 @@ FaceBranchAndBound::FaceBranchAndBound(int max_variables, int max_constraints, i
 }
 
 void FaceBranchAndBound::set_settings(const BnbSettings& settings) {
-  Validated(settings);
-  qp_solver_.set_settings(settings.qp);
+  internal::ValidatedSettings(settings);
+  search_.set_settings(settings);
   settings_ = settings;
-}
-
-bool FaceBranchAndBound::TimeUp() const {
-  if (settings_.time_limit_s <= 0.0) return false;
-  const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
-  return elapsed.count() >= settings_.time_limit_s;
 }
 
 void FaceBranchAndBound::ApplyPath(int decision) {
@@ -81,8 +58,9 @@ void FaceBranchAndBound::ApplyPath(int decision) {
   for (size_t k = 0; k < faces_.size(); ++k) {
     if (faces_[k].forced) activate(static_cast<int>(k) / kFaces, static_cast<int>(k) % kFaces);
   }
-  for (int d = decision; d >= 0; d = decisions_[static_cast<size_t>(d)].parent) {
-    activate(decisions_[static_cast<size_t>(d)].item, decisions_[static_cast<size_t>(d)].choice);
+  const std::vector<internal::Decision>& decisions = search_.decisions();
+  for (int d = decision; d >= 0; d = decisions[static_cast<size_t>(d)].parent) {
+    activate(decisions[static_cast<size_t>(d)].item, decisions[static_cast<size_t>(d)].choice);
   }
 }
 
@@ -95,54 +73,10 @@ double FaceBranchAndBound::FaceViolation(int group, int face, const Eigen::Vecto
   return violation;
 }
 
-FaceBranchAndBound::Relaxation FaceBranchAndBound::SolveRelaxation(const WorkingSet& warm_start,
-                                                                   BnbResult* result) {
-  QpSolveOptions options;
-  if (has_incumbent_) {
-    options.cutoff = upper_bound_ - internal::PruneTolerance(settings_, upper_bound_) - constant_;
-  }
-  options.matrices_unchanged = matrices_factored_;
-  qp_solver_.Solve(qp_, warm_start, options, &qp_result_);
-  BnbInfo& info = result->info;
-  ++info.qp_solves;
-  info.qp_iterations += qp_result_.info.iterations;
-  switch (qp_result_.status) {
-    case QpStatus::kSolved:
-      matrices_factored_ = true;
-      return Relaxation::kSolved;
-    case QpStatus::kCutoff:
-      matrices_factored_ = true;
-      return Relaxation::kPruned;
-    case QpStatus::kInfeasible:
-      matrices_factored_ = true;
-      return Relaxation::kInfeasible;
-    case QpStatus::kTimeLimit:
-      return Relaxation::kTimeLimit;
-    case QpStatus::kNonConvex:
-      failure_ = BnbStatus::kInvalidInput;
-      info.message = "the Hessian over the continuous variables is not positive definite; QP: " +
-                     qp_result_.info.message;
-      return Relaxation::kFailed;
-    case QpStatus::kInvalidInput:
-      failure_ = BnbStatus::kInvalidInput;
-      info.message = "relaxation QP: " + qp_result_.info.message;
-      return Relaxation::kFailed;
-    case QpStatus::kIterationLimit:
-    case QpStatus::kNumericalError:
-    case QpStatus::kNotSolved:
-      failure_ = BnbStatus::kRelaxationFailed;
-      info.message = "relaxation QP ended " + std::string(ToString(qp_result_.status)) + ": " +
-                     qp_result_.info.message;
-      return Relaxation::kFailed;
-  }
-  failure_ = BnbStatus::kRelaxationFailed;
-  return Relaxation::kFailed;
-}
-
 void FaceBranchAndBound::OfferIncumbent(const HybridMpcProblem& problem, bool from_hint,
                                         BnbResult* result) {
   const Miqp& miqp = problem.miqp;
-  const Eigen::VectorXd& x = qp_result_.x;
+  const Eigen::VectorXd& x = search_.qp_result().x;
   // The Miqp cost at (x, any δ): binaries carry no cost (checked in Solve()).
   w_.setZero();
   for (size_t a = 0; a < continuous_.size(); ++a) {
@@ -150,8 +84,7 @@ void FaceBranchAndBound::OfferIncumbent(const HybridMpcProblem& problem, bool fr
   }
   hw_.noalias() = miqp.H * w_;
   const double cost = 0.5 * w_.dot(hw_) + miqp.f.dot(w_) + miqp.constant;
-  if (!(cost < upper_bound_)) return;
-  upper_bound_ = cost;
+  if (!search_.Improves(cost)) return;
   incumbent_x_.head(qp_.f.size()) = x;
   const int num_groups = static_cast<int>(decided_.size());
   for (int g = 0; g < num_groups; ++g) {
@@ -169,12 +102,7 @@ void FaceBranchAndBound::OfferIncumbent(const HybridMpcProblem& problem, bool fr
     }
     incumbent_faces_[static_cast<size_t>(g)] = face;
   }
-  has_incumbent_ = true;
-  incumbent_is_hint_ = from_hint;
-  ++result->info.incumbent_updates;
-  if (settings_.node_selection == BnbNodeSelection::kBestBoundAfterDive) {
-    open_.SwitchToBestBound();
-  }
+  search_.AcceptIncumbent(cost, from_hint, result);
 }
 
 BnbStatus FaceBranchAndBound::Solve(const HybridMpcProblem& problem, const BinaryHint& hint,
@@ -189,93 +117,17 @@ BnbStatus FaceBranchAndBound::Solve(const HybridMpcProblem& problem, const Binar
   const int m = miqp.num_constraints();
   const int nb = miqp.num_binaries();
   const int num_groups = static_cast<int>(problem.groups.size());
-  HMPC_THROW_UNLESS(n <= max_variables_ && m <= max_constraints_ && nb <= max_binaries_,
-                    "problem has " + std::to_string(n) + " variables, " + std::to_string(m) +
-                        " rows, " + std::to_string(nb) +
-                        " binaries; this FaceBranchAndBound holds " +
-                        std::to_string(max_variables_) + ", " + std::to_string(max_constraints_) +
-                        ", " + std::to_string(max_binaries_));
+  internal::CheckFits("FaceBranchAndBound", n, m, nb, max_variables_, max_constraints_,
+                      max_binaries_);
   HMPC_THROW_UNLESS(kFaces * num_groups <= nb, "problem has " + std::to_string(num_groups) +
                                                    " groups but only " + std::to_string(nb) +
                                                    " binaries");
-  if (hint) {
-    HMPC_THROW_UNLESS(hint->size() == nb, "hint has " + std::to_string(hint->size()) +
-                                              " entries; expected " + std::to_string(nb) +
-                                              " (one per binary)");
-    for (Eigen::Index k = 0; k < hint->size(); ++k) {
-      HMPC_THROW_UNLESS((*hint)[k] >= -1 && (*hint)[k] <= 1,
-                        "hint[" + std::to_string(k) + "] = " + std::to_string((*hint)[k]) +
-                            "; must be -1, 0 or 1");
-    }
-  }
-  start_ = std::chrono::steady_clock::now();
-  result->status = BnbStatus::kNotSolved;
-  result->info = BnbInfo{};
+  internal::CheckHint(hint, nb);
+  search_.Begin(miqp.constant, result);
   BnbInfo& info = result->info;
-  has_incumbent_ = false;
-  incumbent_is_hint_ = false;
-  upper_bound_ = kInfinity;
-  pruned_bound_ = kInfinity;
-  matrices_factored_ = false;
-  decisions_.clear();
-  open_.Clear();
-  warm_pool_.Clear();
-  constant_ = miqp.constant;
-
   const auto finish = [&](BnbStatus status) {
-    double lower = -kInfinity;
-    switch (status) {
-      case BnbStatus::kOptimal:
-        lower = std::min(upper_bound_, pruned_bound_);
-        break;
-      case BnbStatus::kInfeasible:
-        lower = kInfinity;
-        break;
-      case BnbStatus::kFeasible:
-      case BnbStatus::kLimitNoSolution:
-      case BnbStatus::kRelaxationFailed:
-        lower = std::min({upper_bound_, pruned_bound_, open_.MinBound()});
-        break;
-      case BnbStatus::kNotSolved:
-      case BnbStatus::kInvalidInput:
-        break;
-    }
-    info.upper_bound = has_incumbent_ ? upper_bound_ : kInfinity;
-    info.lower_bound = lower;
-    info.gap = internal::RelativeGap(info.upper_bound, info.lower_bound);
-    info.incumbent_from_hint = has_incumbent_ && incumbent_is_hint_;
-    if (has_incumbent_ && status != BnbStatus::kInvalidInput) {
-      result->x.setZero(n);
-      for (size_t a = 0; a < continuous_.size(); ++a) {
-        result->x[continuous_[a]] = incumbent_x_[static_cast<Eigen::Index>(a)];
-      }
-      for (int i : miqp.binary_indices) {
-        if (miqp.x_lower[i] > 0.5) result->x[i] = 1.0;  // forced faces
-      }
-      for (int g = 0; g < num_groups; ++g) {
-        const int face = incumbent_faces_[static_cast<size_t>(g)];
-        if (face >= 0) {
-          result
-              ->x[problem.groups[static_cast<size_t>(g)].faces[static_cast<size_t>(face)].binary] =
-              1.0;
-        }
-      }
-      result->delta.resize(nb);
-      for (int k = 0; k < nb; ++k) {
-        result->delta[k] = result->x[miqp.binary_indices[static_cast<size_t>(k)]] > 0.5 ? 1 : 0;
-      }
-      if (faces != nullptr) {
-        faces->resize(num_groups);
-        for (int g = 0; g < num_groups; ++g) (*faces)[g] = incumbent_faces_[static_cast<size_t>(g)];
-      }
-    } else {
-      result->x.setConstant(n, std::numeric_limits<double>::quiet_NaN());
-      result->delta.setConstant(nb, -1);
-      if (faces != nullptr) faces->setConstant(num_groups, -1);
-    }
-    const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
-    info.solve_time_s = elapsed.count();
-    result->status = status;
+    search_.Finish(status, result);
+    WriteSolution(problem, result, faces);
     return status;
   };
 
@@ -440,146 +292,131 @@ BnbStatus FaceBranchAndBound::Solve(const HybridMpcProblem& problem, const Binar
     }
   }
 
-  long long order = 0;
-  int root_slot = -1;
   if (full_hint) {
+    int last = -1;
     for (int g = 0; g < num_groups; ++g) {
-      decisions_.push_back(
-          {static_cast<int>(decisions_.size()) - 1, g, hint_face_[static_cast<size_t>(g)]});
+      last = search_.AddDecision({last, g, hint_face_[static_cast<size_t>(g)]});
     }
-    ApplyPath(static_cast<int>(decisions_.size()) - 1);
-    cold_start_.Clear();
-    switch (SolveRelaxation(cold_start_, result)) {
-      case Relaxation::kSolved:
-        info.hint_feasible = true;
-        OfferIncumbent(problem, /*from_hint=*/true, result);
-        root_slot = warm_pool_.Store(qp_result_.working_set, 1);
-        break;
-      case Relaxation::kPruned:  // no incumbent yet: not reached
-      case Relaxation::kInfeasible:
-        break;
-      case Relaxation::kTimeLimit:
-        info.message = "time limit reached in the hint's QP";
-        open_.Push({-1, 0, -1, -kInfinity, order++});
-        return finish(BnbStatus::kLimitNoSolution);
-      case Relaxation::kFailed:
-        open_.Push({-1, 0, -1, -kInfinity, order++});
-        return finish(failure_);
+    ApplyPath(last);
+    const std::optional<BnbStatus> stop = search_.TryHint(
+        qp_,
+        [&] {
+          OfferIncumbent(problem, /*from_hint=*/true, result);
+        },
+        result);
+    if (stop) {
+      WriteSolution(problem, result, faces);
+      return *stop;
     }
-    decisions_.clear();
+    search_.ClearDecisions();
   }
 
-  open_.Push({-1, 0, root_slot, -kInfinity, order++});
-  const char* limit = nullptr;
-  bool failed = false;
-  while (!open_.empty()) {
-    internal::OpenNode node = open_.Pop();
-    if (has_incumbent_ &&
-        node.bound >= upper_bound_ - internal::PruneTolerance(settings_, upper_bound_)) {
-      ++info.nodes_pruned_by_bound;
-      pruned_bound_ = std::min(pruned_bound_, node.bound);
-      warm_pool_.Release(node.warm_slot);
-      continue;
-    }
-    if (info.nodes_explored >= settings_.max_nodes || TimeUp()) {
-      limit = info.nodes_explored >= settings_.max_nodes ? "node limit" : "time limit";
-      open_.Push(node);
-      break;
-    }
-    ApplyPath(node.decision);
-    ++info.nodes_explored;
-    info.max_depth = std::max(info.max_depth, node.depth);
-    const Relaxation relaxation =
-        SolveRelaxation(node.warm_slot >= 0 ? warm_pool_.Get(node.warm_slot) : cold_start_, result);
-    warm_pool_.Release(node.warm_slot);
-    node.warm_slot = -1;
-    if (relaxation == Relaxation::kPruned) {
-      ++info.nodes_pruned_by_bound;
-      pruned_bound_ = std::min(pruned_bound_, qp_result_.objective + constant_);
-      continue;
-    }
-    if (relaxation == Relaxation::kInfeasible) {
-      ++info.nodes_infeasible;
-      continue;
-    }
-    if (relaxation == Relaxation::kTimeLimit || relaxation == Relaxation::kFailed) {
-      open_.Push(node);
-      if (relaxation == Relaxation::kTimeLimit) {
-        limit = "time limit";
-      } else {
-        failed = true;
-      }
-      break;
-    }
-    const double value = qp_result_.objective + constant_;
-    if (has_incumbent_ &&
-        value >= upper_bound_ - internal::PruneTolerance(settings_, upper_bound_)) {
-      ++info.nodes_pruned_by_bound;
-      pruned_bound_ = std::min(pruned_bound_, value);
-      continue;
-    }
+  search_.Run(
+      qp_,
+      [&](int decision) {
+        ApplyPath(decision);
+      },
+      [&](const internal::OpenNode& node, double cost) {
+        return Expand(problem, node, cost, result);
+      },
+      result);
+  WriteSolution(problem, result, faces);
+  return result->status;
+}
 
-    // The first violated disjunction by (step, box).
-    int branch = -1;
-    std::array<double, kFaces> violation{};
-    for (const int g : group_order_) {
-      if (decided_[static_cast<size_t>(g)] >= 0) continue;
-      double least = kInfinity;
-      for (int f = 0; f < kFaces; ++f) {
-        violation[static_cast<size_t>(f)] = kInfinity;
-        if (!faces_[static_cast<size_t>(kFaces * g + f)].possible) continue;
-        violation[static_cast<size_t>(f)] = FaceViolation(g, f, qp_result_.x);
-        least = std::min(least, violation[static_cast<size_t>(f)]);
-      }
-      if (least > tolerance) {
-        branch = g;
-        break;
-      }
-    }
-    if (branch < 0) {
-      OfferIncumbent(problem, /*from_hint=*/false, result);
-      continue;
-    }
-
-    // Children: possible faces, the hint's first, then by violation (ties: lowest face).
-    std::array<int, kFaces> children{};
-    int num_children = 0;
+internal::Expansion FaceBranchAndBound::Expand(const HybridMpcProblem& problem,
+                                               const internal::OpenNode& node, double cost,
+                                               BnbResult* result) {
+  const Eigen::VectorXd& x = search_.qp_result().x;
+  const double tolerance = settings_.qp.primal_tolerance;
+  // The first violated disjunction by (step, box).
+  int branch = -1;
+  std::array<double, kFaces> violation{};
+  for (const int g : group_order_) {
+    if (decided_[static_cast<size_t>(g)] >= 0) continue;
+    double least = kInfinity;
     for (int f = 0; f < kFaces; ++f) {
-      if (faces_[static_cast<size_t>(kFaces * branch + f)].possible)
-        children[static_cast<size_t>(num_children++)] = f;
+      violation[static_cast<size_t>(f)] = kInfinity;
+      if (!faces_[static_cast<size_t>(kFaces * g + f)].possible) continue;
+      violation[static_cast<size_t>(f)] = FaceViolation(g, f, x);
+      least = std::min(least, violation[static_cast<size_t>(f)]);
     }
-    const int hinted = settings_.hint_child_first && !info.hint_feasible
-                           ? hint_face_[static_cast<size_t>(branch)]
-                           : -1;
-    const auto before = [&](int a, int b) {
-      if ((a == hinted) != (b == hinted)) return a == hinted;
-      return violation[static_cast<size_t>(a)] < violation[static_cast<size_t>(b)];
-    };
-    for (int c = 1; c < num_children; ++c) {  // insertion sort: stable, no allocation
-      const int face = children[static_cast<size_t>(c)];
-      int d = c;
-      for (; d > 0 && before(face, children[static_cast<size_t>(d - 1)]); --d) {
-        children[static_cast<size_t>(d)] = children[static_cast<size_t>(d - 1)];
-      }
-      children[static_cast<size_t>(d)] = face;
+    if (least > tolerance) {
+      branch = g;
+      break;
     }
-    if (num_children == 0) {
-      ++info.nodes_infeasible;
-      continue;
-    }
-    const int slot = warm_pool_.Store(qp_result_.working_set, num_children);
-    for (int c = num_children - 1; c >= 0; --c) {  // the first child on top of the stack
-      decisions_.push_back({node.decision, branch, children[static_cast<size_t>(c)]});
-      open_.Push({static_cast<int>(decisions_.size()) - 1, node.depth + 1, slot, value, order++});
-    }
+  }
+  if (branch < 0) {
+    OfferIncumbent(problem, /*from_hint=*/false, result);
+    return internal::Expansion::kNext;
   }
 
-  if (failed) return finish(failure_);
-  if (limit != nullptr) {
-    info.message = std::string(limit) + " reached";
-    return finish(has_incumbent_ ? BnbStatus::kFeasible : BnbStatus::kLimitNoSolution);
+  // Children: possible faces, the hint's first (unless the hint gave the
+  // incumbent: bnb_types.h), then by violation (ties: lowest face).
+  std::array<int, kFaces> children{};
+  int num_children = 0;
+  for (int f = 0; f < kFaces; ++f) {
+    if (faces_[static_cast<size_t>(kFaces * branch + f)].possible)
+      children[static_cast<size_t>(num_children++)] = f;
   }
-  return finish(has_incumbent_ ? BnbStatus::kOptimal : BnbStatus::kInfeasible);
+  if (num_children == 0) {
+    ++result->info.nodes_infeasible;
+    return internal::Expansion::kNext;
+  }
+  const int hinted = settings_.hint_child_first && !result->info.hint_feasible
+                         ? hint_face_[static_cast<size_t>(branch)]
+                         : -1;
+  const auto before = [&](int a, int b) {
+    if ((a == hinted) != (b == hinted)) return a == hinted;
+    return violation[static_cast<size_t>(a)] < violation[static_cast<size_t>(b)];
+  };
+  for (int c = 1; c < num_children; ++c) {  // insertion sort: stable, no allocation
+    const int face = children[static_cast<size_t>(c)];
+    int d = c;
+    for (; d > 0 && before(face, children[static_cast<size_t>(d - 1)]); --d) {
+      children[static_cast<size_t>(d)] = children[static_cast<size_t>(d - 1)];
+    }
+    children[static_cast<size_t>(d)] = face;
+  }
+  search_.PushChildren(node, cost, branch, children.data(), num_children,
+                       search_.qp_result().working_set);
+  return internal::Expansion::kNext;
+}
+
+void FaceBranchAndBound::WriteSolution(const HybridMpcProblem& problem, BnbResult* result,
+                                       Eigen::VectorXi* faces) const {
+  const Miqp& miqp = problem.miqp;
+  const int n = miqp.num_variables();
+  const int nb = miqp.num_binaries();
+  const int num_groups = static_cast<int>(problem.groups.size());
+  if (search_.has_incumbent() && result->status != BnbStatus::kInvalidInput) {
+    result->x.setZero(n);
+    for (size_t a = 0; a < continuous_.size(); ++a) {
+      result->x[continuous_[a]] = incumbent_x_[static_cast<Eigen::Index>(a)];
+    }
+    for (int i : miqp.binary_indices) {
+      if (miqp.x_lower[i] > 0.5) result->x[i] = 1.0;  // forced faces
+    }
+    for (int g = 0; g < num_groups; ++g) {
+      const int face = incumbent_faces_[static_cast<size_t>(g)];
+      if (face >= 0) {
+        result->x[problem.groups[static_cast<size_t>(g)].faces[static_cast<size_t>(face)].binary] =
+            1.0;
+      }
+    }
+    result->delta.resize(nb);
+    for (int k = 0; k < nb; ++k) {
+      result->delta[k] = result->x[miqp.binary_indices[static_cast<size_t>(k)]] > 0.5 ? 1 : 0;
+    }
+    if (faces != nullptr) {
+      faces->resize(num_groups);
+      for (int g = 0; g < num_groups; ++g) (*faces)[g] = incumbent_faces_[static_cast<size_t>(g)];
+    }
+  } else {
+    result->x.setConstant(n, std::numeric_limits<double>::quiet_NaN());
+    result->delta.setConstant(nb, -1);
+    if (faces != nullptr) faces->setConstant(num_groups, -1);
+  }
 }
 
 }  // namespace hmpc::mpc

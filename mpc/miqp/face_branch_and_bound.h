@@ -38,14 +38,13 @@
 /// allocates nothing on a second solve of the same size (except best-bound
 /// growth); one instance per thread.
 
-#include <chrono>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "mpc/hybrid_mpc_problem.h"
 #include "mpc/miqp/bnb_types.h"
-#include "mpc/miqp/internal/bnb_tree.h"
+#include "mpc/miqp/internal/bnb_search.h"
 #include "mpc/qp/dense_qp.h"
 #include "mpc/qp/dense_qp_solver.h"
 
@@ -84,8 +83,6 @@ class FaceBranchAndBound {
   [[nodiscard]] int max_binaries() const { return max_binaries_; }
 
  private:
-  enum class Relaxation { kSolved, kPruned, kInfeasible, kTimeLimit, kFailed };
-
   struct FaceRows {
     int first_row = 0;  // in qp_
     int num_rows = 0;
@@ -95,22 +92,25 @@ class FaceBranchAndBound {
 
   // Sets qp_.upper of the face rows for the path ending at `decision`.
   void ApplyPath(int decision);
-  Relaxation SolveRelaxation(const WorkingSet& warm_start, BnbResult* result);
   // Largest violation of face f of group g at the relaxed x (−∞ if it has no row).
   [[nodiscard]] double FaceViolation(int group, int face, const Eigen::VectorXd& x) const;
   // Offers qp_result_.x as an incumbent (every group satisfied).
   void OfferIncumbent(const HybridMpcProblem& problem, bool from_hint, BnbResult* result);
-  [[nodiscard]] bool TimeUp() const;
+  // Branches the relaxed `node` (cost with the constant) on its first violated
+  // group, or offers its point when every group holds.
+  internal::Expansion Expand(const HybridMpcProblem& problem, const internal::OpenNode& node,
+                             double cost, BnbResult* result);
+  // Writes x, delta (and the faces) of the incumbent, or NaN / -1 without one.
+  void WriteSolution(const HybridMpcProblem& problem, BnbResult* result,
+                     Eigen::VectorXi* faces) const;
 
   int max_variables_ = 0;
   int max_constraints_ = 0;
   int max_binaries_ = 0;
   BnbSettings settings_;
-  DenseQpSolver qp_solver_;
+  internal::BnbSearch search_;
 
-  DenseQp qp_;  // over the continuous variables: base rows, then every face row
-  QpResult qp_result_;
-  WorkingSet cold_start_;
+  DenseQp qp_;                    // over the continuous variables: base rows, then every face row
   std::vector<int> continuous_;   // continuous variable a is w[continuous_[a]]
   std::vector<FaceRows> faces_;   // 6 per group
   std::vector<int> group_order_;  // groups by (step, box)
@@ -121,18 +121,7 @@ class FaceBranchAndBound {
   std::vector<int> incumbent_faces_;
   Eigen::VectorXd w_;  // scratch over all Miqp variables
   Eigen::VectorXd hw_;
-  std::vector<internal::Decision> decisions_;
-  internal::OpenNodeSet open_;
-  internal::WorkingSetPool warm_pool_;
   int num_base_rows_ = 0;
-  BnbStatus failure_ = BnbStatus::kRelaxationFailed;
-  double constant_ = 0.0;
-  double upper_bound_ = kInfinity;
-  double pruned_bound_ = kInfinity;
-  bool matrices_factored_ = false;
-  bool has_incumbent_ = false;
-  bool incumbent_is_hint_ = false;
-  std::chrono::steady_clock::time_point start_;
 };
 
 }  // namespace hmpc::mpc
