@@ -1,5 +1,8 @@
 #pragma once
 
+#include <array>
+#include <cstddef>
+
 #include <Eigen/Core>
 
 namespace hmpc::geometry {
@@ -32,5 +35,37 @@ struct Box {
     return min_W.allFinite() && max_W.allFinite() && (min_W.array() < max_W.array()).all();
   }
 };
+
+/// A closed half-space {p ∈ ℝ³ : g·p ≤ h} over positions p in W: for a face of a
+/// box, the points on or beyond that face (the face's plane included). g is the
+/// face's inward unit normal, so h − g·p is the signed distance of p beyond the
+/// face's plane [m] (negative on the inner side).
+struct FaceHalfSpace {
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();  ///< Inward unit normal of the face (±e_axis).
+  double h = 0.0;                               ///< Offset [m]: ±(the face's coordinate).
+};
+
+/// The six faces f = 0..5 of `box` as half-spaces g_f·p ≤ h_f, in the order
+///
+///   0: p_x ≤ min_x,  1: p_x ≥ max_x,  2: p_y ≤ min_y,
+///   3: p_y ≥ max_y,  4: p_z ≤ min_z,  5: p_z ≥ max_z,
+///
+/// i.e. face 2a + s of axis a, s = 0 the low side (g = e_a, h = min_a) and
+/// s = 1 the high side (g = −e_a, h = −max_a). A point p is outside the open box
+/// iff some face holds (a point on the boundary satisfies the faces it lies on);
+/// it is in the open interior iff none does. No check on `box`: an invalid box
+/// gives half-spaces of the same formulas. The big-M encodings of mpc/mld/ use
+/// these faces and their order (a binary per face, 6 j + f for box j).
+[[nodiscard]] inline std::array<FaceHalfSpace, 6> BoxFaces(const Box& box) {
+  std::array<FaceHalfSpace, 6> faces;
+  for (int axis = 0; axis < 3; ++axis) {
+    const auto low = static_cast<std::size_t>(2 * axis);
+    faces[low].g[axis] = 1.0;  // p ≤ min
+    faces[low].h = box.min_W[axis];
+    faces[low + 1].g[axis] = -1.0;  // p ≥ max  ⇔  −p ≤ −max
+    faces[low + 1].h = -box.max_W[axis];
+  }
+  return faces;
+}
 
 }  // namespace hmpc::geometry

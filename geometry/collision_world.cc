@@ -3,16 +3,20 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <Eigen/Geometry>
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
 #include <fcl/narrowphase/collision_request.h>
 #include <fcl/narrowphase/collision_result.h>
 
@@ -44,16 +48,78 @@ bool IsValidRadius(double radius_m) {
   return std::isfinite(radius_m) && radius_m >= 0.0;
 }
 
+// Strict overlap of the closed boxes [lo, hi] and `box`: if they only touch, an
+// object inside [lo, hi] cannot meet the open interior of `box`. This also makes
+// a point on a face of the shrunk box free, as the open convention says (FCL's
+// boxes are closed).
+bool OverlapsStrictly(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Box& box) {
+  return (lo.array() < box.max_W.array()).all() && (hi.array() > box.min_W.array()).all();
+}
+
+// An FCL object whose world AABB is set to a given box instead of the one FCL
+// computes: FCL bounds a rotated shape (the capsule of a segment) by a sphere,
+// and rounds a box's AABB through its center and side. With the AABBs set
+// here, the broadphase's closed overlap test keeps every box that
+// OverlapsStrictly() keeps, so the tree only removes work, never answers.
+class ObjectWithAabb final : public fcl::CollisionObjectd {
+ public:
+  ObjectWithAabb(const std::shared_ptr<fcl::CollisionGeometryd>& geometry,
+                 const fcl::Transform3d& X_WG, const Eigen::Vector3d& lo_W,
+                 const Eigen::Vector3d& hi_W)
+      : fcl::CollisionObjectd(geometry, X_WG) {
+    aabb.min_ = lo_W;
+    aabb.max_ = hi_W;
+  }
+};
+
+// A non-owning shared_ptr (the aliasing constructor with an empty owner): FCL's
+// CollisionObject wants a shared_ptr, and a query's shape lives on the stack,
+// so this keeps queries free of allocation.
+std::shared_ptr<fcl::CollisionGeometryd> Borrow(fcl::CollisionGeometryd* geometry) {
+  return std::shared_ptr<fcl::CollisionGeometryd>(std::shared_ptr<fcl::CollisionGeometryd>(),
+                                                  geometry);
+}
+
+// What the broadphase callback needs; one per query, on the stack.
+struct QueryData {
+  Eigen::Vector3d lo;  // the query's AABB, as given to its ObjectWithAabb
+  Eigen::Vector3d hi;
+  bool collision = false;
+};
+
+// fcl::CollisionCallBack: o1 is a box of the tree, o2 the query (the order
+// collisionRecurse() uses). Returning true stops the traversal, at the first
+// real contact. It reads the objects only, so concurrent queries are safe.
+bool StopAtFirstContact(fcl::CollisionObjectd* box, fcl::CollisionObjectd* query, void* cdata) {
+  auto* data = static_cast<QueryData*>(cdata);
+  const Box& shrunk = *static_cast<const Box*>(box->getUserData());
+  if (!OverlapsStrictly(data->lo, data->hi, shrunk)) return false;
+  const fcl::CollisionRequestd request;  // one contact, no contact details
+  fcl::CollisionResultd result;
+  // The (geometry, pose) overload, query first, as a per-box loop would call it.
+  fcl::collide(query->collisionGeometry().get(), query->getTransform(),
+               box->collisionGeometry().get(), box->getTransform(), request, result);
+  data->collision = result.isCollision();
+  return data->collision;
+}
+
 }  // namespace
 
-// One entry per obstacle whose interior shrunk by τ is not empty.
+// One tree leaf per obstacle whose interior shrunk by τ is not empty. Built
+// once; afterwards only read (see StopAtFirstContact()).
 struct CollisionWorld::FclData {
-  struct Entry {
-    Box shrunk;             // the box B ⊖ τ that FCL sees
-    fcl::Boxd shape;        // centered at the origin of its frame C
-    fcl::Transform3d X_WC;  // pose of the box center C in W
-  };
-  std::vector<Entry> entries;
+  std::vector<Box> shrunk;              // the boxes B ⊖ τ that FCL sees
+  std::vector<ObjectWithAabb> objects;  // objects[i] is shrunk[i]; its user data points there
+  fcl::DynamicAABBTreeCollisionManagerd manager;
+
+  // True iff `query` (whose AABB is [lo, hi]) collides with a box.
+  bool Collides(ObjectWithAabb* query, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
+    QueryData data{lo, hi};
+    // The const overload collide(object, data, callback) only walks the tree;
+    // the manager is set up in the constructor and never updated after.
+    manager.collide(query, &data, &StopAtFirstContact);
+    return data.collision;
+  }
 };
 
 CollisionWorld::CollisionWorld(std::vector<Box> obstacles, Box workspace,
@@ -67,7 +133,7 @@ CollisionWorld::CollisionWorld(std::vector<Box> obstacles, Box workspace,
   HMPC_THROW_UNLESS(workspace_.IsValid(),
                     "workspace = " + Format(workspace_) + "; must be finite with min_W < max_W");
   auto data = std::make_unique<FclData>();
-  data->entries.reserve(obstacles_.size());
+  data->shrunk.reserve(obstacles_.size());
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
     const Box& box = obstacles_[i];
     HMPC_THROW_UNLESS(box.IsValid(), "obstacles[" + std::to_string(i) + "] = " + Format(box) +
@@ -75,10 +141,22 @@ CollisionWorld::CollisionWorld(std::vector<Box> obstacles, Box workspace,
     const Box shrunk = box.Inflated(-contact_tolerance_m_);
     // Thinner than 2τ on some axis: its shrunk interior is empty, it never collides.
     if (!(shrunk.min_W.array() < shrunk.max_W.array()).all()) continue;
+    data->shrunk.push_back(shrunk);
+  }
+  // Sized once: the manager and the user data keep pointers into both vectors.
+  data->objects.reserve(data->shrunk.size());
+  std::vector<fcl::CollisionObjectd*> leaves;
+  leaves.reserve(data->shrunk.size());
+  for (Box& shrunk : data->shrunk) {
     fcl::Transform3d X_WC = fcl::Transform3d::Identity();
     X_WC.translation() = shrunk.center();
-    data->entries.push_back(FclData::Entry{shrunk, fcl::Boxd(shrunk.max_W - shrunk.min_W), X_WC});
+    data->objects.emplace_back(std::make_shared<fcl::Boxd>(shrunk.max_W - shrunk.min_W), X_WC,
+                               shrunk.min_W, shrunk.max_W);
+    data->objects.back().setUserData(&shrunk);
+    leaves.push_back(&data->objects.back());
   }
+  data->manager.registerObjects(leaves);
+  data->manager.setup();
   fcl_ = std::move(data);
 }
 
@@ -92,27 +170,15 @@ bool CollisionWorld::IsSphereFree(const Eigen::Vector3d& p_W, double radius_m) c
   const Eigen::Vector3d lo = p_W.array() - radius_m;
   const Eigen::Vector3d hi = p_W.array() + radius_m;
   try {
-    const fcl::Sphered sphere(radius_m);
+    fcl::Sphered sphere(radius_m);
     fcl::Transform3d X_WS = fcl::Transform3d::Identity();
     X_WS.translation() = p_W;
-    const fcl::CollisionRequestd request;  // one contact, no contact details
-    for (const FclData::Entry& entry : fcl_->entries) {
-      // Strict overlap of bounding boxes: if they only touch, the sphere cannot
-      // meet the open interior. This also makes a point on a face of the shrunk
-      // box free, as the open convention says (FCL's boxes are closed).
-      if (!((lo.array() < entry.shrunk.max_W.array()).all() &&
-            (hi.array() > entry.shrunk.min_W.array()).all())) {
-        continue;
-      }
-      fcl::CollisionResultd result;
-      fcl::collide(&sphere, X_WS, &entry.shape, entry.X_WC, request, result);
-      if (result.isCollision()) return false;
-    }
+    ObjectWithAabb query(Borrow(&sphere), X_WS, lo, hi);
+    return !fcl_->Collides(&query, lo, hi);
   } catch (const std::exception& e) {
     throw std::runtime_error("CollisionWorld::IsSphereFree(" + Format(p_W) + ", " +
                              Format(radius_m) + "): FCL failed: " + e.what());
   }
-  return true;
 }
 
 bool CollisionWorld::IsSegmentFree(const Eigen::Vector3d& p_W_start, const Eigen::Vector3d& p_W_end,
@@ -128,27 +194,18 @@ bool CollisionWorld::IsSegmentFree(const Eigen::Vector3d& p_W_start, const Eigen
   try {
     // The volume swept by the sphere is a capsule: FCL's capsule is centered at
     // the origin of its frame K with its axis along z.
-    const fcl::Capsuled capsule(radius_m, length);
+    fcl::Capsuled capsule(radius_m, length);
     fcl::Transform3d X_WK = fcl::Transform3d::Identity();
     X_WK.linear() =
         Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d / length).toRotationMatrix();
     X_WK.translation() = 0.5 * (p_W_start + p_W_end);
-    const fcl::CollisionRequestd request;
-    for (const FclData::Entry& entry : fcl_->entries) {
-      if (!((lo.array() < entry.shrunk.max_W.array()).all() &&
-            (hi.array() > entry.shrunk.min_W.array()).all())) {
-        continue;
-      }
-      fcl::CollisionResultd result;
-      fcl::collide(&capsule, X_WK, &entry.shape, entry.X_WC, request, result);
-      if (result.isCollision()) return false;
-    }
+    ObjectWithAabb query(Borrow(&capsule), X_WK, lo, hi);
+    return !fcl_->Collides(&query, lo, hi);
   } catch (const std::exception& e) {
     throw std::runtime_error("CollisionWorld::IsSegmentFree(" + Format(p_W_start) + ", " +
                              Format(p_W_end) + ", " + Format(radius_m) +
                              "): FCL failed: " + e.what());
   }
-  return true;
 }
 
 bool CollisionWorld::IsInWorkspace(const Eigen::Vector3d& p_W) const {

@@ -49,13 +49,23 @@ struct TrajectoryCheck {
 /// Collision predicates use FCL (sphere–box, and capsule–box for a segment: the
 /// capsule of radius r around the segment is exactly the volume the sphere
 /// sweeps, so segment checks are exact for boxes, with no sampling resolution).
-/// A box-overlap test rejects far boxes first; cost is linear in the number of
-/// boxes. Distances are closed form (path_checks.h), measured to the boxes as
-/// given, not shrunk by τ.
+/// The shrunk boxes sit in an FCL dynamic AABB tree, built once by the
+/// constructor (O(n log n) for n boxes). A query descends the tree with the
+/// axis-aligned bounding box of the sphere or swept sphere, runs the exact FCL
+/// test on each box whose AABB strictly overlaps it, and stops at the first
+/// contact. Its cost is O(log n) plus the boxes near the query for boxes that
+/// are spread out; a query whose AABB overlaps many boxes (a long diagonal
+/// segment across a dense world) still visits each of them. The tree only
+/// prunes: the answer is the one a loop over every box would give.
+/// Distances are closed form (path_checks.h) and loop over all boxes (linear
+/// in n), measured to the boxes as given, not shrunk by τ.
 ///
-/// Thread-safe: every query is const, and FCL is called through its
-/// (geometry, transform) overload on shapes built per query, so nothing shared
-/// is mutated. Queries allocate nothing themselves (FCL may, for a contact).
+/// Thread-safe: every query is const. It walks the tree through FCL's const
+/// collide(object, data, callback), which only reads the tree (the tree is
+/// never updated after construction), and calls FCL's narrow phase through its
+/// (geometry, transform) overload on shapes built on the stack per query, so
+/// nothing shared is mutated. Queries allocate nothing themselves (FCL may,
+/// for a contact). Construction allocates the tree.
 class CollisionWorld {
  public:
   /// @param obstacles the boxes, already inflated by the caller's clearance. Each

@@ -40,6 +40,7 @@ hmpc_add_test(mpc/miqp/face_branch_and_bound_test.cc hmpc::mpc GTest::gmock_main
 hmpc_add_test(mpc/miqp/branch_and_bound_allocation_test.cc hmpc::mpc GTest::gtest_main)
 target_sources(mpc_miqp_branch_and_bound_allocation_test PRIVATE test_utilities/counting_new.cc)
 # GEOMETRY-TESTS (owned by the geometry and planning work)
+hmpc_add_test(geometry/box_test.cc hmpc::geometry_types GTest::gmock_main)
 hmpc_add_test(geometry/path_checks_test.cc hmpc::geometry GTest::gmock_main)
 hmpc_add_test(geometry/collision_world_test.cc hmpc::geometry GTest::gmock_main)
 # PLANNING-TESTS (owned by the geometry and planning work)

@@ -33,17 +33,6 @@ void CheckModel(const DiscreteModel& model) {
 
 }  // namespace
 
-std::array<FaceHalfSpace, 6> BoxFaces(const geometry::Box& box) {
-  std::array<FaceHalfSpace, 6> faces;
-  for (int axis = 0; axis < 3; ++axis) {
-    faces[2 * axis].g[axis] = 1.0;  // p ≤ min
-    faces[2 * axis].h = box.min_W[axis];
-    faces[2 * axis + 1].g[axis] = -1.0;  // p ≥ max  ⇔  −p ≤ −max
-    faces[2 * axis + 1].h = -box.max_W[axis];
-  }
-  return faces;
-}
-
 std::array<int, 3> PositionStates(const Eigen::MatrixXd& C) {
   HMPC_THROW_UNLESS(C.rows() == 3, "C has " + std::to_string(C.rows()) + " rows; expected 3");
   std::array<int, 3> index{};

@@ -4,10 +4,11 @@
 /// Box obstacles as logic, for a vehicle whose position is p = C x (C selects
 /// three states, as the R-50's C = [I3 0]).
 ///
-/// Faces. A closed box [min, max] has 6 faces f = 0..5, in the order
+/// Faces. A closed box [min, max] has 6 faces f = 0..5, in the order of
+/// geometry::BoxFaces() (geometry/box.h):
 ///   0: p_x ≤ min_x,  1: p_x ≥ max_x,  2: p_y ≤ min_y,  3: p_y ≥ max_y,
 ///   4: p_z ≤ min_z,  5: p_z ≥ max_z,
-/// each the half-space "on or beyond the face", written g_f·p ≤ h_f (BoxFaces()).
+/// each the half-space "on or beyond the face", written g_f·p ≤ h_f.
 /// p is outside the open box iff some face holds (the boundary is allowed).
 ///
 /// The seed's "paper" model (Section V, eq. 20), for J boxes: inside box j all
@@ -48,14 +49,10 @@ struct StateBounds {
   Eigen::VectorXd upper;  ///< nx.
 };
 
-/// One face half-space g·p ≤ h over the position p ∈ ℝ³.
-struct FaceHalfSpace {
-  Eigen::Vector3d g = Eigen::Vector3d::Zero();
-  double h = 0.0;
-};
-
-/// The 6 faces of `box`, in the order of the file comment.
-[[nodiscard]] std::array<FaceHalfSpace, 6> BoxFaces(const geometry::Box& box);
+// The face half-spaces live in geometry/box.h; these names keep the mpc
+// callers (hybrid_mpc_problem.cc and its tests) unchanged.
+using geometry::BoxFaces;
+using geometry::FaceHalfSpace;
 
 /// The index of the state that row r of C selects, for r = 0, 1, 2.
 /// @throws std::invalid_argument unless C is 3×nx with one 1 per row and zeros elsewhere.

@@ -246,6 +246,121 @@ TEST(CollisionWorldTest, SphereCheckMatchesSignedDistanceOnRandomPoints) {
   }
 }
 
+// A dense world for the broadphase: 200 random boxes with sides of 1 to 12 m
+// (they may overlap), plus two sheets thinner than 2τ, which the tree must
+// leave out without shifting the other boxes.
+std::vector<Box> MakeManyBoxes(std::mt19937& random) {
+  std::uniform_real_distribution<double> corner(0.0, 95.0);
+  std::uniform_real_distribution<double> side(1.0, 12.0);
+  std::vector<Box> boxes;
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d min_W(corner(random), corner(random), corner(random));
+    const Eigen::Vector3d size(side(random), side(random), side(random));
+    boxes.push_back(Box{min_W, min_W + size});
+    if (i == 50 || i == 150) {
+      boxes.push_back(Box{min_W, min_W + Eigen::Vector3d(size.x(), size.y(), kTau)});
+    }
+  }
+  return boxes;
+}
+
+// Oracle for the broadphase: with 202 boxes, the tree's answers equal those of
+// a brute-force loop, both over one-box worlds (the same FCL narrow phase, so
+// the answers must agree exactly, also for r > 0) and, for points and
+// segments, over the slab test of path_checks.h (independent of FCL). Queries
+// mix short and long segments, ones in the planes of faces, and spheres.
+TEST(CollisionWorldTest, BroadphaseMatchesBruteForceOnManyBoxes) {
+  std::mt19937 random(4242);
+  const std::vector<Box> boxes = MakeManyBoxes(random);
+  const CollisionWorld dut(boxes, kWorkspace);
+  std::vector<CollisionWorld> singles;
+  singles.reserve(boxes.size());
+  for (const Box& box : boxes) singles.emplace_back(std::vector<Box>{box}, kWorkspace);
+  const auto any_single = [&](const auto& collides) {
+    for (const CollisionWorld& single : singles) {
+      if (collides(single)) return true;
+    }
+    return false;
+  };
+  std::uniform_real_distribution<double> coordinate(0.0, 100.0);
+  std::uniform_real_distribution<double> step(-8.0, 8.0);
+  std::uniform_real_distribution<double> radius(0.1, 3.0);
+  const auto random_point = [&] {
+    return Eigen::Vector3d(coordinate(random), coordinate(random), coordinate(random));
+  };
+  constexpr int kNumQueries = 2000;
+  int num_segment_collisions = 0;
+  int num_sphere_collisions = 0;
+  for (int k = 0; k < kNumQueries; ++k) {
+    Eigen::Vector3d a = random_point();
+    Eigen::Vector3d b = random_point();  // long: across the world
+    switch (k % 4) {
+      case 0:  // short
+        b = a + Eigen::Vector3d(step(random), step(random), step(random));
+        break;
+      case 1: {  // in the plane of a face of some box
+        const Box& box = boxes[static_cast<std::size_t>(k) % boxes.size()];
+        const int axis = (k / 4) % 3;
+        a(axis) = b(axis) = (k % 8 == 1) ? box.min_W(axis) : box.max_W(axis);
+        b = a + 0.1 * (b - a);
+        break;
+      }
+      case 2:  // a point on a face of some box
+        a(k % 3) = boxes[static_cast<std::size_t>(k) % boxes.size()].min_W(k % 3);
+        b = a;
+        break;
+      default:
+        break;
+    }
+    SCOPED_TRACE(testing::Message()
+                 << "query " << k << ": " << a.transpose() << " -> " << b.transpose());
+    // Segments of radius 0, against both oracles.
+    const bool segment_free = dut.IsSegmentFree(a, b);
+    ASSERT_EQ(segment_free, IsPathCollisionFree({a, b}, boxes));
+    ASSERT_EQ(segment_free, !any_single([&](const CollisionWorld& w) {
+                return !w.IsSegmentFree(a, b);
+              }));
+    if (!segment_free) ++num_segment_collisions;
+    // Swept spheres and spheres, against the one-box worlds.
+    const double r = radius(random);
+    ASSERT_EQ(dut.IsSegmentFree(a, b, r), !any_single([&](const CollisionWorld& w) {
+                return !w.IsSegmentFree(a, b, r);
+              }))
+        << "r = " << r;
+    const bool sphere_free = dut.IsSphereFree(a, r);
+    ASSERT_EQ(sphere_free, !any_single([&](const CollisionWorld& w) {
+                return !w.IsSphereFree(a, r);
+              }))
+        << "r = " << r;
+    if (!sphere_free) ++num_sphere_collisions;
+    // Points, against the slab oracle's point test.
+    ASSERT_EQ(dut.IsPointFree(a), IsPathCollisionFree({a}, boxes));
+  }
+  // Both answers are well represented, so the agreement means something.
+  EXPECT_GT(num_segment_collisions, kNumQueries / 10);
+  EXPECT_LT(num_segment_collisions, 9 * kNumQueries / 10);
+  EXPECT_GT(num_sphere_collisions, kNumQueries / 20);
+  EXPECT_LT(num_sphere_collisions, 9 * kNumQueries / 10);
+}
+
+// CheckTrajectory() goes through the same tree: on a random polyline among
+// many boxes it counts the segments the slab oracle counts.
+TEST(CollisionWorldTest, CheckTrajectoryMatchesSlabCountOnManyBoxes) {
+  std::mt19937 random(99);
+  const std::vector<Box> boxes = MakeManyBoxes(random);
+  const CollisionWorld dut(boxes, kWorkspace);
+  std::uniform_real_distribution<double> coordinate(0.0, 100.0);
+  std::vector<Eigen::Vector3d> path;
+  for (int i = 0; i < 300; ++i) {
+    path.emplace_back(coordinate(random), coordinate(random), coordinate(random));
+  }
+  const TrajectoryCheck check = dut.CheckTrajectory(path);
+  const int expected = CountSegmentCollisions(path, boxes);
+  EXPECT_EQ(check.segment_collisions, expected);
+  EXPECT_GT(expected, 0);
+  EXPECT_LT(expected, 299);
+}
+
 TEST(CollisionWorldTest, QueriesFromSeveralThreadsAgree) {
   const CollisionWorld dut = MakePaperWorld();
   std::vector<Eigen::Vector3d> points;
