@@ -72,6 +72,7 @@ hmpc_add_test(tools/export_solve_command_test.cc nlohmann_json::nlohmann_json GT
 target_compile_definitions(tools_export_solve_command_test PRIVATE
   HMPC_EXECUTABLE="$<TARGET_FILE:hmpc>")
 add_dependencies(tools_export_solve_command_test hmpc)
+hmpc_add_test(tools/pipeline_test.cc hmpc_query GTest::gmock_main)
 
 # The install works for another project: find_package(hmpc) on an installed tree (not a unit test:
 # it installs and configures a second project, so it is left out of the sanitizer run).

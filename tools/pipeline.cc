@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
+#include "geometry/contract.h"
 #include "mpc/mld/obstacle_encoding.h"
 #include "planning/guide_path_planner.h"
 #include "planning/resample.h"
@@ -115,28 +119,68 @@ planning::GuidePath PlanGuide(const scenarios::Scenario& scenario,
   return planner.Plan(scenario.start.p_W, scenario.goal.p_W);
 }
 
-// Each step divides what is left of the guide, from the point nearest the
-// vehicle, into N equal pieces: a plan that must end at the target in N steps
-// (the seed's terminal equality) covers it exactly so, and the face each sample
-// selects is what matters for the warm start. Progress along the guide never
-// goes back. The reference (reference: guide) is the farthest guide vertex in
-// line of sight of the vehicle: the cost pulls around the obstacles the guide
-// goes around, and the next corner comes into sight before the vehicle stops at
-// the current one. The goal itself is the reference as soon as it is in sight.
-mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide, const Eigen::MatrixXd& C,
+double NominalStepLength(const mpc::DiscreteModel& model, const Eigen::VectorXd& u_lower,
+                         const Eigen::VectorXd& u_upper, const Eigen::Vector3d& direction,
+                         int horizon) {
+  const Eigen::Index nx = model.Ad.rows();
+  const Eigen::Index nu = model.Bd.cols();
+  HMPC_THROW_UNLESS(
+      model.Ad.cols() == nx && model.Bd.rows() == nx && model.C.rows() == 3 && model.C.cols() == nx,
+      "Ad " + std::to_string(model.Ad.rows()) + "x" + std::to_string(model.Ad.cols()) + ", Bd " +
+          std::to_string(model.Bd.rows()) + "x" + std::to_string(nu) + ", C " +
+          std::to_string(model.C.rows()) + "x" + std::to_string(model.C.cols()) +
+          "; must be nx x nx, nx x nu, 3 x nx");
+  HMPC_THROW_UNLESS(
+      u_lower.size() == nu && u_upper.size() == nu && u_lower.allFinite() && u_upper.allFinite() &&
+          (u_lower.array() <= u_upper.array()).all(),
+      "input bounds must be finite intervals with nu = " + std::to_string(nu) + " entries");
+  HMPC_THROW_UNLESS(direction.allFinite() && direction.norm() > 0.0,
+                    "direction must be finite and non-zero");
+  HMPC_THROW_UNLESS(horizon >= 1, "horizon = " + std::to_string(horizon) + "; must be >= 1");
+  const Eigen::RowVector3d d = direction.normalized().transpose();
+  const Eigen::VectorXd mid = 0.5 * (u_lower + u_upper);
+  const Eigen::VectorXd half = 0.5 * (u_upper - u_lower);
+  Eigen::MatrixXd power_B = model.Bd;  // Ad^j Bd
+  double reach_m = 0.0;
+  for (int j = 0; j < horizon; ++j) {
+    // The input applied j steps before the end moves p_N by G_j u; each one
+    // takes the bound that pushes along d.
+    const Eigen::RowVectorXd g = d * model.C * power_B;
+    reach_m += g.cwiseAbs().dot(half.transpose()) + g.dot(mid.transpose());
+    power_B = model.Ad * power_B;
+  }
+  return std::max(0.0, reach_m) / horizon;
+}
+
+mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide, const mpc::HybridMpcSpec& spec,
                                    std::shared_ptr<const geometry::CollisionWorld> world) {
+  HMPC_THROW_UNLESS(world != nullptr, "world must not be null");
   auto path = std::make_shared<const planning::ArcLengthPath>(guide.waypoints);
   auto progress_m = std::make_shared<double>(0.0);
-  return [path, progress_m, C, world](const Eigen::VectorXd& x, int /*k*/, int horizon) {
-    const Eigen::Vector3d p = C * x;
+  const bool terminal_cost = spec.terminal == mpc::TerminalKind::kCost;
+  return [path, progress_m, model = spec.model, u_lower = spec.u_lower, u_upper = spec.u_upper,
+          terminal_cost, world](const Eigen::VectorXd& x, int /*k*/, int horizon) {
+    const Eigen::Vector3d p = model.C * x;
+    // Progress comes from where the vehicle is, not from k: a vehicle held up
+    // by an obstacle keeps its samples, and one that overtakes the clock's
+    // schedule is not sent back.
     const planning::PathProjection here = path->Project(p, *progress_m);
     *progress_m = here.s_m;
+    const std::vector<Eigen::Vector3d>& w = path->waypoints();
+    const std::size_t segment = static_cast<std::size_t>(here.segment);
+    const std::size_t next = std::min<std::size_t>(segment + 1, w.size() - 1);
+
+    double step_m = (path->length_m() - here.s_m) / horizon;
+    if (terminal_cost && next != segment && w[next] != w[segment]) {
+      step_m = std::min(step_m,
+                        NominalStepLength(model, u_lower, u_upper, w[next] - w[segment], horizon));
+    }
     mpc::GuideSamples samples;
-    const double step_m = (path->length_m() - here.s_m) / horizon;
     samples.positions = path->Sample(here.s_m, step_m, horizon);
     samples.positions.front() = p;
-    const std::vector<Eigen::Vector3d>& w = path->waypoints();
-    const std::size_t next = std::min<std::size_t>(here.segment + 1, w.size() - 1);
+    // The farthest vertex in sight: the cost pulls around the obstacles the
+    // guide goes around, and the next corner comes into sight before the
+    // vehicle stops at the current one.
     samples.reference = w[next];
     for (std::size_t j = w.size() - 1; j > next; --j) {
       if (world->IsSegmentFree(p, w[j])) {
@@ -162,11 +206,19 @@ LoopOutcome RunLoop(const scenarios::Scenario& scenario,
   }
   LoopOutcome outcome;
   outcome.loop = mpc::RunClosedLoop(spec, scenario.start.state, settings,
-                                    MakeGuideSampler(used, spec.model.C, world), on_step);
+                                    MakeGuideSampler(used, spec, world), on_step);
   for (const Eigen::VectorXd& x : outcome.loop.states) {
     outcome.executed.push_back(spec.model.C * x);
   }
-  outcome.check = world->CheckTrajectory(outcome.executed);
+  // Verified against the obstacles as given: the clearance is the MIQP's
+  // margin, so min_clearance then says how much of it the trajectory kept.
+  std::vector<geometry::Box> raw_boxes;
+  raw_boxes.reserve(scenario.obstacles.size());
+  for (const scenarios::Obstacle& obstacle : scenario.obstacles) {
+    raw_boxes.push_back(obstacle.box);
+  }
+  const geometry::CollisionWorld raw_world(std::move(raw_boxes), scenario.workspace);
+  outcome.check = raw_world.CheckTrajectory(outcome.executed);
   return outcome;
 }
 

@@ -1,5 +1,6 @@
 #include "planning/guide_path_planner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -73,8 +74,41 @@ double Length(const std::vector<V>& waypoints) {
   return length;
 }
 
+// The sampled re-check of a guide, at 10x finer resolution than the planner's.
+// The planner has no validity resolution of its own to refine: its motion
+// validator checks every segment exactly (FCL capsule-box, see
+// planning/internal/fcl_state_validity_checker.h), so the spacing is instead
+// 1/10 of the smallest dimension of any box (kFineResolutionFraction): a
+// segment that crosses even the thinnest box straight through leaves about ten
+// samples inside it. Every sample (both ends of every segment included) is
+// checked against every box with the point test of geometry/path_checks.h
+// (IsPathCollisionFree of one point: the open box shrunk by the contact
+// tolerance), independently of FCL and of the slab test on whole segments.
+constexpr double kFineResolutionFraction = 0.1;
+
+void ExpectFreeAtFineResolution(const std::vector<V>& waypoints, const std::vector<Box>& boxes) {
+  if (boxes.empty()) return;
+  double smallest_m = std::numeric_limits<double>::infinity();
+  for (const Box& box : boxes)
+    smallest_m = std::min(smallest_m, (box.max_W - box.min_W).minCoeff());
+  const double spacing_m = kFineResolutionFraction * smallest_m;
+  ASSERT_GT(spacing_m, 0.0);
+  for (std::size_t i = 0; i + 1 < waypoints.size(); ++i) {
+    const V& a = waypoints[i];
+    const V& b = waypoints[i + 1];
+    const int num_pieces = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing_m)));
+    for (int j = 0; j <= num_pieces; ++j) {
+      const V sample = a + (static_cast<double>(j) / num_pieces) * (b - a);
+      EXPECT_TRUE(geometry::IsPathCollisionFree({sample}, boxes))
+          << "segment " << i << ", sample " << j << " of " << num_pieces << " at "
+          << sample.transpose() << " is inside a box";
+    }
+  }
+}
+
 // The properties every found guide must have, checked independently of the
-// planner: exact endpoints, every segment free by the slab test, inside the
+// planner: exact endpoints, every segment free by the slab test and every
+// sample free at 10x finer resolution (ExpectFreeAtFineResolution), inside the
 // workspace, and a consistent length.
 void ExpectValidGuide(const GuidePath& path, const V& start, const V& goal,
                       const std::vector<Box>& boxes) {
@@ -84,6 +118,7 @@ void ExpectValidGuide(const GuidePath& path, const V& start, const V& goal,
   EXPECT_EQ(path.waypoints.front(), start);
   EXPECT_EQ(path.waypoints.back(), goal);
   EXPECT_TRUE(geometry::IsPathCollisionFree(path.waypoints, boxes));
+  ExpectFreeAtFineResolution(path.waypoints, boxes);
   for (const V& p : path.waypoints) {
     EXPECT_TRUE((p.array() >= kWorkspace.min_W.array()).all() &&
                 (p.array() <= kWorkspace.max_W.array()).all())
@@ -259,6 +294,7 @@ TEST(GuidePathPlannerTest, TautenedGuideAroundTheSeedBoxIsNearlyShortest) {
     EXPECT_EQ(path.waypoints.front(), start);
     EXPECT_EQ(path.waypoints.back(), goal);
     EXPECT_TRUE(geometry::IsPathCollisionFree(path.waypoints, kPaperBox));
+    ExpectFreeAtFineResolution(path.waypoints, kPaperBox);
     EXPECT_GE(path.length_m, shortest - 1e-6);
     EXPECT_LT(path.length_m, 1.05 * shortest);
   }
@@ -372,6 +408,7 @@ TEST_P(ApproximateAlgorithmTest, UnreachableGoalGivesAnApproximatePath) {
   ASSERT_GE(path.waypoints.size(), 2u);
   EXPECT_EQ(path.waypoints.front(), start);
   EXPECT_TRUE(geometry::IsPathCollisionFree(path.waypoints, shell));
+  ExpectFreeAtFineResolution(path.waypoints, shell);
   // It ends outside the shell, which is closed.
   const Box outer{V(40, 40, 40), V(60, 60, 60)};
   EXPECT_FALSE(outer.ContainsStrictly(path.waypoints.back()));
