@@ -193,9 +193,9 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
                             " positions; expected horizon + 1 = " + std::to_string(horizon + 1));
     }
     if (settings.reference_from_guide) {
-      step_spec.x_goal = spec.x_goal;
+      step_spec.x_reference = spec.x_goal;
       for (int axis = 0; axis < 3; ++axis) {
-        step_spec.x_goal(position_states[axis]) = samples.reference[axis];
+        step_spec.x_reference(position_states[axis]) = samples.reference[axis];
       }
     }
     if (spec.formulation == Formulation::kPaper && settings.reachable_state_bounds) {

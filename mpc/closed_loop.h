@@ -46,13 +46,13 @@ std::ostream& operator<<(std::ostream& out, WarmStartStrategy strategy);
 struct GuideSamples {
   std::vector<Eigen::Vector3d> positions;  ///< p_0..p_N on the guide, N = horizon, p_0 the
                                            ///< point nearest the current position [m].
-  Eigen::Vector3d reference = Eigen::Vector3d::Zero();  ///< x_f's position when
-                                                        ///< reference_from_guide [m].
+  Eigen::Vector3d reference = Eigen::Vector3d::Zero();  ///< The cost target's position
+                                                        ///< when reference_from_guide [m].
 };
 
 /// The guide's samples for step k from state x over `horizon` steps (the
 /// step's horizon, see ClosedLoopSettings::shrink_horizon). Used for the warm
-/// start and, with reference_from_guide, for x_f.
+/// start and, with reference_from_guide, for the cost's target.
 using GuideSampler = std::function<GuideSamples(const Eigen::VectorXd& x, int k, int horizon)>;
 
 /// Knobs of the closed loop.
@@ -60,8 +60,9 @@ struct ClosedLoopSettings {
   int max_steps = 50;             ///< Steps before the query gives up. >= 1.
   double goal_tolerance_m = 1.0;  ///< Reached when |p − p_goal| ≤ this [m]. > 0.
   WarmStartStrategy warm_start = WarmStartStrategy::kGuide;
-  /// x_f of each step: the goal state with its position replaced by the guide's
-  /// reference point (GuideSamples::reference).
+  /// The cost's target of each step (HybridMpcSpec::x_reference): the goal
+  /// state with its position replaced by the guide's reference point
+  /// (GuideSamples::reference). A terminal equality still pins x_N to the goal.
   bool reference_from_guide = false;
   /// Paper formulation: compute the big-Ms of each step from the states that
   /// step can reach (ReachableStateBounds), which is exact and much tighter than

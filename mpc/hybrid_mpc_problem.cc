@@ -111,6 +111,10 @@ void Validate(const HybridMpcSpec& spec) {
   HMPC_THROW_UNLESS(spec.x_goal.size() == nx && spec.x_goal.allFinite(),
                     "HybridMpcSpec::x_goal has " + std::to_string(spec.x_goal.size()) +
                         " entries; expected " + std::to_string(nx) + ", finite");
+  HMPC_THROW_UNLESS(spec.x_reference.size() == 0 ||
+                        (spec.x_reference.size() == nx && spec.x_reference.allFinite()),
+                    "HybridMpcSpec::x_reference has " + std::to_string(spec.x_reference.size()) +
+                        " entries; expected 0 (the goal) or " + std::to_string(nx) + ", finite");
   HMPC_THROW_UNLESS(
       spec.u_lower.size() == nu && spec.u_upper.size() == nu && spec.u_lower.allFinite() &&
           spec.u_upper.allFinite(),
@@ -159,6 +163,7 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
                                                            " entries; expected " +
                                                            std::to_string(nx) + ", finite");
   const std::array<int, 3> position = PositionStates(model.C);
+  const Eigen::VectorXd& x_ref = spec.x_reference.size() > 0 ? spec.x_reference : spec.x_goal;
 
   HybridMpcProblem P;
   P.formulation = spec.formulation;
@@ -179,7 +184,7 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
                                       spec.u_upper, spec.epsilon);
     nd = P.paper->mld.num_binaries();
     nz = P.paper->mld.num_auxiliaries();
-    const MldEvaluation goal = P.paper->builder.Evaluate(spec.x_goal, Eigen::VectorXd::Zero(nu));
+    const MldEvaluation goal = P.paper->builder.Evaluate(x_ref, Eigen::VectorXd::Zero(nu));
     P.delta_goal = goal.delta;
     P.aux_goal = goal.z;
   } else {
@@ -273,14 +278,14 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
   // Cost J (file comment).
   const HybridMpcWeights& wt = spec.weights;
   for (int k = 0; k < N; ++k) {
-    AddSquared(S(k), c(k) - spec.x_goal, wt.state, &q);
+    AddSquared(S(k), c(k) - x_ref, wt.state, &q);
     AddSquared(Selection(nu, index.Input(k, 0), n), Eigen::VectorXd::Zero(nu), wt.input, &q);
     if (paper) {
       if (nd > 0) AddSquared(Selection(nd, index.Delta(k, 0), n), -P.delta_goal, wt.delta, &q);
       if (nz > 0) AddSquared(Selection(nz, index.Aux(k, 0), n), -P.aux_goal, wt.aux, &q);
     }
   }
-  if (spec.terminal == TerminalKind::kCost) AddSquared(S(N), c(N) - spec.x_goal, wt.terminal, &q);
+  if (spec.terminal == TerminalKind::kCost) AddSquared(S(N), c(N) - x_ref, wt.terminal, &q);
   q.H = 0.5 * (q.H + q.H.transpose());  // exact symmetry for solvers and QPS
 
   Rows rows;

@@ -77,8 +77,13 @@ struct HybridMpcWeights {
 
 /// Everything that defines one step's MIQP except x0.
 struct HybridMpcSpec {
-  DiscreteModel model;      ///< Ad, Bd, C (C selects the 3 positions), names.
-  Eigen::VectorXd x_goal;   ///< x_f, nx.
+  DiscreteModel model;     ///< Ad, Bd, C (C selects the 3 positions), names.
+  Eigen::VectorXd x_goal;  ///< x_f, nx: the terminal equality's x_N, and the cost's
+                           ///< target unless x_reference is given.
+  /// The cost's target x_ref (stage, terminal and, paper, δ_f and z_f from it),
+  /// nx; empty = x_goal. A terminal equality still pins x_N = x_goal: the
+  /// closed loop's guide reference moves the cost, never the arrival state.
+  Eigen::VectorXd x_reference;
   Eigen::VectorXd u_lower;  ///< nu, finite.
   Eigen::VectorXd u_upper;  ///< nu, finite, ≥ u_lower.
   geometry::Box workspace;  ///< Bounds on p_1..p_N; valid box.

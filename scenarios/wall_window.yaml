@@ -22,7 +22,7 @@ mpc:
   terminal: cost
   segment_safe: true
   clearance: 0.5
-  reference: guide
+  reference: goal
   max_steps: 40
 planner:
   algorithm: rrtconnect

@@ -90,3 +90,11 @@ target_compile_definitions(integration_scenario_suite_test PRIVATE
   HMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(integration_scenario_suite_test PROPERTIES TIMEOUT 900 LABELS scenario
                      DISCOVERY_TIMEOUT 60)
+add_executable(integration_reference_and_segment_safety_test
+               integration/reference_and_segment_safety_test.cc)
+target_link_libraries(integration_reference_and_segment_safety_test PRIVATE hmpc_query
+                      GTest::gmock_main hmpc::test_utilities hmpc::warnings)
+target_compile_definitions(integration_reference_and_segment_safety_test PRIVATE
+  HMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(integration_reference_and_segment_safety_test PROPERTIES TIMEOUT 900
+                     LABELS scenario DISCOVERY_TIMEOUT 60)

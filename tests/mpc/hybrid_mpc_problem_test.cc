@@ -150,6 +150,40 @@ TEST(HybridMpcProblemTest, ObjectiveEqualsSimulatedJAtRandomPoints) {
   }
 }
 
+// x_reference moves the cost's target and nothing else: the rows (the terminal
+// equality pins x_N = x_goal), H and the bounds are those of the goal's problem,
+// and the objective is J with x_ref in place of x_f.
+TEST(HybridMpcProblemTest, ReferenceMovesTheCostNotTheTerminalEquality) {
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(testing::Message() << "paper " << (c.formulation == Formulation::kPaper)
+                                    << " equality " << (c.terminal == TerminalKind::kEquality));
+    const HybridMpcSpec spec = MakeSpec(c.formulation, c.terminal, c.segment_safe);
+    HybridMpcSpec moved = spec;
+    moved.x_reference = spec.x_goal;
+    moved.x_reference.head<3>() = Eigen::Vector3d(20, 70, 30);
+    const HybridMpcProblem goal = BuildHybridMpcProblem(spec, PaperStart());
+    const HybridMpcProblem dut = BuildHybridMpcProblem(moved, PaperStart());
+    EXPECT_TRUE(dut.miqp.A.isApprox(goal.miqp.A));
+    EXPECT_EQ(dut.miqp.lower, goal.miqp.lower);
+    EXPECT_EQ(dut.miqp.upper, goal.miqp.upper);
+    EXPECT_TRUE(dut.miqp.H.isApprox(goal.miqp.H));
+    EXPECT_FALSE(dut.miqp.f.isApprox(goal.miqp.f));
+    HybridMpcSpec as_goal = spec;  // J toward x_ref, computed directly
+    as_goal.x_goal = moved.x_reference;
+    std::mt19937 rng(5);
+    for (int trial = 0; trial < 10; ++trial) {
+      const Point point = RandomPoint(dut, 30.0, &rng);
+      const Eigen::VectorXd w = Assemble(dut, point);
+      const std::vector<Eigen::VectorXd> x = Simulate(spec, dut, PaperStart(), point);
+      const double expected = DirectJ(as_goal, dut, x, point);
+      EXPECT_NEAR(dut.miqp.Objective(w), expected, kRelativeTolerance * (1 + std::abs(expected)));
+    }
+  }
+  HybridMpcSpec bad = MakeSpec(Formulation::kAvoid, TerminalKind::kCost, false);
+  bad.x_reference = Eigen::VectorXd::Zero(3);
+  EXPECT_THROW((void)BuildHybridMpcProblem(bad, PaperStart()), std::invalid_argument);
+}
+
 // δ_f, z_f are the logic at (x_f, 0): the goal is outside the box, so the
 // in-box indicator is 0 and z_f = Ad x_f.
 TEST(HybridMpcProblemTest, PaperTargetValuesFollowTheLogic) {

@@ -1,0 +1,204 @@
+// Two properties of the closed loop that the scenario suite alone does not
+// show (issue 7), each on a suite file with an override:
+//  * mpc.reference: on behind_u_wall the cost toward the goal alone stalls in
+//    front of the U (a local minimum of the horizon-8 problem), the cost toward
+//    the guide's visible vertex flies round it;
+//  * mpc.segment_safe: on box, constraints on the samples alone keep every
+//    sample out of the block while a segment between two samples cuts through
+//    it, and the verification reports it; segment-safe constraints do not.
+// Node limits only: the solver's time limit is lifted, so nothing depends on
+// the machine's speed.
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <gtest/gtest.h>
+
+#include "geometry/path_checks.h"
+#include "mpc/hybrid_mpc_problem.h"
+#include "mpc/miqp/face_branch_and_bound.h"
+#include "scenarios/load_scenario.h"
+#include "tools/pipeline.h"
+
+namespace hmpc::tools {
+namespace {
+
+// J sums squares of numbers up to ~1e2 over 9 stages; compare relative to max(1, |J|).
+constexpr double kObjectiveTolerance = 1e-6;
+
+scenarios::Scenario LoadSuiteFile(const std::string& name) {
+  scenarios::Scenario scenario =
+      scenarios::LoadScenario(std::string(HMPC_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+  scenarios::ApplyOverride(&scenario, "time-limit", "1e6");  // node limits decide, not the clock
+  return scenario;
+}
+
+double DistanceToGoal(const scenarios::Scenario& scenario, const LoopOutcome& outcome) {
+  return (outcome.executed.back() - scenario.goal.p_W).norm();
+}
+
+// The boxes the MIQP keeps the trajectory out of: inflated by the clearance.
+std::vector<geometry::Box> InflatedBoxes(const scenarios::Scenario& scenario) {
+  std::vector<geometry::Box> boxes;
+  for (const scenarios::Obstacle& obstacle : scenario.obstacles) {
+    boxes.push_back(obstacle.box.Inflated(scenario.mpc.clearance_m));
+  }
+  return boxes;
+}
+
+// J of DESIGN.md (terminal: cost, avoid formulation), written out term by term
+// from x_0 and the inputs by direct simulation, toward x_f.
+double DirectJ(const mpc::HybridMpcSpec& spec, const Eigen::VectorXd& x0,
+               const std::vector<Eigen::VectorXd>& u, const Eigen::VectorXd& x_f) {
+  Eigen::VectorXd x = x0;
+  double j = 0.0;
+  for (const Eigen::VectorXd& u_k : u) {
+    j += spec.weights.state * (x - x_f).squaredNorm() + spec.weights.input * u_k.squaredNorm();
+    x = spec.model.Ad * x + spec.model.Bd * u_k;
+  }
+  return j + spec.weights.terminal * (x - x_f).squaredNorm();
+}
+
+// behind_u_wall: start (10, 50, 20), target (60, 50, 20) inside a U whose back
+// wall (x in [40, 46], grown by the 1 m clearance to [39, 47]) faces the start
+// and whose opening faces away from it. Toward the goal, every stage cost pulls
+// through the back wall; going round means first moving away from the goal
+// (some 25 m sideways, then past x = 81), which a horizon of 8 does not see pay
+// off, so the loop settles against the wall at x = 39, 21 m from the target,
+// until max_steps = 60 runs out. Toward the guide (its farthest vertex in
+// sight) the cost pulls round each corner the guide goes round, and the loop
+// reaches the target.
+TEST(ReferenceTest, GoalReferenceStallsBehindTheUWallAndGuideReferenceReachesTheTarget) {
+  scenarios::Scenario goal_scenario = LoadSuiteFile("behind_u_wall");
+  scenarios::ApplyOverride(&goal_scenario, "reference", "goal");
+  scenarios::Scenario guide_scenario = LoadSuiteFile("behind_u_wall");
+  scenarios::ApplyOverride(&guide_scenario, "reference", "guide");
+  const auto world = MakeWorld(goal_scenario);
+  const planning::GuidePath guide = PlanGuide(goal_scenario, world);
+  ASSERT_TRUE(planning::HasSolution(guide.status)) << guide.message;
+  const mpc::WarmStartStrategy strategy = ToStrategy(goal_scenario.solver.warm_start);
+
+  const LoopOutcome to_goal = RunLoop(goal_scenario, world, guide, strategy);
+  const LoopOutcome to_guide = RunLoop(guide_scenario, world, guide, strategy);
+
+  // Stalled: every step solved, max_steps used up, far from the target.
+  EXPECT_EQ(to_goal.loop.status, mpc::ClosedLoopStatus::kNotReached) << to_goal.loop.message;
+  EXPECT_EQ(static_cast<int>(to_goal.loop.steps.size()), goal_scenario.mpc.max_steps);
+  EXPECT_GT(DistanceToGoal(goal_scenario, to_goal), 10.0);
+  EXPECT_TRUE(to_goal.check.IsCollisionFree());
+
+  EXPECT_EQ(to_guide.loop.status, mpc::ClosedLoopStatus::kReached) << to_guide.loop.message;
+  EXPECT_LE(DistanceToGoal(guide_scenario, to_guide), guide_scenario.goal_tolerance_m);
+  EXPECT_EQ(to_guide.check.sample_collisions, 0);
+  EXPECT_EQ(to_guide.check.segment_collisions, 0);
+  EXPECT_TRUE(to_guide.check.IsCollisionFree());
+  EXPECT_TRUE(geometry::IsPathCollisionFree(to_guide.executed, InflatedBoxes(guide_scenario)));
+
+  RecordProperty("goal_final_distance_m", std::to_string(DistanceToGoal(goal_scenario, to_goal)));
+  RecordProperty("guide_steps", std::to_string(to_guide.loop.steps.size()));
+}
+
+// With reference goal, x_f of every step is the goal state, and the objective a
+// step reports is J of DESIGN.md toward it: the step's MIQP is rebuilt from the
+// reported state and solved again (cold), and J is recomputed by simulating its
+// optimal inputs. The unit tests check the pieces (Miqp::Objective() equals J
+// at random points; the branch and bound's upper bound equals Objective(x));
+// this checks what the closed loop reports.
+TEST(ReferenceTest, GoalReferenceStepObjectiveIsDesignJTowardTheGoal) {
+  scenarios::Scenario scenario = LoadSuiteFile("behind_u_wall");
+  scenarios::ApplyOverride(&scenario, "reference", "goal");
+  ASSERT_EQ(scenario.mpc.terminal, scenarios::Terminal::kCost);
+  const auto world = MakeWorld(scenario);
+  const planning::GuidePath guide = PlanGuide(scenario, world);
+  const LoopOutcome outcome =
+      RunLoop(scenario, world, guide, ToStrategy(scenario.solver.warm_start));
+  ASSERT_FALSE(outcome.loop.steps.empty());
+
+  const mpc::HybridMpcSpec spec = MakeSpec(scenario);
+  const mpc::ClosedLoopSettings settings =
+      MakeLoopSettings(scenario, mpc::WarmStartStrategy::kNone);
+  for (const mpc::StepReport& step : outcome.loop.steps) {
+    SCOPED_TRACE(testing::Message() << "step " << step.k);
+    ASSERT_TRUE(std::isfinite(step.objective));
+    const mpc::HybridMpcProblem problem = mpc::BuildHybridMpcProblem(spec, step.state);
+    mpc::FaceBranchAndBound solver(problem.miqp.num_variables(), problem.miqp.num_constraints(),
+                                   problem.miqp.num_binaries(), settings.bnb);
+    mpc::BnbResult result;
+    ASSERT_EQ(solver.Solve(problem, std::nullopt, &result), mpc::BnbStatus::kOptimal);
+    std::vector<Eigen::VectorXd> u(spec.horizon, Eigen::VectorXd(spec.model.num_inputs()));
+    for (int k = 0; k < spec.horizon; ++k) {
+      for (int i = 0; i < spec.model.num_inputs(); ++i) {
+        u[k][i] = result.x[problem.index.Input(k, i)];
+      }
+    }
+    const double j = DirectJ(spec, step.state, u, scenario.goal.state);
+    EXPECT_NEAR(step.objective, j, kObjectiveTolerance * std::max(1.0, std::abs(j)));
+    // The plan the step reports starts with the input it applied.
+    ASSERT_GE(step.predicted_positions.size(), 2U);
+    const Eigen::Vector3d p_1 =
+        spec.model.C * (spec.model.Ad * step.state + spec.model.Bd * step.input);
+    EXPECT_LT((step.predicted_positions[1] - p_1).norm(), 1e-9);
+  }
+}
+
+// box: one block [40, 60]² × [−5, 40] (grown by the 1 m clearance) squarely on
+// the straight line from (10, 10, 20) to (90, 90, 20). With the constraints on
+// the samples only (segment_safe false) the optimal plan puts one sample before
+// the block and the next beyond it, 1 s and some 60 m later (measured: (21, 29,
+// 22) then (69, 74, 20)): no sample is inside, the segment between them goes
+// straight through. With segment_safe true both ends of every segment share one
+// face, so the executed polyline is outside the box.
+TEST(SegmentSafetyTest, SamplesOnlyConstraintsLetASegmentCutTheBoxAndVerificationReportsIt) {
+  scenarios::Scenario samples_only = LoadSuiteFile("box");
+  scenarios::ApplyOverride(&samples_only, "segment-safe", "false");
+  scenarios::Scenario segment_safe = LoadSuiteFile("box");
+  scenarios::ApplyOverride(&segment_safe, "segment-safe", "true");
+  const auto world = MakeWorld(samples_only);
+  const planning::GuidePath guide = PlanGuide(samples_only, world);
+  const mpc::WarmStartStrategy strategy = ToStrategy(samples_only.solver.warm_start);
+
+  const LoopOutcome cut = RunLoop(samples_only, world, guide, strategy);
+  const LoopOutcome safe = RunLoop(segment_safe, world, guide, strategy);
+
+  EXPECT_EQ(cut.loop.status, mpc::ClosedLoopStatus::kReached) << cut.loop.message;
+  EXPECT_EQ(cut.check.sample_collisions, 0);
+  EXPECT_GE(cut.check.segment_collisions, 1);
+  EXPECT_FALSE(cut.check.IsCollisionFree());
+
+  // The independent oracle (slab test, no FCL) on the first segment FCL flags:
+  // both ends outside every box grown by the clearance (what the MIQP kept them
+  // out of), and the segment through the open interior of a box as given (so it
+  // collides whichever of the two the verification uses).
+  const int i = cut.check.first_segment_collision;
+  ASSERT_GE(i, 0);
+  ASSERT_LT(i + 1, static_cast<int>(cut.executed.size()));
+  const Eigen::Vector3d& a = cut.executed[i];
+  const Eigen::Vector3d& b = cut.executed[i + 1];
+  std::vector<geometry::Box> given;
+  for (const geometry::Box& box : InflatedBoxes(samples_only)) {
+    EXPECT_FALSE(box.ContainsStrictly(a)) << "sample " << i << " is inside a box";
+    EXPECT_FALSE(box.ContainsStrictly(b)) << "sample " << i + 1 << " is inside a box";
+  }
+  bool segment_meets_a_box = false;
+  for (const scenarios::Obstacle& obstacle : samples_only.obstacles) {
+    given.push_back(obstacle.box);
+    segment_meets_a_box =
+        segment_meets_a_box || geometry::SegmentIntersectsOpenBox(a, b, obstacle.box);
+  }
+  EXPECT_TRUE(segment_meets_a_box) << "segment " << i << " misses every box";
+  EXPECT_GE(geometry::CountSegmentCollisions(cut.executed, given), 1);
+
+  EXPECT_EQ(safe.loop.status, mpc::ClosedLoopStatus::kReached) << safe.loop.message;
+  EXPECT_EQ(safe.check.sample_collisions, 0);
+  EXPECT_EQ(safe.check.segment_collisions, 0);
+  EXPECT_TRUE(geometry::IsPathCollisionFree(safe.executed, InflatedBoxes(segment_safe)));
+
+  RecordProperty("samples_only_segment_collisions", std::to_string(cut.check.segment_collisions));
+}
+
+}  // namespace
+}  // namespace hmpc::tools
