@@ -61,8 +61,9 @@ inline HybridMpcSpec BaseSpec(const InstanceOptions& options) {
   spec.terminal = options.terminal;
   spec.segment_safe = options.segment_safe;
   if (options.formulation == Formulation::kPaper) {
+    // The big-Ms need x_0..x_{N-1} (as the closed loop computes them, mpc/closed_loop.cc).
     spec.state_bounds = ReachableStateBounds(spec.model, Start(), spec.u_lower, spec.u_upper,
-                                             spec.horizon + 1, spec.workspace);
+                                             std::max(spec.horizon, 2), spec.workspace);
   }
   return spec;
 }
