@@ -41,6 +41,11 @@ void PrintSummary(const scenarios::Scenario& scenario, const planning::GuidePath
               std::string(scenarios::ToString(scenario.planner.algorithm)).c_str(),
               std::string(planning::ToString(guide.status)).c_str(), guide.waypoints.size(),
               guide.length_m, 1e3 * guide.time_s);
+  if (!planning::HasSolution(guide.status)) {
+    std::printf(
+        "guide: no collision-free path to the goal within the planner's time limit (the goal may "
+        "be enclosed); the MPC ran with the straight start-goal segment as its warm start\n");
+  }
   std::printf(
       "mpc: %zu steps; nodes %lld (per step median %.0f, max %.0f); QP solves %lld (median %.0f, "
       "max %.0f); solve time %.2f ms (per step median %.3f ms, max %.3f ms)\n",

@@ -1,5 +1,5 @@
 // Two properties of the closed loop that the scenario suite alone does not
-// show (issue 7), each on a suite file with an override:
+// show, each on a suite file with an override:
 //  * mpc.reference: on behind_u_wall the cost toward the goal alone stalls in
 //    front of the U (a local minimum of the horizon-8 problem), the cost toward
 //    the guide's visible vertex flies round it;

@@ -95,6 +95,40 @@ TEST_F(PlanCommandTest, InfeasibleScenarioExitsOneAndSaysSo) {
   EXPECT_TRUE(result["steps"][0]["objective"].is_null());
 }
 
+// A goal inside a closed shell of six slabs (not inside a box, so the file is
+// valid): the planner finds no exact path and says so, the MPC cannot get in,
+// and the query ends not reached (exit 1) with the guide reported as unsolved.
+TEST_F(PlanCommandTest, EnclosedGoalIsNotReachedAndTheGuideSaysWhy) {
+  const fs::path file = dir_ / "enclosed.yaml";
+  std::ofstream(file) << R"(name: enclosed
+model: r50
+sample_time: 1.0
+start: {position: [10, 10, 10]}
+goal: {position: [50, 50, 25]}
+input: {lower: [-1, -1, -1, -1], upper: [1, 1, 1, 1]}
+workspace: {min: [0, 0, 0], max: [100, 100, 50]}
+obstacles:
+  - {name: floor, min: [40, 40, 15], max: [60, 60, 17]}
+  - {name: roof, min: [40, 40, 33], max: [60, 60, 35]}
+  - {name: west, min: [40, 40, 15], max: [42, 60, 35]}
+  - {name: east, min: [58, 40, 15], max: [60, 60, 35]}
+  - {name: south, min: [40, 40, 15], max: [60, 42, 35]}
+  - {name: north, min: [40, 58, 15], max: [60, 60, 35]}
+mpc: {horizon: 4, max_steps: 3}
+planner: {time_limit: 0.2}
+)";
+  const fs::path out = dir_ / "result.json";
+  const test::CommandOutput run =
+      test::RunCommand(kHmpc + " plan " + file.string() + " --quiet --out " + out.string());
+  EXPECT_EQ(run.exit_status, 1) << run.out << run.err;
+  EXPECT_THAT(run.out, HasSubstr("no collision-free path to the goal"));
+  const nlohmann::json result = nlohmann::json::parse(ReadFile(out));
+  EXPECT_EQ(result["status"], "not_reached");
+  EXPECT_EQ(result["guide"]["solved"], false);
+  EXPECT_EQ(result["verification"]["sample_collisions"], 0);
+  EXPECT_EQ(result["verification"]["segment_collisions"], 0);
+}
+
 TEST_F(PlanCommandTest, BadInputExitsTwoAndWritesNothing) {
   const fs::path out = dir_ / "result.json";
   test::CommandOutput run = test::RunCommand(kHmpc + " plan " + kScenarios +
