@@ -37,9 +37,10 @@
 ///   binaries are fixed to their rounded values and the QP re-solved, so the
 ///   incumbent satisfies the constraints within the QP tolerance.
 /// - Hint: a full assignment is tried first as the incumbent (one QP with every
-///   binary fixed); any hint orders the children. It never changes which binary
-///   is branched on, so it changes the work, never the answer; a feasible
-///   optimal hint never enlarges the tree.
+///   binary fixed); a hint that gives no incumbent (partial, or infeasible)
+///   orders the children. It never changes which binary is branched on, so it
+///   changes the work, never the answer. A feasible full hint does not reorder
+///   (its leaf is already evaluated), so depth-first it never enlarges the tree.
 ///
 /// Memory: the QP workspace, the open-node stack (max_binaries + 2) and the
 /// working-set pool are sized in the constructor. Solve() allocates nothing on

@@ -20,8 +20,9 @@
 ///
 /// Branching: on the first group, by (step, box), whose disjunction the relaxed
 /// solution violates (no face holds within QpSettings::primal_tolerance). Its
-/// children are its possible faces: the hint's face first (hint_child_first),
-/// then by increasing violation at the relaxed solution (ties: lowest face).
+/// children are its possible faces: the hint's face first (hint_child_first;
+/// not when a full hint gave the incumbent), then by increasing violation at
+/// the relaxed solution (ties: lowest face).
 /// A face is skipped if its binary is fixed to 0 (DisjunctionFace::impossible)
 /// or if a row cannot hold anywhere within the variable bounds (interval test).
 /// A node whose relaxed solution satisfies every disjunction gives an
