@@ -19,10 +19,12 @@ namespace {
 // penetration of the true boxes in the independent check.
 constexpr double kSolverMargin_m = 1e-4;
 
-std::vector<geometry::Box> InflatedObstacles(const scenarios::Scenario& scenario, double extra_m) {
+// The scenario's obstacles, each grown by `inflation_m` on every side.
+std::vector<geometry::Box> Obstacles(const scenarios::Scenario& scenario, double inflation_m) {
   std::vector<geometry::Box> boxes;
+  boxes.reserve(scenario.obstacles.size());
   for (const scenarios::Obstacle& obstacle : scenario.obstacles) {
-    boxes.push_back(obstacle.box.Inflated(scenario.mpc.clearance_m + extra_m));
+    boxes.push_back(obstacle.box.Inflated(inflation_m));
   }
   return boxes;
 }
@@ -30,8 +32,8 @@ std::vector<geometry::Box> InflatedObstacles(const scenarios::Scenario& scenario
 }  // namespace
 
 std::shared_ptr<const geometry::CollisionWorld> MakeWorld(const scenarios::Scenario& scenario) {
-  return std::make_shared<const geometry::CollisionWorld>(InflatedObstacles(scenario, 0.0),
-                                                          scenario.workspace);
+  return std::make_shared<const geometry::CollisionWorld>(
+      Obstacles(scenario, scenario.mpc.clearance_m), scenario.workspace);
 }
 
 mpc::WarmStartStrategy ToStrategy(scenarios::WarmStart warm_start) {
@@ -55,7 +57,7 @@ mpc::HybridMpcSpec MakeSpec(const scenarios::Scenario& scenario) {
   spec.u_lower = scenario.input.lower;
   spec.u_upper = scenario.input.upper;
   spec.workspace = scenario.workspace;
-  spec.obstacles = InflatedObstacles(scenario, kSolverMargin_m);
+  spec.obstacles = Obstacles(scenario, scenario.mpc.clearance_m + kSolverMargin_m);
   spec.horizon = scenario.mpc.horizon;
   spec.terminal = scenario.mpc.terminal == scenarios::Terminal::kEquality
                       ? mpc::TerminalKind::kEquality
@@ -212,12 +214,7 @@ LoopOutcome RunLoop(const scenarios::Scenario& scenario,
   }
   // Verified against the obstacles as given: the clearance is the MIQP's
   // margin, so min_clearance then says how much of it the trajectory kept.
-  std::vector<geometry::Box> raw_boxes;
-  raw_boxes.reserve(scenario.obstacles.size());
-  for (const scenarios::Obstacle& obstacle : scenario.obstacles) {
-    raw_boxes.push_back(obstacle.box);
-  }
-  const geometry::CollisionWorld raw_world(std::move(raw_boxes), scenario.workspace);
+  const geometry::CollisionWorld raw_world(Obstacles(scenario, 0.0), scenario.workspace);
   outcome.check = raw_world.CheckTrajectory(outcome.executed);
   return outcome;
 }
