@@ -88,9 +88,12 @@ internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint
     return internal::Expansion::kNext;
   }
   const WorkingSet* children_warm = &relaxed.working_set;
-  node_x_ = relaxed.x;
+  const Eigen::VectorXd* node_x = &relaxed.x;
   if (branch < 0) {
     // Integral within the tolerance: polish with every binary fixed to its rounded value.
+    // The polishing QP overwrites the relaxation's result: keep the node's point.
+    node_x_ = relaxed.x;
+    node_x = &node_x_;
     polish_warm_.rows = relaxed.working_set.rows;
     polish_warm_.bounds = relaxed.working_set.bounds;
     for (int k = 0; k < nb; ++k) {
@@ -133,7 +136,7 @@ internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint
   }
 
   const int i = binaries[static_cast<size_t>(branch)];
-  int first = node_x_[i] >= 0.5 ? 1 : 0;
+  int first = (*node_x)[i] >= 0.5 ? 1 : 0;
   if (settings_.hint_child_first && !result->info.hint_feasible && hint && (*hint)[branch] >= 0) {
     first = (*hint)[branch];
   }
