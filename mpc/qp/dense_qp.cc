@@ -47,15 +47,19 @@ std::optional<std::string> FindDataError(const DenseQp& qp) {
         << "; must be finite";
     return out.str();
   }
-  if (const Eigen::Index k = FirstNonFinite(qp.f); k >= 0) {
-    std::ostringstream out;
-    out << "DenseQp::f(" << k << ") = " << qp.f(k) << "; must be finite";
-    return out.str();
-  }
   if (const Eigen::Index k = FirstNonFinite(qp.A); k >= 0) {
     std::ostringstream out;
     out << "DenseQp::A(" << k % qp.A.rows() << ", " << k / qp.A.rows() << ") = " << qp.A.data()[k]
         << "; must be finite";
+    return out.str();
+  }
+  return FindVectorDataError(qp);
+}
+
+std::optional<std::string> FindVectorDataError(const DenseQp& qp) {
+  if (const Eigen::Index k = FirstNonFinite(qp.f); k >= 0) {
+    std::ostringstream out;
+    out << "DenseQp::f(" << k << ") = " << qp.f(k) << "; must be finite";
     return out.str();
   }
   const auto check_pair = [](const char* lower_name, const char* upper_name,

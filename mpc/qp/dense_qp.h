@@ -35,4 +35,8 @@ void CheckShapes(const DenseQp& qp);
 /// lower = +∞; upper = −∞) as a message, or std::nullopt. Never throws.
 [[nodiscard]] std::optional<std::string> FindDataError(const DenseQp& qp);
 
+/// FindDataError() without H and A (f and the bounds only): for a solve whose
+/// caller promises H and A unchanged since a checked solve. Never throws.
+[[nodiscard]] std::optional<std::string> FindVectorDataError(const DenseQp& qp);
+
 }  // namespace hmpc::mpc

@@ -505,7 +505,9 @@ QpStatus DenseQpSolver::Solve(const DenseQp& qp, const WorkingSet& warm_start,
     return finish(status);
   };
 
-  if (std::optional<std::string> error = FindDataError(qp)) {
+  // H and A were checked by the solve that factored them (matrices_unchanged).
+  if (std::optional<std::string> error =
+          options.matrices_unchanged ? FindVectorDataError(qp) : FindDataError(qp)) {
     return fail(QpStatus::kInvalidInput, std::move(*error));
   }
   if (std::isnan(options.cutoff)) {

@@ -156,8 +156,9 @@ struct QpSolveOptions {
   double cutoff = std::numeric_limits<double>::infinity();
   /// A promise that H and A are the same as in the previous Solve() that
   /// factored them. It skips the O(n² + m n) comparison that otherwise detects
-  /// an unchanged H (reuse the Cholesky) and A (reuse the L⁻¹aᵢ) automatically; only
-  /// f and the bounds may differ. A false promise gives wrong answers.
+  /// an unchanged H (reuse the Cholesky) and A (reuse the L⁻¹aᵢ) automatically,
+  /// and their finiteness check (that solve made it); only f and the bounds may
+  /// differ. A false promise gives wrong answers.
   bool matrices_unchanged = false;
 };
 

@@ -535,6 +535,21 @@ TEST(DenseQpSolverTest, ReportsBadValuesAsInvalidInput) {
   }
   // And the solver still works afterwards.
   EXPECT_EQ(dut.Solve(good, {}, &result), QpStatus::kSolved);
+  {
+    // With H and A promised unchanged (checked by the solve above), f and the
+    // bounds are still checked.
+    QpSolveOptions promise;
+    promise.matrices_unchanged = true;
+    DenseQp qp = good;
+    qp.f(0) = nan;
+    EXPECT_EQ(dut.Solve(qp, {}, promise, &result), QpStatus::kInvalidInput);
+    EXPECT_THAT(result.info.message, HasSubstr("f(0)"));
+    qp = good;
+    qp.x_upper(0) = -kInf;
+    EXPECT_EQ(dut.Solve(qp, {}, promise, &result), QpStatus::kInvalidInput);
+    EXPECT_THAT(result.info.message, HasSubstr("x_upper(0)"));
+    EXPECT_EQ(FindVectorDataError(good), std::nullopt);
+  }
 }
 
 TEST(DenseQpSolverTest, ThrowsOnWrongShapes) {
