@@ -62,6 +62,34 @@ bool IsFiniteNonNegative(double v) {
   return std::isfinite(v) && v >= 0.0;
 }
 
+// True if a·w ≤ upper holds for every w within the variable bounds of q (the
+// maximum of a·w over them is at most upper): the row adds nothing.
+bool ImpliedByBounds(const Eigen::VectorXd& a, double upper, const Miqp& q) {
+  double most = 0.0;
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    if (a[i] > 0.0) most += a[i] * q.x_upper[i];
+    if (a[i] < 0.0) most += a[i] * q.x_lower[i];
+  }
+  return most <= upper;  // +inf (an unbounded variable) never passes
+}
+
+// The trap lemma of the header: with x_N = x_goal pinned, a goal position outside
+// every closed box and x0 not trapped, no feasible plan is ever trapped.
+bool NoPlanIsTrapped(const HybridMpcSpec& spec, const PaperObstacleModel& paper,
+                     const Eigen::VectorXd& x0, const std::array<int, 3>& position) {
+  if (spec.terminal != TerminalKind::kEquality || paper.trapped_binary < 0) return false;
+  Eigen::Vector3d goal;
+  for (int r = 0; r < 3; ++r) goal[r] = spec.x_goal[position[static_cast<std::size_t>(r)]];
+  for (const geometry::Box& box : spec.obstacles) {
+    const bool in_closed_box =
+        (goal.array() >= box.min_W.array()).all() && (goal.array() <= box.max_W.array()).all();
+    if (in_closed_box) return false;
+  }
+  const MldEvaluation at_x0 =
+      paper.builder.Evaluate(x0, Eigen::VectorXd::Zero(paper.mld.num_inputs()));
+  return at_x0.delta[paper.trapped_binary] == 0.0;
+}
+
 }  // namespace
 
 int HybridMpcIndex::Input(int k, int i) const {
@@ -187,6 +215,8 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
     const MldEvaluation goal = P.paper->builder.Evaluate(x_ref, Eigen::VectorXd::Zero(nu));
     P.delta_goal = goal.delta;
     P.aux_goal = goal.z;
+    P.trap_eliminated = spec.eliminate_trap && NoPlanIsTrapped(spec, *P.paper, x0, position);
+    if (P.trap_eliminated) nz = 0;
   } else {
     nd = 6 * J;
   }
@@ -246,6 +276,16 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
       q.x_upper[index.Delta(0, d)] = at_x0.delta[d];
     }
   }
+  if (P.trap_eliminated) {  // in_j = trapped = 0 at every step (NoPlanIsTrapped())
+    std::vector<int> never = P.paper->inside_binaries;
+    never.push_back(P.paper->trapped_binary);
+    for (int k = 0; k < N; ++k) {
+      for (const int d : never) q.x_upper[index.Delta(k, d)] = 0.0;
+    }
+  }
+  // The MLD whose rows and dynamics the MIQP uses (paper only).
+  const MldSystem* mld = nullptr;
+  if (paper) mld = P.trap_eliminated ? &P.paper->never_trapped_mld : &P.paper->mld;
 
   // Predictions x_k = S_k w + c_k.
   P.state_maps.assign(static_cast<std::size_t>(N + 1), Eigen::MatrixXd::Zero(nx, n));
@@ -254,13 +294,12 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
     const Eigen::MatrixXd& S = P.state_maps[static_cast<std::size_t>(k)];
     Eigen::MatrixXd& next = P.state_maps[static_cast<std::size_t>(k + 1)];
     if (paper) {
-      const MldSystem& mld = P.paper->mld;
-      next = mld.A * S;
-      next.middleCols(index.Input(k, 0), nu) += mld.B1;
-      if (nd > 0) next.middleCols(index.Delta(k, 0), nd) += mld.B2;
-      if (nz > 0) next.middleCols(index.Aux(k, 0), nz) += mld.B3;
+      next = mld->A * S;
+      next.middleCols(index.Input(k, 0), nu) += mld->B1;
+      if (nd > 0) next.middleCols(index.Delta(k, 0), nd) += mld->B2;
+      if (nz > 0) next.middleCols(index.Aux(k, 0), nz) += mld->B3;
       P.state_offsets[static_cast<std::size_t>(k + 1)] =
-          mld.A * P.state_offsets[static_cast<std::size_t>(k)];
+          mld->A * P.state_offsets[static_cast<std::size_t>(k)];
     } else {
       next = model.Ad * S;
       next.middleCols(index.Input(k, 0), nu) += model.Bd;
@@ -283,6 +322,8 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
     if (paper) {
       if (nd > 0) AddSquared(Selection(nd, index.Delta(k, 0), n), -P.delta_goal, wt.delta, &q);
       if (nz > 0) AddSquared(Selection(nz, index.Aux(k, 0), n), -P.aux_goal, wt.aux, &q);
+      // Never trapped, z_k = Ad x_k + Bd u_k = x_{k+1}: the same term on x_{k+1}.
+      if (P.trap_eliminated) AddSquared(S(k + 1), c(k + 1) - P.aux_goal, wt.aux, &q);
     }
   }
   if (spec.terminal == TerminalKind::kCost) AddSquared(S(N), c(N) - x_ref, wt.terminal, &q);
@@ -307,16 +348,19 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
     }
   }
   if (paper) {
-    const MldSystem& mld = P.paper->mld;
     for (int k = 0; k < N; ++k) {
-      for (int r = 0; r < mld.num_rows(); ++r) {
+      for (int r = 0; r < mld->num_rows(); ++r) {
         // E2 δ_k + E3 z_k − E1 u_k − E4 (S_k w + c_k) ≤ E5
-        Eigen::VectorXd a = -(mld.E4.row(r) * S(k)).transpose();
-        a.segment(index.Input(k, 0), nu) -= mld.E1.row(r).transpose();
-        if (nd > 0) a.segment(index.Delta(k, 0), nd) += mld.E2.row(r).transpose();
-        if (nz > 0) a.segment(index.Aux(k, 0), nz) += mld.E3.row(r).transpose();
-        rows.Add(a, -kInfinity, mld.E5[r] + mld.E4.row(r).dot(c(k)),
-                 "k" + std::to_string(k) + "_" + mld.row_names[static_cast<std::size_t>(r)]);
+        Eigen::VectorXd a = -(mld->E4.row(r) * S(k)).transpose();
+        a.segment(index.Input(k, 0), nu) -= mld->E1.row(r).transpose();
+        if (nd > 0) a.segment(index.Delta(k, 0), nd) += mld->E2.row(r).transpose();
+        if (nz > 0) a.segment(index.Aux(k, 0), nz) += mld->E3.row(r).transpose();
+        const double upper = mld->E5[r] + mld->E4.row(r).dot(c(k));
+        // Without the trap, the rows of fixed binaries (all of step 0, in_j ≤ δ_{j,f}
+        // and the OR's) hold by the bounds; the seed's MLD keeps every row.
+        if (P.trap_eliminated && ImpliedByBounds(a, upper, q)) continue;
+        rows.Add(a, -kInfinity, upper,
+                 "k" + std::to_string(k) + "_" + mld->row_names[static_cast<std::size_t>(r)]);
       }
     }
     if (spec.enforce_state_bounds) {

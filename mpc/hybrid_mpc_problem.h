@@ -10,7 +10,8 @@
 ///   Δ = (δ_s, …) for the steps s of the binaries            paper: s = 0..N−1 (the MLD's δ)
 ///                                                           avoid: s = 1..N, or 0..N−1 if
 ///                                                           segment_safe
-///   Z = (z_0, …, z_{N−1})                                   paper only (the MLD's z)
+///   Z = (z_0, …, z_{N−1})                                   paper only (the MLD's z),
+///                                                           unless the trap is eliminated
 /// Predictions, condensed from x_0 = x0 (HybridMpcProblem::state_maps):
 ///   avoid:  x_{k+1} = Ad x_k + Bd u_k
 ///   paper:  x_{k+1} = A x_k + B1 u_k + B2 δ_k + B3 z_k       (the MLD of obstacle_encoding.h)
@@ -39,6 +40,22 @@
 ///          the p_0 row is a constant: a face that p_0 violates is impossible and
 ///          its binary is fixed to 0 (x_upper = 0) and gets no rows; a face p_0
 ///          satisfies needs no p_0 row.
+///
+/// The trap lemma (paper, terminal kEquality). A trapped step repeats the state,
+/// x_{k+1} = z_k = x_k, so p_{k+1} = p_k is again on the inner side of all six
+/// faces of the same box (a 0 proposition would need ε beyond a face), and the
+/// vehicle is trapped at k + 1 too: once trapped, trapped to the end, and
+/// x_N = x_k with p_k in the closed box. If x_goal's position lies outside every
+/// closed box, x_N = x_goal is then impossible; if x0 is not trapped either, no
+/// feasible plan is trapped at any step. Every feasible plan has in_j = trapped = 0,
+/// where the MLD's rows give z_k = Ad x_k + Bd u_k = x_{k+1}. With eliminate_trap
+/// the MIQP says so directly: in_j and trapped fixed at 0, no Z, x_{k+1} = Ad x_k
+/// + Bd u_k, the rows of PaperObstacleModel::never_trapped_mld (the same
+/// proposition, AND and OR rows), and w_aux ‖x_{k+1} − z_f‖² for the z term. The
+/// feasible plans and J are the same, so is the optimum; the relaxation is the
+/// big-M one of the smaller MLD, and tighter (the trap's rows and their Ms are gone).
+/// Rows that the variable bounds imply (all of step 0, whose δ_0 is fixed;
+/// in_j ≤ δ_{j,f} and the OR's rows, with in_j = trapped = 0) are left out.
 
 #include <array>
 #include <optional>
@@ -104,6 +121,9 @@ struct HybridMpcSpec {
   /// for this x0 and horizon (see its proof of soundness).
   bool enforce_state_bounds = true;
   double epsilon = 1e-6;  ///< Paper only: ε of the face propositions [m], > 0.
+  /// Paper only: build the MIQP without the trap when the trap lemma (file
+  /// comment) shows that no feasible plan is trapped; false keeps the MLD's z.
+  bool eliminate_trap = true;
 };
 
 /// @throws std::invalid_argument naming the first bad field (sizes, non-finite
@@ -178,6 +198,9 @@ struct HybridMpcProblem {
   std::vector<geometry::Box> obstacles;  ///< As in the spec.
   /// Paper only: the MLD and its logic, with δ_f and z_f.
   std::optional<PaperObstacleModel> paper;
+  /// Paper only: the trap lemma applied (file comment): no Z block, rows and
+  /// dynamics from paper->never_trapped_mld, in_j and trapped fixed at 0.
+  bool trap_eliminated = false;
   Eigen::VectorXd delta_goal;  ///< δ_f (paper), else empty.
   Eigen::VectorXd aux_goal;    ///< z_f (paper), else empty.
 

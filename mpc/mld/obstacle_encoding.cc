@@ -157,7 +157,7 @@ PaperObstacleModel BuildPaperObstacleModel(const DiscreteModel& model,
 
   MldBuilder b(model.state_names, model.input_names, state_bounds.lower, state_bounds.upper,
                u_lower, u_upper, epsilon);
-  PaperObstacleModel out{MldSystem{}, b, PwaSystem{}, {}, {}, -1};
+  PaperObstacleModel out{MldSystem{}, MldSystem{}, b, PwaSystem{}, {}, {}, -1};
   const Eigen::VectorXd no_input = Eigen::VectorXd::Zero(model.num_inputs());
   for (std::size_t j = 0; j < obstacles.size(); ++j) {
     const std::array<FaceHalfSpace, 6> faces = BoxFaces(obstacles[j]);
@@ -190,6 +190,14 @@ PaperObstacleModel BuildPaperObstacleModel(const DiscreteModel& model,
   } else if (obstacles.size() > 1) {
     out.trapped_binary = b.AddOr("trapped", out.inside_binaries);
   }
+  // The same logic without the trap: x+ = Ad x + Bd u for every state.
+  MldBuilder never_trapped = b;
+  for (int i = 0; i < nx; ++i) {
+    never_trapped.SetStateUpdate(
+        i, MldExpression::Affine(model.Ad.row(i).transpose(), model.Bd.row(i).transpose(), 0.0));
+  }
+  never_trapped.SetOutput(model.C);
+  out.never_trapped_mld = never_trapped.Build();
   for (int i = 0; i < nx; ++i) {
     const MldExpression free_flight =
         MldExpression::Affine(model.Ad.row(i).transpose(), model.Bd.row(i).transpose(), 0.0);

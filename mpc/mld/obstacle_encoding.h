@@ -97,6 +97,11 @@ void CheckObstacles(const std::vector<geometry::Box>& obstacles, const geometry:
 /// The paper model of the file comment, as MLD and as the equivalent PWA.
 struct PaperObstacleModel {
   MldSystem mld;
+  /// The same binaries and the same proposition, AND and OR rows, but the trap
+  /// left out: x+ = Ad x + Bd u, no auxiliaries. It equals `mld` on every
+  /// (x, u, δ) with trapped = 0 (and in_j = 0), where `mld` gives z = Ad x + Bd u;
+  /// the MIQP uses it once no feasible plan can be trapped (hybrid_mpc_problem.h).
+  MldSystem never_trapped_mld;
   MldBuilder builder;  ///< Its Evaluate(x, u) gives the consistent δ, z.
   PwaSystem pwa;       ///< Region j = box j (identity dynamics); otherwise Ad, Bd.
   std::vector<std::array<int, 6>> face_binaries;  ///< [j][f]: δ index of "inner side of f".

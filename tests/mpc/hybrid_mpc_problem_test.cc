@@ -81,13 +81,13 @@ Point RandomPoint(const HybridMpcProblem& p, double u_scale, std::mt19937* rng) 
   return point;
 }
 
-// The trajectory by direct simulation: avoid with Ad, Bd; paper with the MLD
-// equation for the given (not necessarily consistent) δ, z.
+// The trajectory by direct simulation: avoid (and paper without the trap) with
+// Ad, Bd; paper with the MLD equation for the given (not necessarily consistent) δ, z.
 std::vector<Eigen::VectorXd> Simulate(const HybridMpcSpec& spec, const HybridMpcProblem& p,
                                       const Eigen::VectorXd& x0, const Point& point) {
   std::vector<Eigen::VectorXd> x = {x0};
   for (int k = 0; k < spec.horizon; ++k) {
-    if (spec.formulation == Formulation::kPaper) {
+    if (spec.formulation == Formulation::kPaper && !p.trap_eliminated) {
       x.push_back(NextState(p.paper->mld, x.back(), point.u[k], point.delta[k], point.z[k]));
     } else {
       x.push_back(spec.model.Ad * x.back() + spec.model.Bd * point.u[k]);
@@ -96,7 +96,7 @@ std::vector<Eigen::VectorXd> Simulate(const HybridMpcSpec& spec, const HybridMpc
   return x;
 }
 
-// J of DESIGN.md, written out term by term.
+// J of DESIGN.md, written out term by term; without the trap z_k is x_{k+1}.
 double DirectJ(const HybridMpcSpec& spec, const HybridMpcProblem& p,
                const std::vector<Eigen::VectorXd>& x, const Point& point) {
   const HybridMpcWeights& w = spec.weights;
@@ -104,8 +104,9 @@ double DirectJ(const HybridMpcSpec& spec, const HybridMpcProblem& p,
   for (int k = 0; k < spec.horizon; ++k) {
     j += w.state * (x[k] - spec.x_goal).squaredNorm() + w.input * point.u[k].squaredNorm();
     if (spec.formulation == Formulation::kPaper) {
+      const Eigen::VectorXd& z = p.trap_eliminated ? x[k + 1] : point.z[k];
       j += w.delta * (point.delta[k] - p.delta_goal).squaredNorm() +
-           w.aux * (point.z[k] - p.aux_goal).squaredNorm();
+           w.aux * (z - p.aux_goal).squaredNorm();
     }
   }
   if (spec.terminal == TerminalKind::kCost) {
@@ -118,10 +119,12 @@ struct Case {
   Formulation formulation;
   TerminalKind terminal;
   bool segment_safe;
+  bool eliminate_trap = true;  // paper with terminal equality: false keeps the MLD's z
 };
 
 const std::vector<Case> kCases = {
     {Formulation::kPaper, TerminalKind::kEquality, false},
+    {Formulation::kPaper, TerminalKind::kEquality, false, false},
     {Formulation::kPaper, TerminalKind::kCost, false},
     {Formulation::kAvoid, TerminalKind::kEquality, false},
     {Formulation::kAvoid, TerminalKind::kCost, false},
@@ -133,8 +136,10 @@ TEST(HybridMpcProblemTest, ObjectiveEqualsSimulatedJAtRandomPoints) {
   for (const Case& c : kCases) {
     SCOPED_TRACE(testing::Message()
                  << "paper " << (c.formulation == Formulation::kPaper) << " equality "
-                 << (c.terminal == TerminalKind::kEquality) << " segment_safe " << c.segment_safe);
-    const HybridMpcSpec spec = MakeSpec(c.formulation, c.terminal, c.segment_safe);
+                 << (c.terminal == TerminalKind::kEquality) << " segment_safe " << c.segment_safe
+                 << " eliminate_trap " << c.eliminate_trap);
+    HybridMpcSpec spec = MakeSpec(c.formulation, c.terminal, c.segment_safe);
+    spec.eliminate_trap = c.eliminate_trap;
     const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
     std::mt19937 rng(17);
     for (int trial = 0; trial < 20; ++trial) {
@@ -156,8 +161,10 @@ TEST(HybridMpcProblemTest, ObjectiveEqualsSimulatedJAtRandomPoints) {
 TEST(HybridMpcProblemTest, ReferenceMovesTheCostNotTheTerminalEquality) {
   for (const Case& c : kCases) {
     SCOPED_TRACE(testing::Message() << "paper " << (c.formulation == Formulation::kPaper)
-                                    << " equality " << (c.terminal == TerminalKind::kEquality));
-    const HybridMpcSpec spec = MakeSpec(c.formulation, c.terminal, c.segment_safe);
+                                    << " equality " << (c.terminal == TerminalKind::kEquality)
+                                    << " eliminate_trap " << c.eliminate_trap);
+    HybridMpcSpec spec = MakeSpec(c.formulation, c.terminal, c.segment_safe);
+    spec.eliminate_trap = c.eliminate_trap;
     HybridMpcSpec moved = spec;
     moved.x_reference = spec.x_goal;
     moved.x_reference.head<3>() = Eigen::Vector3d(20, 70, 30);
@@ -402,15 +409,32 @@ TEST(HybridMpcProblemTest, Dimensions) {
     EXPECT_EQ(face.half_spaces.size(), 2u);
   }
   EXPECT_EQ(segment.miqp.num_constraints(), 12 + (3 + 1) + 3 * (12 + 1));
-  // Paper, terminal equality: U 16, Δ 4·7, Z 4·14; rows: 12 workspace, 14 goal,
-  // 4·75 MLD, and the 11 non-position state bounds at k = 1..3.
-  const HybridMpcProblem paper = BuildHybridMpcProblem(
-      MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false), PaperStart());
+  // Paper, terminal equality, the seed's MLD as it is: U 16, Δ 4·7, Z 4·14; rows:
+  // 12 workspace, 14 goal, 4·75 MLD, and the 11 non-position state bounds at k = 1..3.
+  HybridMpcSpec seed_mld = MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false);
+  seed_mld.eliminate_trap = false;
+  const HybridMpcProblem paper = BuildHybridMpcProblem(seed_mld, PaperStart());
+  EXPECT_FALSE(paper.trap_eliminated);
   EXPECT_EQ(paper.miqp.num_variables(), 16 + 28 + 56);
   EXPECT_EQ(paper.miqp.num_binaries(), 28);
   EXPECT_EQ(paper.miqp.num_constraints(), 12 + 14 + 300 + 33);
   EXPECT_NO_THROW(CheckShapes(paper.miqp));
   EXPECT_EQ(FindDataError(paper.miqp), std::nullopt);
+  // The trap eliminated (the default): no Z; of the MLD rows only those of
+  // k = 1..3 that the bounds do not imply: 12 face propositions and Σ_f δ_f ≤ 5
+  // (in = 0) each; in_j ≤ δ_{j,f} and all of step 0 go.
+  const HybridMpcProblem reduced = BuildHybridMpcProblem(
+      MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false), PaperStart());
+  EXPECT_TRUE(reduced.trap_eliminated);
+  EXPECT_EQ(reduced.index.num_aux_per_step, 0);
+  EXPECT_EQ(reduced.miqp.num_variables(), 16 + 28);
+  EXPECT_EQ(reduced.miqp.num_binaries(), 28);
+  EXPECT_EQ(reduced.miqp.num_constraints(), 12 + 14 + 3 * 13 + 33);
+  for (int k = 0; k < 4; ++k) {
+    const int in = reduced.index.Delta(k, reduced.paper->trapped_binary);
+    EXPECT_EQ(reduced.miqp.x_upper[in], 0.0) << "k = " << k;
+  }
+  EXPECT_EQ(FindDataError(reduced.miqp), std::nullopt);
 }
 
 // A guide around the box: (5,5,5) → (30,5,70) → (70,30,75) → (80,60,80) → (80,80,80).

@@ -1,5 +1,7 @@
 // Google Benchmark for the branch and bound on one R-50 MPC step, cold (no hint):
-//   paper_box: the seed's instance (paper formulation, horizon 4, terminal equality), generic;
+//   paper_box: the seed's instance (paper formulation, horizon 4, terminal equality), generic,
+//     as the pipeline builds it (trap_eliminated: hybrid_mpc_problem.h's trap lemma) and as
+//     the seed's MLD with its trap (seed_mld);
 //   avoid_B<b>_N<n>: b boxes on the obstacle-free path (tests/mpc/miqp/r50_instances.h, seed 1),
 //     horizon n, point form, terminal cost; FaceBranchAndBound ("face") and the generic
 //     big-M BranchAndBound ("generic", capped at 20000 nodes and 30 s: its status counter
@@ -26,11 +28,12 @@ void Report(benchmark::State& state, const mpc::BnbResult& result) {
   state.counters["gap"] = result.info.gap;
 }
 
-void BM_PaperBox(benchmark::State& state) {
+void BM_PaperBox(benchmark::State& state, bool eliminate_trap) {
   mpc::r50::InstanceOptions options;
   options.formulation = mpc::Formulation::kPaper;
   options.terminal = mpc::TerminalKind::kEquality;
   options.seed_box = true;
+  options.eliminate_trap = eliminate_trap;
   const mpc::HybridMpcProblem problem = mpc::r50::MakeProblem(options);
   const mpc::Miqp& q = problem.miqp;
   mpc::BranchAndBound solver(q.num_variables(), q.num_constraints(), q.num_binaries());
@@ -70,7 +73,8 @@ void AvoidSizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"boxes", "N"})->Unit(benchmark::kMillisecond);
 }
 
-BENCHMARK(BM_PaperBox)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperBox, trap_eliminated, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PaperBox, seed_mld, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Avoid, face, true)->Apply(AvoidSizes);
 BENCHMARK_CAPTURE(BM_Avoid, generic, false)->Apply(AvoidSizes)->Iterations(1);
 

@@ -28,8 +28,9 @@ struct InstanceOptions {
   bool segment_safe = false;
   TerminalKind terminal = TerminalKind::kCost;
   std::uint32_t seed = 1;
-  double input_limit = 30.0;  ///< |u| bound in model units.
-  bool seed_box = false;      ///< The seed's box [40, 60]³ instead of boxes on the path.
+  double input_limit = 30.0;   ///< |u| bound in model units.
+  bool seed_box = false;       ///< The seed's box [40, 60]³ instead of boxes on the path.
+  bool eliminate_trap = true;  ///< Paper: HybridMpcSpec::eliminate_trap.
 };
 
 inline const DiscreteModel& Model() {
@@ -60,6 +61,7 @@ inline HybridMpcSpec BaseSpec(const InstanceOptions& options) {
   spec.formulation = options.formulation;
   spec.terminal = options.terminal;
   spec.segment_safe = options.segment_safe;
+  spec.eliminate_trap = options.eliminate_trap;
   if (options.formulation == Formulation::kPaper) {
     // The big-Ms need x_0..x_{N-1} (as the closed loop computes them, mpc/closed_loop.cc).
     spec.state_bounds = ReachableStateBounds(spec.model, Start(), spec.u_lower, spec.u_upper,

@@ -282,6 +282,7 @@ HybridMpcProblem MakePaperBoxProblem() {
   spec.state_bounds = ReachableStateBounds(spec.model, x0, spec.u_lower, spec.u_upper, spec.horizon,
                                            spec.workspace);
   spec.enforce_state_bounds = false;
+  spec.eliminate_trap = false;  // the seed's MLD with its trap rows, as the failure had it
   return BuildHybridMpcProblem(spec, x0);
 }
 
