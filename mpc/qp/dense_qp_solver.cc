@@ -348,8 +348,14 @@ struct DenseQpSolver::Workspace {
     for (int id = 0; id < m + n; ++id) {
       if (state[id] != 0) continue;
       const double value = id < m ? Ax(id) : x(id - m);
-      if (!(value >= Bound(qp, id, 1) - primal_tolerance &&
-            value <= Bound(qp, id, -1) + primal_tolerance)) {
+      const double lower = Bound(qp, id, 1), upper = Bound(qp, id, -1);
+      // A constraint set aside as implied by W holds to W's accuracy, which the
+      // check above measures relative to each bound: so is it measured.
+      const double slack_lower =
+          implied[id] ? primal_tolerance * (1.0 + std::abs(lower)) : primal_tolerance;
+      const double slack_upper =
+          implied[id] ? primal_tolerance * (1.0 + std::abs(upper)) : primal_tolerance;
+      if (!(value >= lower - slack_lower && value <= upper + slack_upper)) {
         if (why != nullptr) *why = "an inactive constraint is violated";
         return false;
       }
