@@ -24,6 +24,12 @@ BranchAndBound::BranchAndBound(int max_variables, int max_constraints, int max_b
   scratch_.resize(max_variables);
   node_x_.resize(max_variables);
   hx_.resize(max_variables);
+  fixed_x_.resize(max_variables);
+  full_lower_.resize(max_variables);
+  full_upper_.resize(max_variables);
+  row_shift_.resize(max_constraints);
+  kept_.reserve(static_cast<size_t>(max_variables));
+  binary_slot_.reserve(static_cast<size_t>(max_binaries));
   polish_warm_.rows.reserve(static_cast<size_t>(max_constraints));
   polish_warm_.bounds.reserve(static_cast<size_t>(max_variables));
 }
@@ -34,23 +40,31 @@ void BranchAndBound::set_settings(const BnbSettings& settings) {
   settings_ = settings;
 }
 
-void BranchAndBound::ApplyPath(const std::vector<int>& binary_indices, int decision) {
-  for (size_t k = 0; k < binary_indices.size(); ++k) {
-    const int i = binary_indices[k];
+void BranchAndBound::ApplyPath(int decision) {
+  for (size_t k = 0; k < binary_slot_.size(); ++k) {
+    const int i = binary_slot_[k];
+    if (i < 0) continue;
     qp_.x_lower[i] = binary_lower_[static_cast<Eigen::Index>(k)];
     qp_.x_upper[i] = binary_upper_[static_cast<Eigen::Index>(k)];
   }
   const std::vector<internal::Decision>& decisions = search_.decisions();
   for (int d = decision; d >= 0; d = decisions[static_cast<size_t>(d)].parent) {
     const internal::Decision& fix = decisions[static_cast<size_t>(d)];
-    const int i = binary_indices[static_cast<size_t>(fix.item)];
+    const int i = binary_slot_[static_cast<size_t>(fix.item)];
     qp_.x_lower[i] = fix.choice;
     qp_.x_upper[i] = fix.choice;
   }
 }
 
+void BranchAndBound::ExpandToScratch(int n, const Eigen::VectorXd& reduced_x) {
+  scratch_ = fixed_x_.head(n);
+  for (size_t r = 0; r < kept_.size(); ++r) {
+    scratch_[kept_[r]] = reduced_x[static_cast<Eigen::Index>(r)];
+  }
+}
+
 void BranchAndBound::OfferIncumbent(const Miqp& problem, bool from_hint, BnbResult* result) {
-  scratch_ = search_.qp_result().x;
+  ExpandToScratch(problem.num_variables(), search_.qp_result().x);
   for (const int i : problem.binary_indices) scratch_[i] = scratch_[i] >= 0.5 ? 1.0 : 0.0;
   // The original objective, without the temporary that Miqp::Objective() allocates.
   hx_.noalias() = problem.H * scratch_;
@@ -63,7 +77,6 @@ void BranchAndBound::OfferIncumbent(const Miqp& problem, bool from_hint, BnbResu
 internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint& hint,
                                            const internal::OpenNode& node, double cost,
                                            BnbResult* result) {
-  const std::vector<int>& binaries = problem.binary_indices;
   const int nb = problem.num_binaries();
   const double tol = settings_.integrality_tolerance;
   const QpResult& relaxed = search_.qp_result();
@@ -73,8 +86,8 @@ internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint
   double most_fractional = tol;
   bool exactly_integral = true;
   for (int k = 0; k < nb; ++k) {
-    const int i = binaries[static_cast<size_t>(k)];
-    if (qp_.x_lower[i] == qp_.x_upper[i]) continue;
+    const int i = binary_slot_[static_cast<size_t>(k)];
+    if (i < 0 || qp_.x_lower[i] == qp_.x_upper[i]) continue;
     const double v = relaxed.x[i];
     const double fraction = std::abs(v - (v >= 0.5 ? 1.0 : 0.0));
     if (fraction != 0.0) exactly_integral = false;
@@ -97,7 +110,8 @@ internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint
     polish_warm_.rows = relaxed.working_set.rows;
     polish_warm_.bounds = relaxed.working_set.bounds;
     for (int k = 0; k < nb; ++k) {
-      const int i = binaries[static_cast<size_t>(k)];
+      const int i = binary_slot_[static_cast<size_t>(k)];
+      if (i < 0) continue;
       const double rounded = node_x_[i] >= 0.5 ? 1.0 : 0.0;
       qp_.x_lower[i] = rounded;
       qp_.x_upper[i] = rounded;
@@ -116,11 +130,11 @@ internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint
         break;
     }
     // Rounding made it infeasible: branch on the largest nonzero fraction after all.
-    ApplyPath(binaries, node.decision);
+    ApplyPath(node.decision);
     double largest = 0.0;
     for (int k = 0; k < nb; ++k) {
-      const int i = binaries[static_cast<size_t>(k)];
-      if (qp_.x_lower[i] == qp_.x_upper[i]) continue;
+      const int i = binary_slot_[static_cast<size_t>(k)];
+      if (i < 0 || qp_.x_lower[i] == qp_.x_upper[i]) continue;
       const double v = node_x_[i];
       const double fraction = std::abs(v - (v >= 0.5 ? 1.0 : 0.0));
       if (fraction > largest) {
@@ -135,7 +149,7 @@ internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint
     children_warm = &polish_warm_;
   }
 
-  const int i = binaries[static_cast<size_t>(branch)];
+  const int i = binary_slot_[static_cast<size_t>(branch)];
   int first = (*node_x)[i] >= 0.5 ? 1 : 0;
   if (settings_.hint_child_first && !result->info.hint_feasible && hint && (*hint)[branch] >= 0) {
     first = (*hint)[branch];
@@ -143,6 +157,99 @@ internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint
   const int choices[2] = {first, 1 - first};
   search_.PushChildren(node, cost, branch, choices, 2, *children_warm);
   return internal::Expansion::kNext;
+}
+
+bool BranchAndBound::FormRelaxation(const Miqp& problem, double* constant, BnbResult* result) {
+  const int n = problem.num_variables();
+  const int m = problem.num_constraints();
+  const int nb = problem.num_binaries();
+  const std::vector<int>& binaries = problem.binary_indices;
+  const double tol = settings_.integrality_tolerance;
+  // Bounds, binaries' rounded inward to integers.
+  Eigen::VectorXd& lower = full_lower_;
+  Eigen::VectorXd& upper = full_upper_;
+  lower.head(n) = problem.x_lower;
+  upper.head(n) = problem.x_upper;
+  for (int k = 0; k < nb; ++k) {
+    const int i = binaries[static_cast<size_t>(k)];
+    const double lo = std::max(0.0, std::ceil(problem.x_lower[i] - tol));
+    const double up = std::min(1.0, std::floor(problem.x_upper[i] + tol));
+    if (lo > up) {
+      result->info.message = "binary variable " + std::to_string(i) + " has no integer value in [" +
+                             std::to_string(problem.x_lower[i]) + ", " +
+                             std::to_string(problem.x_upper[i]) + "]";
+      return false;
+    }
+    binary_lower_[k] = lo;
+    binary_upper_[k] = up;
+    lower[i] = lo;
+    upper[i] = up;
+  }
+  kept_.clear();
+  fixed_x_.head(n).setZero();
+  for (int i = 0; i < n; ++i) {
+    if (lower[i] == upper[i]) {
+      fixed_x_[i] = lower[i];
+    } else {
+      kept_.push_back(i);
+    }
+  }
+  binary_slot_.assign(static_cast<size_t>(nb), -1);
+  {
+    int r = 0;
+    size_t k = 0;  // binary_indices ascend (CheckShapes)
+    for (const int i : kept_) {
+      for (; k < binaries.size() && binaries[k] < i; ++k) {
+      }
+      if (k < binaries.size() && binaries[k] == i) binary_slot_[k] = r;
+      ++r;
+    }
+  }
+  const int nk = static_cast<int>(kept_.size());
+  qp_.x_lower.resize(nk);
+  qp_.x_upper.resize(nk);
+  for (int r = 0; r < nk; ++r) {
+    qp_.x_lower[r] = lower[kept_[static_cast<size_t>(r)]];
+    qp_.x_upper[r] = upper[kept_[static_cast<size_t>(r)]];
+  }
+  // ½ wᵀHw + fᵀw with w = (kept x, fixed x_F): the kept part's f gains H_kF x_F, the
+  // rows' bounds lose A_F x_F, and ½ x_Fᵀ H_FF x_F + f_Fᵀ x_F joins the constant.
+  const Eigen::VectorXd& x_fixed = fixed_x_;
+  hx_.head(n).noalias() = problem.H * x_fixed.head(n);
+  *constant =
+      problem.constant + 0.5 * x_fixed.head(n).dot(hx_.head(n)) + problem.f.dot(x_fixed.head(n));
+  // Gathered by hand: Eigen's indexed views copy the index vector (an allocation).
+  qp_.H.resize(nk, nk);
+  qp_.f.resize(nk);
+  qp_.A.resize(m, nk);
+  for (int c = 0; c < nk; ++c) {
+    const int j = kept_[static_cast<size_t>(c)];
+    for (int r = 0; r < nk; ++r) qp_.H(r, c) = problem.H(kept_[static_cast<size_t>(r)], j);
+    qp_.f[c] = problem.f[j] + hx_[j];
+    qp_.A.col(c) = problem.A.col(j);
+  }
+  qp_.lower = problem.lower;
+  qp_.upper = problem.upper;
+  if (m > 0) {
+    row_shift_.head(m).noalias() = problem.A * x_fixed.head(n);
+    qp_.lower -= row_shift_.head(m);
+    qp_.upper -= row_shift_.head(m);
+  }
+  // Regularize the free binaries (see the header).
+  for (int k = 0; k < nb; ++k) {
+    const int r = binary_slot_[static_cast<size_t>(k)];
+    if (r < 0) continue;
+    const int i = binaries[static_cast<size_t>(k)];
+    // ε_i scaled by the binary's largest row coefficient (its big-M): the binary's
+    // weight in the QP's H⁻¹ metric then stays comparable to its rows' other terms.
+    const double scale = m > 0 ? problem.A.col(i).cwiseAbs().maxCoeff() : 0.0;
+    const double epsilon = settings_.binary_regularization * std::max(1.0, scale * scale);
+    if (problem.H(i, i) < 2.0 * epsilon) {
+      qp_.H(r, r) += 2.0 * epsilon;
+      qp_.f[r] -= epsilon;
+    }
+  }
+  return true;
 }
 
 void BranchAndBound::WriteSolution(const Miqp& problem, BnbResult* result) const {
@@ -184,46 +291,17 @@ BnbStatus BranchAndBound::Solve(const Miqp& problem, const BinaryHint& hint, Bnb
     return finish(BnbStatus::kInvalidInput);
   }
 
-  // The relaxation: H and f regularized on the binaries (see the header), binaries'
-  // bounds rounded inward to integers.
-  const std::vector<int>& binaries = problem.binary_indices;
-  qp_.H = problem.H;
-  qp_.f = problem.f;
-  qp_.A = problem.A;
-  if (m == 0) qp_.A.resize(0, n);
-  qp_.lower = problem.lower;
-  qp_.upper = problem.upper;
-  qp_.x_lower = problem.x_lower;
-  qp_.x_upper = problem.x_upper;
-  const double tol = settings_.integrality_tolerance;
-  for (int k = 0; k < nb; ++k) {
-    const int i = binaries[static_cast<size_t>(k)];
-    // ε_i scaled by the binary's largest row coefficient (its big-M): the binary's
-    // weight in the QP's H⁻¹ metric then stays comparable to its rows' other terms.
-    const double scale = m > 0 ? problem.A.col(i).cwiseAbs().maxCoeff() : 0.0;
-    const double epsilon = settings_.binary_regularization * std::max(1.0, scale * scale);
-    if (problem.H(i, i) < 2.0 * epsilon) {
-      qp_.H(i, i) += 2.0 * epsilon;
-      qp_.f[i] -= epsilon;
-    }
-    const double lo = std::max(0.0, std::ceil(problem.x_lower[i] - tol));
-    const double up = std::min(1.0, std::floor(problem.x_upper[i] + tol));
-    if (lo > up) {
-      result->info.message = "binary variable " + std::to_string(i) + " has no integer value in [" +
-                             std::to_string(problem.x_lower[i]) + ", " +
-                             std::to_string(problem.x_upper[i]) + "]";
-      return finish(BnbStatus::kInfeasible);
-    }
-    binary_lower_[k] = lo;
-    binary_upper_[k] = up;
-  }
+  double constant = 0.0;
+  if (!FormRelaxation(problem, &constant, result)) return finish(BnbStatus::kInfeasible);
+  search_.set_constant(constant);
 
   if (hint && nb > 0 && (hint->array() >= 0).all()) {
     bool conflict = false;
     for (int k = 0; k < nb; ++k) {
       const double value = (*hint)[k];
       conflict = conflict || value < binary_lower_[k] || value > binary_upper_[k];
-      const int i = binaries[static_cast<size_t>(k)];
+      const int i = binary_slot_[static_cast<size_t>(k)];
+      if (i < 0) continue;
       qp_.x_lower[i] = value;
       qp_.x_upper[i] = value;
     }
@@ -244,7 +322,7 @@ BnbStatus BranchAndBound::Solve(const Miqp& problem, const BinaryHint& hint, Bnb
   search_.Run(
       qp_,
       [&](int decision) {
-        ApplyPath(binaries, decision);
+        ApplyPath(decision);
       },
       [&](const internal::OpenNode& node, double cost) {
         return Expand(problem, hint, node, cost, result);

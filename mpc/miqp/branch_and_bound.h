@@ -5,7 +5,12 @@
 /// QP relaxations by DenseQpSolver.
 ///
 /// Relaxation. A node fixes some binaries to 0 or 1 (through their bounds); its
-/// relaxation is the QP with the other binaries in [0, 1]. The QP solver needs H
+/// relaxation is the QP with the other binaries in [0, 1]. Variables that the
+/// problem itself fixes (x_lower = x_upper, after rounding a binary's bounds
+/// inward) are left out of every relaxation QP: their values move into f, the
+/// row bounds and the constant, and the QP's working sets never carry them
+/// (the seed's MLD fixes δ_0, and without the trap in_j and trapped too; in
+/// its small QPs they were a third of every working set to rebuild). The QP solver needs H
 /// positive definite, but binaries often carry no cost (the avoid encoding), so
 /// H is singular on them. The relaxation therefore minimizes
 ///   ½ xᵀHx + fᵀx + constant + Σ_{i binary, H_ii < 2ε_i} ε_i (x_i² − x_i),
@@ -86,8 +91,14 @@ class BranchAndBound {
   [[nodiscard]] int max_binaries() const { return max_binaries_; }
 
  private:
+  // Forms qp_ over the free variables (kept_) with the fixed ones moved into f,
+  // the row bounds and the returned constant; regularizes and rounds the binaries.
+  // Returns false, with a message, if a binary has no integer value.
+  bool FormRelaxation(const Miqp& problem, double* constant, BnbResult* result);
   // Sets the binaries' bounds of qp_ for the path ending at `decision`.
-  void ApplyPath(const std::vector<int>& binary_indices, int decision);
+  void ApplyPath(int decision);
+  // The problem's point (n) of a relaxation's point, fixed variables inserted, into scratch_.
+  void ExpandToScratch(int n, const Eigen::VectorXd& reduced_x);
   // Offers the last relaxation's point, binaries rounded, as an incumbent.
   void OfferIncumbent(const Miqp& problem, bool from_hint, BnbResult* result);
   // Branches the relaxed `node` (cost with the constant), or polishes a point
@@ -105,6 +116,12 @@ class BranchAndBound {
 
   // Per-Solve state, kept for its capacity.
   DenseQp qp_;                    // the regularized relaxation of the current node
+  std::vector<int> kept_;         // qp_'s variable r is the problem's kept_[r]
+  std::vector<int> binary_slot_;  // binary k's variable in qp_, or -1 if the problem fixes it
+  Eigen::VectorXd fixed_x_;       // the fixed variables' values (0 elsewhere), n
+  Eigen::VectorXd full_lower_;    // the problem's bounds, binaries' rounded, n
+  Eigen::VectorXd full_upper_;
+  Eigen::VectorXd row_shift_;     // A x_F, m
   Eigen::VectorXd binary_lower_;  // rounded-in original bounds of each binary
   Eigen::VectorXd binary_upper_;
   Eigen::VectorXd incumbent_x_;

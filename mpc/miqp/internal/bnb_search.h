@@ -62,6 +62,9 @@ class BnbSearch {
   /// Starts a Solve(): the clock, an empty tree, no incumbent, result->info
   /// cleared. `constant` is the Miqp's objective constant (the QPs omit it).
   void Begin(double constant, BnbResult* result);
+  /// Replaces the constant given to Begin() (before the first Relax()): the
+  /// owner's QP may carry part of the objective as a constant, too.
+  void set_constant(double constant) { constant_ = constant; }
 
   /// Solves `qp` from `warm_start` with the incumbent's cutoff and counts it.
   /// @pre Within one Solve(), every qp has the H and A of the first (only

@@ -1,8 +1,10 @@
 #include "mpc/miqp/branch_and_bound.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <random>
 #include <stdexcept>
 
 #include <gmock/gmock.h>
@@ -187,6 +189,59 @@ TEST(BranchAndBoundTest, MatchesEnumerationOnRandomProblems) {
   EXPECT_GE(feasible, 150);
   EXPECT_GE(infeasible, 30);
   EXPECT_GE(branched, 200);
+}
+
+// Variables fixed by their bounds (continuous ones at a value, binaries at 0 or 1)
+// leave the relaxation QPs; the answer must not change. One solver, sized for
+// the largest problem, solves them all in turn, largest first, and with hints.
+TEST(BranchAndBoundTest, FixedVariablesAndOneSolverForManySizesMatchEnumeration) {
+  std::vector<Miqp> problems;
+  for (std::uint32_t seed = 1; seed <= 120; ++seed) {
+    Miqp problem = MakeRandomMiqp(seed, RandomOptions(seed, 8));
+    std::mt19937 rng(seed);
+    for (int i = 0; i < problem.num_variables(); ++i) {
+      if (rng() % 4 != 0) continue;  // about a quarter fixed
+      const bool binary = std::find(problem.binary_indices.begin(), problem.binary_indices.end(),
+                                    i) != problem.binary_indices.end();
+      double value = binary ? static_cast<double>(rng() % 2) : 0.0;
+      if (!binary) {
+        const double lo = std::max(problem.x_lower[i], -1.0),
+                     up = std::min(problem.x_upper[i], 1.0);
+        value = lo <= up ? 0.5 * (lo + up) : problem.x_lower[i];
+      }
+      problem.x_lower[i] = value;
+      problem.x_upper[i] = value;
+    }
+    problems.push_back(std::move(problem));
+  }
+  std::stable_sort(problems.begin(), problems.end(), [](const Miqp& a, const Miqp& b) {
+    return a.num_variables() > b.num_variables();
+  });
+  int max_n = 0, max_m = 0, max_b = 0;
+  for (const Miqp& p : problems) {
+    max_n = std::max(max_n, p.num_variables());
+    max_m = std::max(max_m, p.num_constraints());
+    max_b = std::max(max_b, p.num_binaries());
+  }
+  BranchAndBound dut(max_n, max_m, max_b);
+  int feasible = 0, sizes_below_the_maximum = 0;
+  for (size_t t = 0; t < problems.size(); ++t) {
+    const Miqp& problem = problems[t];
+    SCOPED_TRACE(testing::Message() << "problem " << t);
+    const EnumerationResult expected = SolveByEnumeration(problem);
+    ASSERT_EQ(expected.qp_failures, 0);
+    BnbResult result;
+    dut.Solve(problem, std::nullopt, &result);
+    ExpectMatchesOracle(problem, expected, result);
+    if (!expected.feasible) continue;
+    ++feasible;
+    if (problem.num_variables() < max_n) ++sizes_below_the_maximum;
+    // The optimum as a full hint: the same answer from the hint's incumbent.
+    dut.Solve(problem, result.delta, &result);
+    ExpectMatchesOracle(problem, expected, result);
+  }
+  EXPECT_GE(feasible, 50);
+  EXPECT_GE(sizes_below_the_maximum, 30);
 }
 
 // The hint orders children but never changes the branching variable, so the
