@@ -69,6 +69,8 @@ BinaryHint MakeHint(WarmStartStrategy strategy, const HybridMpcProblem& problem,
       if (!has_previous) return from_guide;
       return ShiftBinaryAssignment(problem, previous->delta, from_guide);
     }
+    case WarmStartStrategy::kOptimal:
+      return std::nullopt;  // the caller's cold solve gives it
   }
   return std::nullopt;
 }
@@ -85,6 +87,8 @@ std::string_view ToString(WarmStartStrategy strategy) {
       return "shift";
     case WarmStartStrategy::kGuideAndShift:
       return "guide+shift";
+    case WarmStartStrategy::kOptimal:
+      return "optimal";
   }
   return "unknown WarmStartStrategy";
 }
@@ -207,7 +211,11 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
     }
     const HybridMpcProblem problem = BuildHybridMpcProblem(step_spec, x);
     const StepReport* previous = result.steps.empty() ? nullptr : &result.steps.back();
-    const BinaryHint hint = MakeHint(settings.warm_start, problem, samples, previous);
+    BinaryHint hint = MakeHint(settings.warm_start, problem, samples, previous);
+    if (settings.warm_start == WarmStartStrategy::kOptimal) {
+      solver.Solve(problem, std::nullopt, &bnb_result);  // the oracle's answer, not reported
+      if (HasSolution(bnb_result.status)) hint = bnb_result.delta;
+    }
 
     solver.Solve(problem, hint, &bnb_result);
 

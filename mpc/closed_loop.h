@@ -37,6 +37,9 @@ enum class WarmStartStrategy {
            ///< step has no opinion (a partial hint: it only orders children). Cold at k = 0.
   kGuideAndShift,  ///< The shifted binaries with the last step from the guide (a full hint);
                    ///< the guide alone at k = 0.
+  kOptimal,        ///< A measurement, not a warm start: each step is first solved cold (not
+                   ///< counted in its report) and its optimal binaries are then the hint.
+                   ///< What no hint can beat: the B&B's work once it knows the answer.
 };
 
 [[nodiscard]] std::string_view ToString(WarmStartStrategy strategy);

@@ -42,7 +42,8 @@ struct StrategyRun {
 std::optional<mpc::WarmStartStrategy> ParseStrategy(const std::string& name) {
   for (const mpc::WarmStartStrategy s :
        {mpc::WarmStartStrategy::kNone, mpc::WarmStartStrategy::kGuide,
-        mpc::WarmStartStrategy::kShift, mpc::WarmStartStrategy::kGuideAndShift}) {
+        mpc::WarmStartStrategy::kShift, mpc::WarmStartStrategy::kGuideAndShift,
+        mpc::WarmStartStrategy::kOptimal}) {
     if (mpc::ToString(s) == name) return s;
   }
   return std::nullopt;
@@ -94,7 +95,7 @@ int RunCompare(const CompareOptions& options) {
     const std::optional<mpc::WarmStartStrategy> s = ParseStrategy(name);
     if (!s) {
       std::cerr << "hmpc compare: --strategies: unknown strategy \"" << name
-                << "\"; must be none, guide, shift or guide+shift\n";
+                << "\"; must be none, guide, shift, guide+shift or optimal\n";
       return kExitBadInput;
     }
     strategies.push_back(*s);
@@ -147,7 +148,8 @@ int RunCompare(const CompareOptions& options) {
     }
     const double first_ms = times_ms.empty() ? 0.0 : times_ms.front();
     const double guide_ms = run.strategy == mpc::WarmStartStrategy::kNone ||
-                                    run.strategy == mpc::WarmStartStrategy::kShift
+                                    run.strategy == mpc::WarmStartStrategy::kShift ||
+                                    run.strategy == mpc::WarmStartStrategy::kOptimal
                                 ? 0.0
                                 : 1e3 * guide.time_s;
     std::printf(
@@ -197,7 +199,9 @@ void RegisterCompareCommand(CLI::App& app, CommandRun* run) {
   auto options = std::make_shared<CompareOptions>();
   cmd->add_option("file", options->file, "Scenario YAML file")->required();
   cmd->add_option("--strategies", options->strategies,
-                  "Comma-separated: none, guide, shift, guide+shift")
+                  "Comma-separated: none, guide, shift, guide+shift; also optimal (a bound, "
+                  "not a warm start: each step's own optimum, from an uncounted cold solve, "
+                  "as the hint)")
       ->capture_default_str();
   cmd->add_option("--out", options->out, "Write the comparison JSON here");
   options->overrides.AddTo(cmd, {"warm-start"});  // the strategies are the point of compare

@@ -91,6 +91,23 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
       ++feasible_hints;
     }
   }
+
+  // The bound the README quotes: each step's own optimum as the hint (the oracle's
+  // cold solve is not counted) is always feasible, keeps the optimum and, as any
+  // feasible hint here, adds no nodes.
+  const LoopOutcome oracle = RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kOptimal);
+  ASSERT_EQ(oracle.loop.steps.size(), cold.loop.steps.size());
+  for (std::size_t k = 0; k < cold.loop.steps.size(); ++k) {
+    SCOPED_TRACE(testing::Message() << "optimal hint, step " << k);
+    const mpc::StepReport& c = cold.loop.steps[k];
+    const mpc::StepReport& o = oracle.loop.steps[k];
+    EXPECT_EQ(c.status, o.status);
+    if (!std::isfinite(c.objective)) continue;
+    EXPECT_TRUE(o.info.hint_feasible);
+    EXPECT_NEAR(o.objective, c.objective,
+                kObjectiveTolerance * std::max(1.0, std::abs(c.objective)));
+    EXPECT_LE(o.info.nodes_explored, c.info.nodes_explored);
+  }
   RecordProperty("feasible_hint_steps", std::to_string(feasible_hints));
   RecordProperty("cold_nodes", std::to_string(cold.loop.total_nodes));
   RecordProperty("warm_nodes", std::to_string(warm.loop.total_nodes));

@@ -172,6 +172,14 @@ TEST_F(PlanCommandTest, CompareAgreesAcrossStrategiesAndWritesItsJson) {
       test::RunCommand(kHmpc + " compare " + kScenarios + "box.yaml --strategies none,warm");
   EXPECT_EQ(bad.exit_status, 2);
   EXPECT_THAT(bad.err, HasSubstr("unknown strategy \"warm\""));
+  // "optimal", the bound on any warm start, is accepted by compare only.
+  const test::CommandOutput oracle =
+      test::RunCommand(kHmpc + " compare " + kScenarios + "box.yaml --strategies none,optimal");
+  ASSERT_EQ(oracle.exit_status, 0) << oracle.out << oracle.err;
+  EXPECT_THAT(oracle.out, HasSubstr("optimal "));
+  const test::CommandOutput not_a_warm_start =
+      test::RunCommand(kHmpc + " plan " + kScenarios + "box.yaml --warm-start optimal --quiet");
+  EXPECT_EQ(not_a_warm_start.exit_status, 2);
 }
 
 }  // namespace
