@@ -194,15 +194,14 @@ bool BranchAndBound::FormRelaxation(const Miqp& problem, double* constant, BnbRe
       kept_.push_back(i);
     }
   }
+  // binary_indices ascend (CheckShapes), as kept_ does: one merge pass.
   binary_slot_.assign(static_cast<size_t>(nb), -1);
-  {
-    int r = 0;
-    size_t k = 0;  // binary_indices ascend (CheckShapes)
-    for (const int i : kept_) {
-      for (; k < binaries.size() && binaries[k] < i; ++k) {
-      }
-      if (k < binaries.size() && binaries[k] == i) binary_slot_[k] = r;
-      ++r;
+  size_t slot = 0;
+  for (int k = 0; k < nb; ++k) {
+    const int i = binaries[static_cast<size_t>(k)];
+    while (slot < kept_.size() && kept_[slot] < i) ++slot;
+    if (slot < kept_.size() && kept_[slot] == i) {
+      binary_slot_[static_cast<size_t>(k)] = static_cast<int>(slot);
     }
   }
   const int nk = static_cast<int>(kept_.size());
