@@ -66,6 +66,7 @@ inline HybridMpcSpec BaseSpec(const InstanceOptions& options) {
     // The big-Ms need x_0..x_{N-1} (as the closed loop computes them, mpc/closed_loop.cc).
     spec.state_bounds = ReachableStateBounds(spec.model, Start(), spec.u_lower, spec.u_upper,
                                              std::max(spec.horizon, 2), spec.workspace);
+    spec.enforce_state_bounds = false;  // they hold for every admissible input (as there)
   }
   return spec;
 }
