@@ -57,20 +57,23 @@ void BranchAndBound::ApplyPath(int decision) {
 }
 
 void BranchAndBound::ExpandToScratch(int n, const Eigen::VectorXd& reduced_x) {
-  scratch_ = fixed_x_.head(n);
+  scratch_.head(n) = fixed_x_.head(n);
   for (size_t r = 0; r < kept_.size(); ++r) {
     scratch_[kept_[r]] = reduced_x[static_cast<Eigen::Index>(r)];
   }
 }
 
 void BranchAndBound::OfferIncumbent(const Miqp& problem, bool from_hint, BnbResult* result) {
-  ExpandToScratch(problem.num_variables(), search_.qp_result().x);
-  for (const int i : problem.binary_indices) scratch_[i] = scratch_[i] >= 0.5 ? 1.0 : 0.0;
+  // The workspaces keep the constructor's sizes (a later problem may be larger): heads only.
+  const int n = problem.num_variables();
+  ExpandToScratch(n, search_.qp_result().x);
+  auto x = scratch_.head(n);
+  for (const int i : problem.binary_indices) x[i] = x[i] >= 0.5 ? 1.0 : 0.0;
   // The original objective, without the temporary that Miqp::Objective() allocates.
-  hx_.noalias() = problem.H * scratch_;
-  const double cost = 0.5 * scratch_.dot(hx_) + problem.f.dot(scratch_) + problem.constant;
+  hx_.head(n).noalias() = problem.H * x;
+  const double cost = 0.5 * x.dot(hx_.head(n)) + problem.f.dot(x) + problem.constant;
   if (!search_.Improves(cost)) return;
-  incumbent_x_ = scratch_;
+  incumbent_x_.head(n) = x;
   search_.AcceptIncumbent(cost, from_hint, result);
 }
 
@@ -225,7 +228,7 @@ bool BranchAndBound::FormRelaxation(const Miqp& problem, double* constant, BnbRe
     const int j = kept_[static_cast<size_t>(c)];
     for (int r = 0; r < nk; ++r) qp_.H(r, c) = problem.H(kept_[static_cast<size_t>(r)], j);
     qp_.f[c] = problem.f[j] + hx_[j];
-    qp_.A.col(c) = problem.A.col(j);
+    if (m > 0) qp_.A.col(c) = problem.A.col(j);  // CheckShapes lets m = 0 have 0 columns
   }
   qp_.lower = problem.lower;
   qp_.upper = problem.upper;

@@ -157,6 +157,17 @@ TEST(BranchAndBoundTest, ContinuousQpWithoutBinariesIsOneNode) {
   ASSERT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
   EXPECT_NEAR(result.info.upper_bound, -0.5, kCostTolerance);
   EXPECT_EQ(result.info.nodes_explored, 1);
+  // No rows may also come as a 0×0 A (CheckShapes allows it), with a binary fixed.
+  problem.H = Eigen::MatrixXd::Identity(2, 2);
+  problem.f = Eigen::Vector2d(-1, -1);
+  problem.A.resize(0, 0);
+  problem.x_lower = Eigen::Vector2d(-kInfinity, 1);
+  problem.x_upper = Eigen::Vector2d(kInfinity, 1);
+  problem.binary_indices = {1};
+  BranchAndBound two(2, 0, 1);
+  ASSERT_EQ(two.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal) << result.info.message;
+  EXPECT_NEAR(result.info.upper_bound, -1.0, kCostTolerance);  // −½ for x, ½ − 1 for δ = 1
+  EXPECT_EQ(result.delta[0], 1);
 }
 
 // The oracle: the tree search agrees with enumerating every assignment, on
@@ -193,7 +204,8 @@ TEST(BranchAndBoundTest, MatchesEnumerationOnRandomProblems) {
 
 // Variables fixed by their bounds (continuous ones at a value, binaries at 0 or 1)
 // leave the relaxation QPs; the answer must not change. One solver, sized for
-// the largest problem, solves them all in turn, largest first, and with hints.
+// the largest problem, solves them all in turn, sizes going up and down, cold
+// and with the optimum as the hint.
 TEST(BranchAndBoundTest, FixedVariablesAndOneSolverForManySizesMatchEnumeration) {
   std::vector<Miqp> problems;
   for (std::uint32_t seed = 1; seed <= 120; ++seed) {
@@ -214,20 +226,31 @@ TEST(BranchAndBoundTest, FixedVariablesAndOneSolverForManySizesMatchEnumeration)
     }
     problems.push_back(std::move(problem));
   }
-  std::stable_sort(problems.begin(), problems.end(), [](const Miqp& a, const Miqp& b) {
-    return a.num_variables() > b.num_variables();
-  });
   int max_n = 0, max_m = 0, max_b = 0;
   for (const Miqp& p : problems) {
     max_n = std::max(max_n, p.num_variables());
     max_m = std::max(max_m, p.num_constraints());
     max_b = std::max(max_b, p.num_binaries());
   }
+  // In turn, sizes going up and down: one solver must not keep a previous size.
+  std::vector<size_t> by_size(problems.size());
+  for (size_t t = 0; t < by_size.size(); ++t) by_size[t] = t;
+  std::stable_sort(by_size.begin(), by_size.end(), [&](size_t a, size_t b) {
+    return problems[a].num_variables() < problems[b].num_variables();
+  });
+  std::vector<size_t> order;  // smallest, largest, second smallest, second largest, ...
+  for (size_t lo = 0, hi = by_size.size(); lo < hi;) {
+    order.push_back(by_size[lo++]);
+    if (lo < hi) order.push_back(by_size[--hi]);
+  }
   BranchAndBound dut(max_n, max_m, max_b);
-  int feasible = 0, sizes_below_the_maximum = 0;
-  for (size_t t = 0; t < problems.size(); ++t) {
-    const Miqp& problem = problems[t];
-    SCOPED_TRACE(testing::Message() << "problem " << t);
+  int feasible = 0, sizes_below_the_maximum = 0, larger_than_the_last = 0;
+  for (size_t t = 0; t < order.size(); ++t) {
+    const Miqp& problem = problems[order[t]];
+    SCOPED_TRACE(testing::Message() << "problem " << order[t]);
+    if (t > 0 && problem.num_variables() > problems[order[t - 1]].num_variables()) {
+      ++larger_than_the_last;
+    }
     const EnumerationResult expected = SolveByEnumeration(problem);
     ASSERT_EQ(expected.qp_failures, 0);
     BnbResult result;
@@ -242,6 +265,7 @@ TEST(BranchAndBoundTest, FixedVariablesAndOneSolverForManySizesMatchEnumeration)
   }
   EXPECT_GE(feasible, 50);
   EXPECT_GE(sizes_below_the_maximum, 30);
+  EXPECT_GE(larger_than_the_last, 30);
 }
 
 // The hint orders children but never changes the branching variable, so the
