@@ -111,7 +111,7 @@ struct DenseQpSolver::Workspace {
   // dependent normal whose bound the working set's combination already meets), so its
   // violation is roundoff in x; the violation search skips it until a constraint leaves
   // the working set, which can make it independent again.
-  std::vector<char> implied;
+  std::vector<signed char> implied;  // 0, or the implied side (+1 lower, −1 upper)
   int num_implied = 0;
 
   int n = 0;  // Size of the problem being solved.
@@ -151,8 +151,9 @@ struct DenseQpSolver::Workspace {
   void ForgetNormals(int first_id, int end_id) {
     std::fill(normal_ready.begin() + first_id, normal_ready.begin() + end_id, 0);
   }
-  void MarkImplied(int id) {
-    implied[id] = 1;
+  // sign: the side found implied (+1 lower, −1 upper), as a working-set sign.
+  void MarkImplied(int id, int sign) {
+    implied[id] = static_cast<signed char>(sign);
     ++num_implied;
   }
   void ForgetImplied() {
@@ -349,12 +350,12 @@ struct DenseQpSolver::Workspace {
       if (state[id] != 0) continue;
       const double value = id < m ? Ax(id) : x(id - m);
       const double lower = Bound(qp, id, 1), upper = Bound(qp, id, -1);
-      // A constraint set aside as implied by W holds to W's accuracy, which the
-      // check above measures relative to each bound: so is it measured.
+      // The side set aside as implied by W holds to W's accuracy, which the check
+      // above measures relative to each bound: so is it measured.
       const double slack_lower =
-          implied[id] ? primal_tolerance * (1.0 + std::abs(lower)) : primal_tolerance;
+          implied[id] == 1 ? primal_tolerance * (1.0 + std::abs(lower)) : primal_tolerance;
       const double slack_upper =
-          implied[id] ? primal_tolerance * (1.0 + std::abs(upper)) : primal_tolerance;
+          implied[id] == -1 ? primal_tolerance * (1.0 + std::abs(upper)) : primal_tolerance;
       if (!(value >= lower - slack_lower && value <= upper + slack_upper)) {
         if (why != nullptr) *why = "an inactive constraint is violated";
         return false;
@@ -776,7 +777,7 @@ QpStatus DenseQpSolver::Solve(const DenseQp& qp, const WorkingSet& warm_start,
               ws.CheckCertificate(qp, p, result->row_multipliers, result->bound_multipliers,
                                   settings_.certificate_tolerance, nullptr);
           if (check == CertificateCheck::kNotSeparating && u_p == 0.0) {
-            ws.MarkImplied(p);
+            ws.MarkImplied(p, p_sign);
             break;
           }
           if (check != CertificateCheck::kValid) {
