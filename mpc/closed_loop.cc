@@ -214,7 +214,7 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
     BinaryHint hint = MakeHint(settings.warm_start, problem, samples, previous);
     if (settings.warm_start == WarmStartStrategy::kOptimal) {
       solver.Solve(problem, std::nullopt, &bnb_result);  // the oracle's answer, not reported
-      if (HasSolution(bnb_result.status)) hint = bnb_result.delta;
+      if (bnb_result.status == BnbStatus::kOptimal) hint = bnb_result.delta;
     }
 
     solver.Solve(problem, hint, &bnb_result);

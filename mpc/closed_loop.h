@@ -38,8 +38,10 @@ enum class WarmStartStrategy {
   kGuideAndShift,  ///< The shifted binaries with the last step from the guide (a full hint);
                    ///< the guide alone at k = 0.
   kOptimal,        ///< A measurement, not a warm start: each step is first solved cold (not
-                   ///< counted in its report) and its optimal binaries are then the hint.
-                   ///< What no hint can beat: the B&B's work once it knows the answer.
+                   ///< counted in its report) and, if that proves an optimum, its binaries
+                   ///< are the hint. What no hint can beat: the B&B's work once it knows the
+                   ///< answer. Count its nodes and QP solves, not its times (the counted
+                   ///< solve reuses the cold one's factorizations).
 };
 
 [[nodiscard]] std::string_view ToString(WarmStartStrategy strategy);

@@ -56,6 +56,8 @@
 /// big-M one of the smaller MLD, and tighter (the trap's rows and their Ms are gone).
 /// Rows that the variable bounds imply (all of step 0, whose δ_0 is fixed;
 /// in_j ≤ δ_{j,f} and the OR's rows, with in_j = trapped = 0) are left out.
+/// Like the paper formulation itself, this needs big-Ms that hold along the plan
+/// (state_bounds: ReachableStateBounds(), or enforce_state_bounds).
 
 #include <array>
 #include <optional>

@@ -439,7 +439,8 @@ std::vector<geometry::Box> BoxesAcrossTheLine(int num_boxes, std::uint32_t seed)
 // The trap lemma (hybrid_mpc_problem.h), checked against the seed's MLD as the
 // oracle: with a terminal equality outside the boxes, the MIQP without the trap
 // has the status and the optimum of the one with it, and its solution, with
-// z_k = x_{k+1}, is a feasible point of the full MIQP at the same cost.
+// z_k = x_{k+1}, is a feasible point of the full MIQP at the same cost. Half the
+// instances move the cost's reference off the goal and keep state-bound rows.
 TEST(BranchAndBoundR50Test, TrapEliminationKeepsTheOptimum) {
   int optimal = 0, infeasible = 0;
   for (const int horizon : {3, 4, 5}) {
@@ -454,6 +455,11 @@ TEST(BranchAndBoundR50Test, TrapEliminationKeepsTheOptimum) {
         options.horizon = horizon;
         HybridMpcSpec spec = r50::BaseSpec(options);
         spec.obstacles = BoxesAcrossTheLine(boxes, seed);
+        if (seed == 2) {  // δ_f and z_f from a reference off the goal; state-bound rows
+          spec.x_reference = spec.x_goal;
+          spec.x_reference.head<3>() += Eigen::Vector3d(-20, 10, 5);
+          spec.enforce_state_bounds = true;
+        }
         const HybridMpcProblem reduced = BuildHybridMpcProblem(spec, r50::Start());
         spec.eliminate_trap = false;
         const HybridMpcProblem full = BuildHybridMpcProblem(spec, r50::Start());
