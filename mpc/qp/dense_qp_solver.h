@@ -41,8 +41,9 @@
 ///    QpSettings::kkt_tolerance; the active rows and bounds on their side within
 ///    primal_tolerance (1 + |bound|), the others within primal_tolerance, except the
 ///    side of one set aside as implied by W (above), which holds to W's accuracy and
-///    is held to primal_tolerance (1 + |bound|) like W; multiplier signs). A failure gets up to two
-///    steps of iterative refinement of (x, y, z) on the final working set, O(n² + m n) each.
+///    is held to primal_tolerance (1 + |bound|) like W; multiplier signs). A failure
+///    gets up to two steps of iterative refinement of (x, y, z) on the final working
+///    set, O(n² + m n) each.
 ///  * kInfeasible: the Farkas certificate documented on QpResult is recomputed from the
 ///    data and must pass QpSettings::certificate_tolerance.
 ///  * kCutoff: the dual bound is recomputed from the data at the current multipliers λ
