@@ -25,6 +25,11 @@ struct Box {
     return Box{min_W - d, max_W + d};
   }
 
+  /// True iff p_W lies in the closed box (its faces included).
+  [[nodiscard]] bool Contains(const Eigen::Vector3d& p_W) const {
+    return (p_W.array() >= min_W.array()).all() && (p_W.array() <= max_W.array()).all();
+  }
+
   /// True iff p_W lies in the open interior (strictly inside on every axis).
   [[nodiscard]] bool ContainsStrictly(const Eigen::Vector3d& p_W) const {
     return (p_W.array() > min_W.array()).all() && (p_W.array() < max_W.array()).all();

@@ -81,9 +81,7 @@ bool NoPlanIsTrapped(const HybridMpcSpec& spec, const PaperObstacleModel& paper,
   Eigen::Vector3d goal;
   for (int r = 0; r < 3; ++r) goal[r] = spec.x_goal[position[static_cast<std::size_t>(r)]];
   for (const geometry::Box& box : spec.obstacles) {
-    const bool in_closed_box =
-        (goal.array() >= box.min_W.array()).all() && (goal.array() <= box.max_W.array()).all();
-    if (in_closed_box) return false;
+    if (box.Contains(goal)) return false;
   }
   const MldEvaluation at_x0 =
       paper.builder.Evaluate(x0, Eigen::VectorXd::Zero(paper.mld.num_inputs()));

@@ -56,9 +56,7 @@ void CheckInvariants(const Scenario& s) {
   Require(std::isfinite(s.sample_time_s) && s.sample_time_s > 0, "sample_time");
   for (const auto* e : {&s.start, &s.goal}) {
     Require(e->state.size() == nx && e->state.allFinite(), "endpoint state");
-    Require((e->p_W.array() >= s.workspace.min_W.array()).all() &&
-                (e->p_W.array() <= s.workspace.max_W.array()).all(),
-            "endpoint in workspace");
+    Require(s.workspace.Contains(e->p_W), "endpoint in workspace");
     for (const auto& obstacle : s.obstacles) {
       Require(!obstacle.box.Inflated(s.mpc.clearance_m).ContainsStrictly(e->p_W),
               "endpoint outside obstacles");

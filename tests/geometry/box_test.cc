@@ -49,6 +49,9 @@ TEST(BoxFacesTest, FaceHoldsBeyondAndOnItAndNoFaceHoldsInside) {
     EXPECT_TRUE(Holds(faces[f], beyond));
     EXPECT_FALSE(Holds(faces[f], just_inside));
     ASSERT_TRUE(kBox.ContainsStrictly(just_inside));
+    EXPECT_TRUE(kBox.Contains(on_face));  // closed: the face belongs to the box
+    EXPECT_FALSE(kBox.ContainsStrictly(on_face));
+    EXPECT_FALSE(kBox.Contains(beyond));
     for (const FaceHalfSpace& face : faces) EXPECT_FALSE(Holds(face, just_inside));
   }
   for (const FaceHalfSpace& face : faces) EXPECT_FALSE(Holds(face, center));

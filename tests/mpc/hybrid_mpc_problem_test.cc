@@ -3,6 +3,8 @@
 #include <array>
 #include <cmath>
 #include <random>
+#include <sstream>
+#include <string>
 
 #include <Eigen/Cholesky>
 #include <gmock/gmock.h>
@@ -122,6 +124,20 @@ struct Case {
   bool eliminate_trap = true;  // paper with terminal equality: false keeps the MLD's z
 };
 
+HybridMpcSpec MakeSpec(const Case& c) {
+  HybridMpcSpec spec = MakeSpec(c.formulation, c.terminal, c.segment_safe);
+  spec.eliminate_trap = c.eliminate_trap;
+  return spec;
+}
+
+std::string Describe(const Case& c) {
+  std::ostringstream out;
+  out << "paper " << (c.formulation == Formulation::kPaper) << " equality "
+      << (c.terminal == TerminalKind::kEquality) << " segment_safe " << c.segment_safe
+      << " eliminate_trap " << c.eliminate_trap;
+  return out.str();
+}
+
 const std::vector<Case> kCases = {
     {Formulation::kPaper, TerminalKind::kEquality, false},
     {Formulation::kPaper, TerminalKind::kEquality, false, false},
@@ -134,12 +150,8 @@ const std::vector<Case> kCases = {
 
 TEST(HybridMpcProblemTest, ObjectiveEqualsSimulatedJAtRandomPoints) {
   for (const Case& c : kCases) {
-    SCOPED_TRACE(testing::Message()
-                 << "paper " << (c.formulation == Formulation::kPaper) << " equality "
-                 << (c.terminal == TerminalKind::kEquality) << " segment_safe " << c.segment_safe
-                 << " eliminate_trap " << c.eliminate_trap);
-    HybridMpcSpec spec = MakeSpec(c.formulation, c.terminal, c.segment_safe);
-    spec.eliminate_trap = c.eliminate_trap;
+    SCOPED_TRACE(Describe(c));
+    const HybridMpcSpec spec = MakeSpec(c);
     const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
     std::mt19937 rng(17);
     for (int trial = 0; trial < 20; ++trial) {
@@ -160,11 +172,8 @@ TEST(HybridMpcProblemTest, ObjectiveEqualsSimulatedJAtRandomPoints) {
 // and the objective is J with x_ref in place of x_f.
 TEST(HybridMpcProblemTest, ReferenceMovesTheCostNotTheTerminalEquality) {
   for (const Case& c : kCases) {
-    SCOPED_TRACE(testing::Message() << "paper " << (c.formulation == Formulation::kPaper)
-                                    << " equality " << (c.terminal == TerminalKind::kEquality)
-                                    << " eliminate_trap " << c.eliminate_trap);
-    HybridMpcSpec spec = MakeSpec(c.formulation, c.terminal, c.segment_safe);
-    spec.eliminate_trap = c.eliminate_trap;
+    SCOPED_TRACE(Describe(c));
+    const HybridMpcSpec spec = MakeSpec(c);
     HybridMpcSpec moved = spec;
     moved.x_reference = spec.x_goal;
     moved.x_reference.head<3>() = Eigen::Vector3d(20, 70, 30);
@@ -369,8 +378,7 @@ TEST(HybridMpcProblemTest, AvoidRowsAgreeWithDirectChecks) {
             }
             if (face.impossible) continue;  // fixed at 0, no rows
             const int r = face.big_m_rows[row++];
-            const bool in_workspace = (p.array() >= spec.workspace.min_W.array()).all() &&
-                                      (p.array() <= spec.workspace.max_W.array()).all();
+            const bool in_workspace = spec.workspace.Contains(p);
             if (delta == 1.0) {
               EXPECT_EQ(holds(r), violation <= kRowTolerance) << dut.miqp.row_names[r];
             } else if (in_workspace) {

@@ -120,9 +120,7 @@ void ExpectValidGuide(const GuidePath& path, const V& start, const V& goal,
   EXPECT_TRUE(geometry::IsPathCollisionFree(path.waypoints, boxes));
   ExpectFreeAtFineResolution(path.waypoints, boxes);
   for (const V& p : path.waypoints) {
-    EXPECT_TRUE((p.array() >= kWorkspace.min_W.array()).all() &&
-                (p.array() <= kWorkspace.max_W.array()).all())
-        << p.transpose();
+    EXPECT_TRUE(kWorkspace.Contains(p)) << p.transpose();
   }
   EXPECT_NEAR(path.length_m, Length(path.waypoints), 1e-9);
   EXPECT_GE(path.length_m, (goal - start).norm() - 1e-9);

@@ -428,10 +428,7 @@ std::vector<geometry::Box> BoxesAcrossTheLine(int num_boxes, std::uint32_t seed)
       extent[a] = half(engine);
     }
     const geometry::Box box{center - extent, center + extent};
-    const auto holds = [&](const Eigen::Vector3d& p) {
-      return (p.array() >= box.min_W.array()).all() && (p.array() <= box.max_W.array()).all();
-    };
-    if (!holds(start) && !holds(goal)) boxes.push_back(box);
+    if (!box.Contains(start) && !box.Contains(goal)) boxes.push_back(box);
   }
   return boxes;
 }
