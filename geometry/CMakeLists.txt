@@ -11,6 +11,7 @@ target_link_libraries(hmpc_geometry_types INTERFACE Eigen3::Eigen)
 # GEOMETRY-SOURCES (owned by the geometry work)
 add_library(hmpc_geometry
   collision_world.cc
+  curve_check.cc
   path_checks.cc
 )
 add_library(hmpc::geometry ALIAS hmpc_geometry)

@@ -19,6 +19,8 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS models/r50.json)
 # hmpc::mpc: models, MLD, hybrid MPC, branch and bound. Eigen only: no OMPL, no FCL, no planning/.
 add_library(hmpc_mpc
   model.cc
+  state_limits.cc
+  flown_path.cc
   "${CMAKE_CURRENT_BINARY_DIR}/builtin_models.cc"
   miqp/miqp.cc
   closed_loop.cc

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -97,6 +98,18 @@ std::ostream& operator<<(std::ostream& out, WarmStartStrategy strategy) {
   return out << ToString(strategy);
 }
 
+std::string_view ToString(CostReference reference) {
+  switch (reference) {
+    case CostReference::kGoal:
+      return "goal";
+    case CostReference::kGuideVertex:
+      return "guide";
+    case CostReference::kGuideProgress:
+      return "progress";
+  }
+  return "unknown CostReference";
+}
+
 std::string_view ToString(ClosedLoopStatus status) {
   switch (status) {
     case ClosedLoopStatus::kNotRun:
@@ -134,6 +147,58 @@ std::optional<std::string> ClosedLoopSettings::Validate() const {
   return std::nullopt;
 }
 
+int StepHorizon(const HybridMpcSpec& spec, const ClosedLoopSettings& settings, int k) {
+  const bool shrinking = settings.shrink_horizon && spec.terminal == TerminalKind::kEquality;
+  return shrinking ? spec.horizon - k : spec.horizon;
+}
+
+HybridMpcSpec StepSpec(const HybridMpcSpec& spec, const ClosedLoopSettings& settings,
+                       const GuideSamples& samples, const Eigen::VectorXd& x, int k) {
+  HybridMpcSpec step_spec = spec;
+  const int horizon = StepHorizon(spec, settings, k);
+  HMPC_THROW_UNLESS(horizon >= 1, "step " + std::to_string(k) + " is past the arrival step " +
+                                      std::to_string(spec.horizon) + " of the terminal equality");
+  step_spec.horizon = horizon;
+  const bool needs_guide =
+      settings.warm_start != WarmStartStrategy::kNone || settings.reference != CostReference::kGoal;
+  if (needs_guide) {
+    HMPC_THROW_UNLESS(static_cast<int>(samples.positions.size()) == horizon + 1,
+                      "the guide sampler returned " + std::to_string(samples.positions.size()) +
+                          " positions; expected horizon + 1 = " + std::to_string(horizon + 1));
+  }
+  const std::array<int, 3> position_states = PositionStates(spec.model.C);
+  switch (settings.reference) {
+    case CostReference::kGoal:
+      break;
+    case CostReference::kGuideVertex:
+      step_spec.x_reference = spec.x_goal;
+      for (int axis = 0; axis < 3; ++axis) {
+        step_spec.x_reference(position_states[static_cast<std::size_t>(axis)]) =
+            samples.reference[axis];
+      }
+      break;
+    case CostReference::kGuideProgress:
+      HMPC_THROW_UNLESS(
+          static_cast<int>(samples.stage_references.size()) == horizon + 1,
+          "the guide sampler returned " + std::to_string(samples.stage_references.size()) +
+              " stage references; expected horizon + 1 = " + std::to_string(horizon + 1));
+      step_spec.stage_references = samples.stage_references;
+      break;
+  }
+  if (spec.formulation == Formulation::kPaper && settings.reachable_state_bounds) {
+    // The hull of x_0..x_{N-1}; at N = 1 that is the single point x_0, whose
+    // position "box" is empty, so take one step more: a larger hull is as sound.
+    step_spec.state_bounds = ReachableStateBounds(spec.model, x, spec.u_lower, spec.u_upper,
+                                                  std::max(horizon, 2), spec.workspace);
+    step_spec.enforce_state_bounds = false;  // they hold for every admissible input
+  }
+  // The loop's first sample starts from x_start, which no row constrained; every
+  // later step starts where the previous step's first sample, constrained by the
+  // same rows, ended (flown_path.h): the spec's path_margins then hold for sample 0.
+  if (k > 0) step_spec.first_path_margins = PathMargins{Eigen::VectorXd(), true};
+  return step_spec;
+}
+
 ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd& x_start,
                                const ClosedLoopSettings& settings, const GuideSampler& guide,
                                const std::function<void(const StepReport&)>& on_step) {
@@ -145,17 +210,14 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
   HMPC_THROW_UNLESS(x_start.size() == model.num_states() && x_start.allFinite(),
                     "x_start must hold " + std::to_string(model.num_states()) + " finite values");
   const bool needs_guide =
-      settings.warm_start != WarmStartStrategy::kNone || settings.reference_from_guide;
+      settings.warm_start != WarmStartStrategy::kNone || settings.reference != CostReference::kGoal;
   HMPC_THROW_UNLESS(!needs_guide || static_cast<bool>(guide),
                     "a guide sampler is required by the warm start or the reference");
 
   const Eigen::Vector3d p_goal = model.C * spec.x_goal;
-  const std::array<int, 3> position_states = PositionStates(model.C);
-  const bool shrinking = settings.shrink_horizon && spec.terminal == TerminalKind::kEquality;
   ClosedLoopResult result;
   result.states.push_back(x_start);
   StepSolver solver(settings.bnb);
-  HybridMpcSpec step_spec = spec;
   BnbResult bnb_result;
 
   for (int k = 0;; ++k) {
@@ -177,39 +239,22 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
       break;
     }
 
-    if (shrinking) {
-      step_spec.horizon = spec.horizon - k;
-      if (step_spec.horizon < 1) {
-        result.status = ClosedLoopStatus::kNotReached;
-        std::ostringstream message;
-        message << "the terminal equality's arrival step " << spec.horizon << " has passed, "
-                << distance << " m from the goal";
-        result.message = message.str();
-        break;
-      }
+    const int horizon = StepHorizon(spec, settings, k);
+    if (horizon < 1) {
+      result.status = ClosedLoopStatus::kNotReached;
+      std::ostringstream message;
+      message << "the terminal equality's arrival step " << spec.horizon << " has passed, "
+              << distance << " m from the goal";
+      result.message = message.str();
+      break;
     }
-    const int horizon = step_spec.horizon;
     GuideSamples samples;
-    if (needs_guide) {
-      samples = guide(x, k, horizon);
-      HMPC_THROW_UNLESS(static_cast<int>(samples.positions.size()) == horizon + 1,
-                        "the guide sampler returned " + std::to_string(samples.positions.size()) +
-                            " positions; expected horizon + 1 = " + std::to_string(horizon + 1));
-    }
-    if (settings.reference_from_guide) {
-      step_spec.x_reference = spec.x_goal;
-      for (int axis = 0; axis < 3; ++axis) {
-        step_spec.x_reference(position_states[axis]) = samples.reference[axis];
-      }
-    }
-    if (spec.formulation == Formulation::kPaper && settings.reachable_state_bounds) {
-      // The hull of x_0..x_{N-1}; at N = 1 that is the single point x_0, whose
-      // position "box" is empty, so take one step more: a larger hull is as sound.
-      step_spec.state_bounds = ReachableStateBounds(model, x, spec.u_lower, spec.u_upper,
-                                                    std::max(horizon, 2), spec.workspace);
-      step_spec.enforce_state_bounds = false;  // they hold for every admissible input
-    }
+    if (needs_guide) samples = guide(x, k, horizon);
+    const auto setup_start = std::chrono::steady_clock::now();
+    const HybridMpcSpec step_spec = StepSpec(spec, settings, samples, x, k);
     const HybridMpcProblem problem = BuildHybridMpcProblem(step_spec, x);
+    const double setup_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
     const StepReport* previous = result.steps.empty() ? nullptr : &result.steps.back();
     BinaryHint hint = MakeHint(settings.warm_start, problem, samples, previous);
     if (settings.warm_start == WarmStartStrategy::kOptimal) {
@@ -224,12 +269,14 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
     step.state = x;
     step.status = bnb_result.status;
     step.info = bnb_result.info;
+    step.setup_time_s = setup_s;
     step.hint_given = hint.has_value();
     step.incumbent_from_warm_start = bnb_result.info.incumbent_from_hint;
     result.total_nodes += step.info.nodes_explored;
     result.total_qp_solves += step.info.qp_solves;
     result.total_qp_iterations += step.info.qp_iterations;
     result.total_solve_time_s += step.info.solve_time_s;
+    result.total_setup_time_s += step.setup_time_s;
     const bool has_solution = HasSolution(bnb_result.status);
     if (has_solution) {
       step.objective = bnb_result.info.upper_bound;

@@ -47,17 +47,29 @@ enum class WarmStartStrategy {
 [[nodiscard]] std::string_view ToString(WarmStartStrategy strategy);
 std::ostream& operator<<(std::ostream& out, WarmStartStrategy strategy);
 
+/// What each step's cost pulls toward (HybridMpcSpec's x_reference and
+/// stage_references). A terminal equality pins x_N = x_goal whatever this is.
+enum class CostReference {
+  kGoal,           ///< The goal state at every stage (DESIGN.md's J).
+  kGuideVertex,    ///< A hover state at GuideSamples::reference (a guide vertex).
+  kGuideProgress,  ///< GuideSamples::stage_references: states moving along the guide.
+};
+
+[[nodiscard]] std::string_view ToString(CostReference reference);
+
 /// What the guide path says for one step.
 struct GuideSamples {
   std::vector<Eigen::Vector3d> positions;  ///< p_0..p_N on the guide, N = horizon, p_0 the
                                            ///< point nearest the current position [m].
   Eigen::Vector3d reference = Eigen::Vector3d::Zero();  ///< The cost target's position
-                                                        ///< when reference_from_guide [m].
+                                                        ///< for kGuideVertex [m].
+  /// x_ref,0..x_ref,N for kGuideProgress (N + 1 states); empty otherwise.
+  std::vector<Eigen::VectorXd> stage_references;
 };
 
 /// The guide's samples for step k from state x over `horizon` steps (the
 /// step's horizon, see ClosedLoopSettings::shrink_horizon). Used for the warm
-/// start and, with reference_from_guide, for the cost's target.
+/// start and, with a guide reference, for the cost's target.
 using GuideSampler = std::function<GuideSamples(const Eigen::VectorXd& x, int k, int horizon)>;
 
 /// Knobs of the closed loop.
@@ -65,10 +77,11 @@ struct ClosedLoopSettings {
   int max_steps = 50;             ///< Steps before the query gives up. >= 1.
   double goal_tolerance_m = 1.0;  ///< Reached when |p − p_goal| ≤ this [m]. > 0.
   WarmStartStrategy warm_start = WarmStartStrategy::kGuide;
-  /// The cost's target of each step (HybridMpcSpec::x_reference): the goal
-  /// state with its position replaced by the guide's reference point
-  /// (GuideSamples::reference). A terminal equality still pins x_N to the goal.
-  bool reference_from_guide = false;
+  /// The cost's target of each step. kGuideVertex: the goal state with its
+  /// position replaced by GuideSamples::reference (HybridMpcSpec::x_reference);
+  /// kGuideProgress: GuideSamples::stage_references (HybridMpcSpec::
+  /// stage_references). A terminal equality still pins x_N to the goal.
+  CostReference reference = CostReference::kGoal;
   /// Paper formulation: compute the big-Ms of each step from the states that
   /// step can reach (ReachableStateBounds), which is exact and much tighter than
   /// the spec's state_bounds; false uses spec.state_bounds as given.
@@ -107,6 +120,8 @@ struct StepReport {
   Eigen::VectorXd input;  ///< u_0 applied (empty if the step had no solution).
   BnbStatus status = BnbStatus::kNotSolved;
   BnbInfo info;                            ///< Nodes, QP solves and iterations, bounds, time.
+  double setup_time_s = 0.0;               ///< Building the step's MIQP (StepSpec() and
+                                           ///< BuildHybridMpcProblem()) [s], not in info.
   double objective = kInfinity;            ///< J at the returned solution (= info.upper_bound).
   bool hint_given = false;                 ///< A warm start was passed to the solver.
   bool incumbent_from_warm_start = false;  ///< The optimum is the warm start's point.
@@ -124,11 +139,27 @@ struct ClosedLoopResult {
   long long total_qp_solves = 0;
   long long total_qp_iterations = 0;
   double total_solve_time_s = 0.0;
+  double total_setup_time_s = 0.0;
 };
 
-/// Runs the loop from spec's x0 = x_start toward spec.x_goal.
-/// @param guide may be empty only with WarmStartStrategy::kNone and without
-///        reference_from_guide.
+/// The horizon of step k: spec.horizon, or spec.horizon − k with a terminal
+/// equality and shrink_horizon (< 1 once the arrival step has passed).
+[[nodiscard]] int StepHorizon(const HybridMpcSpec& spec, const ClosedLoopSettings& settings, int k);
+
+/// The MIQP description of step k from state x, as RunClosedLoop() builds it:
+/// the step's horizon, the cost's reference from `samples` (settings.reference),
+/// the paper formulation's reachable state bounds, and the path margins of
+/// sample 0 (spec.first_path_margins at k = 0 only).
+/// @throws std::invalid_argument if the horizon has run out or `samples` does
+///         not fit it (when the warm start or the reference needs the guide).
+[[nodiscard]] HybridMpcSpec StepSpec(const HybridMpcSpec& spec, const ClosedLoopSettings& settings,
+                                     const GuideSamples& samples, const Eigen::VectorXd& x, int k);
+
+/// Runs the loop from spec's x0 = x_start toward spec.x_goal. With path_safe,
+/// spec.first_path_margins (for x_start) applies to step 0 only; later steps
+/// use spec.path_margins for every sample (flown_path.h).
+/// @param guide may be empty only with WarmStartStrategy::kNone and
+///        CostReference::kGoal.
 /// @param on_step, if set, is called after every step (for progress output).
 /// @throws std::invalid_argument for invalid settings or spec (Validate()), an
 ///         x_start of the wrong size, or a missing guide.

@@ -28,14 +28,19 @@ std::string Number(double v) {
   return out.str();
 }
 
-// Rows of the Miqp as they are made; assembled once at the end.
+// Rows of the Miqp as they are made; assembled once at the end. A row is its
+// leading coefficients (over w's first entries; the rest 0) plus a few single
+// entries further on (a face's binary, the binaries of an at-least-one row).
 struct Rows {
   std::vector<Eigen::VectorXd> a;
+  std::vector<std::vector<std::pair<int, double>>> extra;
   std::vector<double> lower, upper;
   std::vector<std::string> names;
 
-  int Add(Eigen::VectorXd row, double lo, double up, std::string name) {
-    a.push_back(std::move(row));
+  int Add(Eigen::VectorXd leading, double lo, double up, std::string name,
+          std::vector<std::pair<int, double>> entries = {}) {
+    a.push_back(std::move(leading));
+    extra.push_back(std::move(entries));
     lower.push_back(lo);
     upper.push_back(up);
     names.push_back(std::move(name));
@@ -43,19 +48,25 @@ struct Rows {
   }
 };
 
-// weight·‖S w + c‖² in the ½ wᵀHw + fᵀw + constant convention.
-void AddSquared(const Eigen::MatrixXd& S, const Eigen::VectorXd& c, double weight, Miqp* q) {
+// weight·‖S w + c‖² in the ½ wᵀHw + fᵀw + constant convention, for S = the
+// state map's leading columns (the rest of the map is 0).
+void AddSquared(const Eigen::Ref<const Eigen::MatrixXd>& S, const Eigen::VectorXd& c, double weight,
+                Miqp* q) {
   if (weight == 0.0) return;
-  q->H.noalias() += 2.0 * weight * S.transpose() * S;
-  q->f.noalias() += 2.0 * weight * S.transpose() * c;
+  const Eigen::Index cols = S.cols();
+  q->H.topLeftCorner(cols, cols).noalias() += 2.0 * weight * S.transpose() * S;
+  q->f.head(cols).noalias() += 2.0 * weight * S.transpose() * c;
   q->constant += weight * c.squaredNorm();
 }
 
-// The rows of w that hold a block of `size` consecutive variables from `offset`.
-Eigen::MatrixXd Selection(int size, int offset, int n) {
-  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(size, n);
-  for (int i = 0; i < size; ++i) S(i, offset + i) = 1.0;
-  return S;
+// weight·‖w_block − target‖² for the `size` variables of w from `offset`.
+void AddSquaredBlock(int offset, int size, const Eigen::VectorXd& target, double weight, Miqp* q) {
+  if (weight == 0.0) return;
+  for (int i = 0; i < size; ++i) {
+    q->H(offset + i, offset + i) += 2.0 * weight;
+    q->f[offset + i] -= 2.0 * weight * target[i];
+  }
+  q->constant += weight * target.squaredNorm();
 }
 
 bool IsFiniteNonNegative(double v) {
@@ -137,6 +148,16 @@ void Validate(const HybridMpcSpec& spec) {
   HMPC_THROW_UNLESS(spec.x_goal.size() == nx && spec.x_goal.allFinite(),
                     "HybridMpcSpec::x_goal has " + std::to_string(spec.x_goal.size()) +
                         " entries; expected " + std::to_string(nx) + ", finite");
+  HMPC_THROW_UNLESS(spec.stage_references.empty() ||
+                        static_cast<int>(spec.stage_references.size()) == spec.horizon + 1,
+                    "HybridMpcSpec::stage_references has " +
+                        std::to_string(spec.stage_references.size()) +
+                        " states; expected 0 or horizon + 1 = " + std::to_string(spec.horizon + 1));
+  for (const Eigen::VectorXd& r : spec.stage_references) {
+    HMPC_THROW_UNLESS(r.size() == nx && r.allFinite(),
+                      "HybridMpcSpec::stage_references holds a state that is not finite with " +
+                          std::to_string(nx) + " entries");
+  }
   HMPC_THROW_UNLESS(spec.x_reference.size() == 0 ||
                         (spec.x_reference.size() == nx && spec.x_reference.allFinite()),
                     "HybridMpcSpec::x_reference has " + std::to_string(spec.x_reference.size()) +
@@ -164,6 +185,46 @@ void Validate(const HybridMpcSpec& spec) {
                     "HybridMpcSpec::weights.aux = " + Number(w.aux) + "; must be >= 0");
   HMPC_THROW_UNLESS(IsFiniteNonNegative(w.terminal),
                     "HybridMpcSpec::weights.terminal = " + Number(w.terminal) + "; must be >= 0");
+  HMPC_THROW_UNLESS(spec.limits.bound.size() == 0 || spec.limits.bound.size() == nx,
+                    "HybridMpcSpec::limits has " + std::to_string(spec.limits.bound.size()) +
+                        " entries; expected 0 or " + std::to_string(nx));
+  for (Eigen::Index i = 0; i < spec.limits.bound.size(); ++i) {
+    HMPC_THROW_UNLESS(spec.limits.bound[i] > 0.0,
+                      "HybridMpcSpec::limits.bound[" + std::to_string(i) +
+                          "] = " + Number(spec.limits.bound[i]) + "; must be > 0 (+inf: no limit)");
+  }
+  if (spec.path_safe) {
+    HMPC_THROW_UNLESS(spec.formulation == Formulation::kAvoid,
+                      "HybridMpcSpec::path_safe needs the avoid formulation");
+    const PathPointMaps& path = spec.path;
+    HMPC_THROW_UNLESS(path.points >= 1 && static_cast<int>(path.Phi.size()) == path.points &&
+                          static_cast<int>(path.Gamma.size()) == path.points,
+                      "HybridMpcSpec::path must hold q >= 1 point maps (SampleFlow::PointMaps())");
+    for (int i = 0; i < path.points; ++i) {
+      HMPC_THROW_UNLESS(
+          path.Phi[static_cast<std::size_t>(i)].rows() == nx &&
+              path.Phi[static_cast<std::size_t>(i)].cols() == nx &&
+              path.Gamma[static_cast<std::size_t>(i)].rows() == nx &&
+              path.Gamma[static_cast<std::size_t>(i)].cols() == nu,
+          "HybridMpcSpec::path point " + std::to_string(i + 1) + " has maps of the wrong size");
+    }
+    for (const PathMargins* margins : {&spec.path_margins, &spec.first_path_margins}) {
+      const bool optional = margins == &spec.first_path_margins && margins->state.size() == 0;
+      HMPC_THROW_UNLESS(optional || (margins->state.size() == nx && margins->state.allFinite() &&
+                                     (margins->state.array() >= 0.0).all()),
+                        "HybridMpcSpec::path_margins and first_path_margins must hold nx finite "
+                        "margins >= 0 (first_path_margins may be empty)");
+      if (optional) continue;
+      for (int i = 0; i < nx; ++i) {
+        if (spec.limits.bound.size() == 0 || !spec.limits.IsLimited(i)) continue;
+        HMPC_THROW_UNLESS(margins->state[i] < spec.limits.bound[i],
+                          "the flown path's margin of state '" +
+                              m.state_names[static_cast<std::size_t>(i)] + "' (" +
+                              Number(margins->state[i]) + ") is not below its limit (" +
+                              Number(spec.limits.bound[i]) + "): more path points are needed");
+      }
+    }
+  }
   if (spec.formulation == Formulation::kPaper) {
     HMPC_THROW_UNLESS(spec.state_bounds.lower.size() == nx && spec.state_bounds.upper.size() == nx,
                       "HybridMpcSpec::state_bounds has sizes " +
@@ -193,7 +254,8 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
 
   HybridMpcProblem P;
   P.formulation = spec.formulation;
-  P.segment_safe = !paper && spec.segment_safe;
+  P.path_safe = !paper && spec.path_safe;
+  P.segment_safe = !paper && (spec.segment_safe || P.path_safe);
   P.x0 = x0;
   P.obstacles = spec.obstacles;
   int nd = 0, nz = 0;
@@ -285,7 +347,10 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
   const MldSystem* mld = nullptr;
   if (paper) mld = P.trap_eliminated ? &P.paper->never_trapped_mld : &P.paper->mld;
 
-  // Predictions x_k = S_k w + c_k.
+  // Predictions x_k = S_k w + c_k. Without the MLD's δ and z in the dynamics
+  // (avoid), S_k is zero beyond the inputs U: the work below runs on its
+  // leading `cols` columns.
+  const int cols = paper ? n : N * nu;
   P.state_maps.assign(static_cast<std::size_t>(N + 1), Eigen::MatrixXd::Zero(nx, n));
   P.state_offsets.assign(static_cast<std::size_t>(N + 1), x0);
   for (int k = 0; k < N; ++k) {
@@ -299,14 +364,14 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
       P.state_offsets[static_cast<std::size_t>(k + 1)] =
           mld->A * P.state_offsets[static_cast<std::size_t>(k)];
     } else {
-      next = model.Ad * S;
+      next.leftCols(cols).noalias() = model.Ad * S.leftCols(cols);
       next.middleCols(index.Input(k, 0), nu) += model.Bd;
       P.state_offsets[static_cast<std::size_t>(k + 1)] =
           model.Ad * P.state_offsets[static_cast<std::size_t>(k)];
     }
   }
-  const auto S = [&](int k) -> const Eigen::MatrixXd& {
-    return P.state_maps[static_cast<std::size_t>(k)];
+  const auto S = [&](int k) {
+    return P.state_maps[static_cast<std::size_t>(k)].leftCols(cols);
   };
   const auto c = [&](int k) -> const Eigen::VectorXd& {
     return P.state_offsets[static_cast<std::size_t>(k)];
@@ -314,28 +379,94 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
 
   // Cost J (file comment).
   const HybridMpcWeights& wt = spec.weights;
+  const auto stage_target = [&](int k) -> const Eigen::VectorXd& {
+    return spec.stage_references.empty() ? x_ref
+                                         : spec.stage_references[static_cast<std::size_t>(k)];
+  };
   for (int k = 0; k < N; ++k) {
-    AddSquared(S(k), c(k) - x_ref, wt.state, &q);
-    AddSquared(Selection(nu, index.Input(k, 0), n), Eigen::VectorXd::Zero(nu), wt.input, &q);
+    AddSquared(S(k), c(k) - stage_target(k), wt.state, &q);
+    AddSquaredBlock(index.Input(k, 0), nu, Eigen::VectorXd::Zero(nu), wt.input, &q);
     if (paper) {
-      if (nd > 0) AddSquared(Selection(nd, index.Delta(k, 0), n), -P.delta_goal, wt.delta, &q);
-      if (nz > 0) AddSquared(Selection(nz, index.Aux(k, 0), n), -P.aux_goal, wt.aux, &q);
+      if (nd > 0) AddSquaredBlock(index.Delta(k, 0), nd, P.delta_goal, wt.delta, &q);
+      if (nz > 0) AddSquaredBlock(index.Aux(k, 0), nz, P.aux_goal, wt.aux, &q);
       // Never trapped, z_k = Ad x_k + Bd u_k = x_{k+1}: the same term on x_{k+1}.
       if (P.trap_eliminated) AddSquared(S(k + 1), c(k + 1) - P.aux_goal, wt.aux, &q);
     }
   }
-  if (spec.terminal == TerminalKind::kCost) AddSquared(S(N), c(N) - x_ref, wt.terminal, &q);
+  if (spec.terminal == TerminalKind::kCost) {
+    AddSquared(S(N), c(N) - stage_target(N), wt.terminal, &q);
+  }
   q.H = 0.5 * (q.H + q.H.transpose());  // exact symmetry for solvers and QPS
 
+  // Path points (path_safe): x_{k,i} = Φ(τ_i) x_k + Γ(τ_i) u_k, affine in w;
+  // i = 0 is x_k and i = q is x_{k+1}.
+  const int path_points = P.path_safe ? spec.path.points : 0;
+  std::vector<std::vector<Eigen::MatrixXd>> point_maps(static_cast<std::size_t>(N));
+  std::vector<std::vector<Eigen::VectorXd>> point_offsets(static_cast<std::size_t>(N));
+  for (int k = 0; k < N && P.path_safe; ++k) {
+    for (int i = 0; i <= path_points; ++i) {
+      if (i == 0 || i == path_points) {
+        point_maps[static_cast<std::size_t>(k)].emplace_back(S(k + (i == 0 ? 0 : 1)));
+        point_offsets[static_cast<std::size_t>(k)].push_back(c(k + (i == 0 ? 0 : 1)));
+        continue;
+      }
+      const Eigen::MatrixXd& Phi = spec.path.Phi[static_cast<std::size_t>(i - 1)];
+      Eigen::MatrixXd map = Phi * S(k);
+      map.middleCols(index.Input(k, 0), nu) += spec.path.Gamma[static_cast<std::size_t>(i - 1)];
+      point_maps[static_cast<std::size_t>(k)].push_back(std::move(map));
+      point_offsets[static_cast<std::size_t>(k)].push_back(Phi * c(k));
+    }
+  }
+  const auto point = [&](int k, int i, Eigen::MatrixXd* map, Eigen::VectorXd* offset) {
+    *map = point_maps[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
+    *offset = point_offsets[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
+  };
+  // The margins of sample k's points, and of the sample point x_k shared by
+  // samples k − 1 and k (the larger); zero without path points.
+  const Eigen::VectorXd no_margin = Eigen::VectorXd::Zero(nx);
+  const auto sample_margin = [&](int k) -> const Eigen::VectorXd& {
+    if (!P.path_safe) return no_margin;
+    if (k == 0 && spec.first_path_margins.state.size() > 0) return spec.first_path_margins.state;
+    return spec.path_margins.state;
+  };
+  const auto shared_margin = [&](int k) -> Eigen::VectorXd {
+    return k < N ? sample_margin(k - 1).cwiseMax(sample_margin(k)) : sample_margin(k - 1);
+  };
+
   Rows rows;
-  // Workspace, k = 1..N.
+  // Workspace at p_1..p_N and, with path_safe, at the points between.
   const char* axis_names[3] = {"x", "y", "z"};
-  for (int k = 1; k <= N; ++k) {
+  const auto add_workspace = [&](const Eigen::MatrixXd& map, const Eigen::VectorXd& offset,
+                                 const Eigen::VectorXd& margin, const std::string& tag) {
     for (int r = 0; r < 3; ++r) {
-      const Eigen::VectorXd a = S(k).row(position[static_cast<std::size_t>(r)]).transpose();
-      const double offset = c(k)[position[static_cast<std::size_t>(r)]];
-      rows.Add(a, spec.workspace.min_W[r] - offset, spec.workspace.max_W[r] - offset,
-               "ws" + std::to_string(k) + "_" + axis_names[r]);
+      const int i = position[static_cast<std::size_t>(r)];
+      rows.Add(map.row(i).transpose(), spec.workspace.min_W[r] + margin[i] - offset[i],
+               spec.workspace.max_W[r] - margin[i] - offset[i], "ws" + tag + "_" + axis_names[r]);
+    }
+  };
+  // |x_s| ≤ L_s − margin at the same points.
+  const auto add_limits = [&](const Eigen::MatrixXd& map, const Eigen::VectorXd& offset,
+                              const Eigen::VectorXd& margin, const std::string& tag) {
+    for (int i = 0; i < spec.limits.bound.size(); ++i) {
+      if (!spec.limits.IsLimited(i)) continue;
+      const double L = spec.limits.bound[i] - margin[i];
+      rows.Add(map.row(i).transpose(), -L - offset[i], L - offset[i],
+               "lim" + tag + "_" + model.state_names[static_cast<std::size_t>(i)]);
+    }
+  };
+  Eigen::MatrixXd point_map;
+  Eigen::VectorXd offset;
+  for (int k = 1; k <= N; ++k) {
+    const Eigen::VectorXd margin = shared_margin(k);
+    add_workspace(S(k), c(k), margin, std::to_string(k));
+    add_limits(S(k), c(k), margin, std::to_string(k));
+  }
+  for (int k = 0; k < N; ++k) {
+    for (int i = 1; i < path_points; ++i) {
+      point(k, i, &point_map, &offset);
+      const std::string tag = std::to_string(k) + "." + std::to_string(i);
+      add_workspace(point_map, offset, sample_margin(k), tag);
+      add_limits(point_map, offset, sample_margin(k), tag);
     }
   }
   if (spec.terminal == TerminalKind::kEquality) {
@@ -387,25 +518,36 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
         DisjunctionGroup group;
         group.box = j;
         group.step = k;
-        Eigen::VectorXd sum = Eigen::VectorXd::Zero(n);
+        std::vector<std::pair<int, double>> sum;  // Σ_f δ_{k,j,f}
         const std::string tag = "k" + std::to_string(k) + "_box" + std::to_string(j);
         for (int f = 0; f < 6; ++f) {
           const FaceHalfSpace& face = faces[static_cast<std::size_t>(f)];
           DisjunctionFace& out = group.faces[static_cast<std::size_t>(f)];
           out.binary = index.Delta(k, 6 * j + f);
-          sum[out.binary] = 1.0;
-          // M = max over the workspace of g·p − h (g is ± a unit vector).
+          sum.emplace_back(out.binary, 1.0);
+          // The face moved out by the margin of its axis (path-safe), and
+          // M = max over the workspace of g·p − (h − margin) (g is ± a unit
+          // vector; every point the rows constrain lies in the workspace).
           const int axis = face.g[0] != 0.0 ? 0 : (face.g[1] != 0.0 ? 1 : 2);
+          const double margin = sample_margin(k)[position[static_cast<std::size_t>(axis)]];
           const double big_m =
               (face.g[axis] > 0.0 ? spec.workspace.max_W[axis] : -spec.workspace.min_W[axis]) -
-              face.h;
+              face.h + margin;
           HMPC_DEMAND(big_m > 0.0);  // the box meets the workspace's interior
-          const int last = P.segment_safe ? k + 1 : k;
-          for (int e = k; e <= last; ++e) {
+          // The points of the group: p_k (point form), p_k and p_{k+1}
+          // (segment-safe), or the q + 1 points of sample k (path-safe).
+          const int num_points = P.path_safe ? path_points + 1 : (P.segment_safe ? 2 : 1);
+          for (int e = 0; e < num_points; ++e) {
+            if (P.path_safe) {
+              point(k, e, &point_map, &offset);
+            } else {
+              point_map = S(k + e);
+              offset = c(k + e);
+            }
             HalfSpaceRow half;
-            half.g = (face.g.transpose() * C * S(e)).transpose();
-            half.h = face.h - face.g.dot(C * c(e));
-            if (e == 0) {  // p_0 is a constant: no row, maybe impossible
+            half.g = (face.g.transpose() * C * point_map).transpose();
+            half.h = face.h - margin - face.g.dot(C * offset);
+            if (k == 0 && e == 0) {  // p_0 is a constant: no row, maybe impossible
               // In the closed loop p_0 is where the previous plan put the vehicle,
               // on its face within the QP's tolerance: count that as on the face,
               // or the plan that rides a face could not be continued.
@@ -413,16 +555,18 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
               out.impossible = half.h < 0.0;
               if (out.impossible) q.x_upper[out.binary] = 0.0;
             } else if (!out.impossible) {  // a binary fixed at 0 needs no row
-              Eigen::VectorXd a = half.g;
-              a[out.binary] += big_m;
-              out.big_m_rows.push_back(rows.Add(
-                  a, -kInfinity, half.h + big_m,
-                  tag + "_" + kFaceNames[static_cast<std::size_t>(f)] + "_p" + std::to_string(e)));
+              const std::string where =
+                  P.path_safe ? std::to_string(k) + "." + std::to_string(e) : std::to_string(k + e);
+              out.big_m_rows.push_back(
+                  rows.Add(half.g, -kInfinity, half.h + big_m,
+                           tag + "_" + kFaceNames[static_cast<std::size_t>(f)] + "_p" + where,
+                           {{out.binary, big_m}}));
             }
             out.half_spaces.push_back(std::move(half));
           }
         }
-        group.at_least_one_row = rows.Add(sum, 1.0, kInfinity, tag + "_some_face");
+        group.at_least_one_row =
+            rows.Add(Eigen::VectorXd(), 1.0, kInfinity, tag + "_some_face", std::move(sum));
         P.groups.push_back(std::move(group));
       }
     }
@@ -433,7 +577,11 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
   q.lower.resize(m);
   q.upper.resize(m);
   for (int r = 0; r < m; ++r) {
-    q.A.row(r) = rows.a[static_cast<std::size_t>(r)].transpose();
+    const Eigen::VectorXd& leading = rows.a[static_cast<std::size_t>(r)];
+    q.A.row(r).head(leading.size()) = leading.transpose();
+    for (const auto& [column, value] : rows.extra[static_cast<std::size_t>(r)]) {
+      q.A(r, column) += value;
+    }
     q.lower[r] = rows.lower[static_cast<std::size_t>(r)];
     q.upper[r] = rows.upper[static_cast<std::size_t>(r)];
   }

@@ -19,6 +19,7 @@
 /// Objective (Miqp::Objective(w) equals J of DESIGN.md at every w, constant included):
 ///   J = Σ_{k=0}^{N−1} [ w_state ‖x_k − x_f‖² + w_input ‖u_k‖² ]
 ///       + w_terminal ‖x_N − x_f‖²                           (terminal kCost only)
+///   (with HybridMpcSpec::stage_references, x_f,k in place of x_f at stage k)
 ///       + Σ_{k=0}^{N−1} [ w_delta ‖δ_k − δ_f‖² + w_aux ‖z_k − z_f‖² ]   (paper only)
 ///   with δ_f, z_f the values the MLD's logic gives at (x_f, u_f = 0). The k = 0
 ///   term is a constant. Miqp's ½ wᵀHw convention: H = 2 Σ weight·SᵀS.
@@ -26,6 +27,8 @@
 ///   u_lower ≤ u_k ≤ u_upper                 variable bounds (x_lower/x_upper of U)
 ///   workspace.min ≤ p_k ≤ workspace.max     rows, k = 1..N
 ///   x_N = x_f                               nx equality rows (terminal kEquality)
+///   |x_k,i| ≤ L_i                           rows, k = 1..N, every limited state i
+///                                           (state_limits.h; both formulations)
 ///   paper: E2 δ_k + E3 z_k ≤ E1 u_k + E4 x_k + E5, k = 0..N−1  (rows), δ binary;
 ///          δ_0, a function of x0 alone, is also fixed by its bounds (its rows
 ///          would pin it anyway; fixing keeps it out of the branching);
@@ -40,6 +43,17 @@
 ///          the p_0 row is a constant: a face that p_0 violates is impossible and
 ///          its binary is fixed to 0 (x_upper = 0) and gets no rows; a face p_0
 ///          satisfies needs no p_0 row.
+///   path_safe (avoid; flown_path.h): every sample k = 0..N−1 is cut at the q + 1
+///          points τ_i = i·Ts/q, where x_{k,i} = Φ(τ_i) x_k + Γ(τ_i) u_k is affine
+///          in w. The face of group (j, k) holds at all of them, on its side of
+///          the box by the margin m_a of its axis (the flown curve deviates from
+///          the polyline through the points by less): g_f·p_{k,i} ≤ h_f − m_a,
+///          i = 0..q, one binary for all (i = 0 is p_k; for k = 0 a constant, as
+///          segment-safe). The workspace rows and the limit rows hold at every
+///          point, each shrunk by the margin: |x_{k,i},s| ≤ L_s − m_s. A point
+///          shared by samples k−1 and k takes the larger of their margins.
+///          Margins come from HybridMpcSpec::path_margins, and for sample 0 from
+///          first_path_margins when that is given (the loop's first step).
 ///
 /// The trap lemma (paper, terminal kEquality). A trapped step repeats the state,
 /// x_{k+1} = z_k = x_k, so p_{k+1} = p_k is again on the inner side of all six
@@ -67,9 +81,11 @@
 #include <Eigen/Core>
 
 #include "geometry/box.h"
+#include "mpc/flown_path.h"
 #include "mpc/miqp/miqp.h"
 #include "mpc/mld/obstacle_encoding.h"
 #include "mpc/model.h"
+#include "mpc/state_limits.h"
 
 namespace hmpc::mpc {
 
@@ -103,6 +119,11 @@ struct HybridMpcSpec {
   /// nx; empty = x_goal. A terminal equality still pins x_N = x_goal: the
   /// closed loop's guide reference moves the cost, never the arrival state.
   Eigen::VectorXd x_reference;
+  /// A target per stage, x_ref,k for k = 0..N (N + 1 states of nx), replacing
+  /// x_ref in the stage and terminal terms of J (the closed loop's progress
+  /// reference: points moving along the guide); empty = x_ref at every stage.
+  /// δ_f and z_f (paper) still come from x_ref.
+  std::vector<Eigen::VectorXd> stage_references;
   Eigen::VectorXd u_lower;  ///< nu, finite.
   Eigen::VectorXd u_upper;  ///< nu, finite, ≥ u_lower.
   geometry::Box workspace;  ///< Bounds on p_1..p_N; valid box.
@@ -126,6 +147,20 @@ struct HybridMpcSpec {
   /// Paper only: build the MIQP without the trap when the trap lemma (file
   /// comment) shows that no feasible plan is trapped; false keeps the MLD's z.
   bool eliminate_trap = true;
+  /// |x_i| ≤ L_i on x_1..x_N (and the path points with path_safe); empty = none.
+  StateLimits limits;
+  /// Avoid only: the flown path of every sample stays outside every box, and the
+  /// limits and the workspace hold along it (file comment). Needs `path`.
+  bool path_safe = false;
+  /// path_safe: the maps of the q points of a sample (SampleFlow::PointMaps()).
+  PathPointMaps path;
+  /// path_safe: the margins of a sample that follows a constrained sample
+  /// (ComputePathMargins() without x_first); nx entries.
+  PathMargins path_margins;
+  /// path_safe: the margins of sample 0 when x0 has no constrained predecessor
+  /// (the loop's first step: ComputePathMargins() with x_first = x0); empty
+  /// `state` = use path_margins.
+  PathMargins first_path_margins;
 };
 
 /// @throws std::invalid_argument naming the first bad field (sizes, non-finite
@@ -154,15 +189,21 @@ struct HybridMpcIndex {
 
 /// One half-space g·w ≤ h over the Miqp's variables w.
 struct HalfSpaceRow {
-  Eigen::VectorXd g;  ///< n (zero for a constant row on p_0).
+  /// The coefficients of w's leading entries (the inputs U); w's later entries
+  /// have coefficient 0. Zero for a constant row on p_0. At most n entries.
+  Eigen::VectorXd g;
   double h = 0.0;
+
+  /// g·w over the leading entries. @pre w has at least g.size() entries.
+  [[nodiscard]] double Value(const Eigen::VectorXd& w) const { return g.dot(w.head(g.size())); }
 };
 
 /// One face of a group: what its binary = 1 imposes, without big-M.
 struct DisjunctionFace {
   int binary = -1;  ///< Index of the face binary in w.
   /// Point form: the row on p_k. Segment-safe: the rows on p_k and p_{k+1}, in
-  /// that order; for k = 0 the first is constant (g = 0, h = h_f − g_f·p_0).
+  /// that order; path-safe: the rows on p_{k,0} = p_k, …, p_{k,q} = p_{k+1}.
+  /// For k = 0 the first is constant (g = 0, h = h_f − g_f·p_0).
   std::vector<HalfSpaceRow> half_spaces;
   /// Miqp rows that encode it: none for the constant p_0 row, none at all for
   /// an impossible face (its binary is fixed at 0).
@@ -190,7 +231,8 @@ struct HybridMpcProblem {
   Miqp miqp;
   HybridMpcIndex index;
   Formulation formulation = Formulation::kAvoid;
-  bool segment_safe = false;
+  bool segment_safe = false;  ///< Groups on segments (k = 0..N−1): segment_safe or path_safe.
+  bool path_safe = false;     ///< Faces hold at the q + 1 points of every sample.
   Eigen::VectorXd x0;
   std::vector<BinaryLabel> binaries;  ///< One per Miqp binary, in binary_indices order.
   /// x_k = state_maps[k] · w + state_offsets[k], k = 0..N.

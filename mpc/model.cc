@@ -68,6 +68,50 @@ std::vector<std::string> ReadNames(const json& root, const std::string& key, int
   return names;
 }
 
+// Optional unit strings, one per state or input; "" where absent.
+std::vector<std::string> ReadUnits(const json& root, const std::string& key, int count,
+                                   const std::string& source) {
+  if (!root.contains(key)) return std::vector<std::string>(static_cast<std::size_t>(count));
+  const json& list = root.at(key);
+  if (!list.is_array() || static_cast<int>(list.size()) != count) {
+    Fail(source, key, "must be an array of " + std::to_string(count) + " strings");
+  }
+  std::vector<std::string> units;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (!list[i].is_string()) Fail(source, key + "[" + std::to_string(i) + "]", "must be a string");
+    units.push_back(list[i].get<std::string>());
+  }
+  return units;
+}
+
+// "limits": {"velocity": [5, 5, 3], ...}, checked against the state names.
+LimitValues ReadLimits(const json& root, const std::vector<std::string>& state_names,
+                       const std::string& source) {
+  LimitValues values;
+  if (!root.contains("limits")) return values;
+  const json& limits = root.at("limits");
+  if (!limits.is_object()) Fail(source, "limits", "must be an object of limit groups");
+  for (const auto& [key, list] : limits.items()) {
+    const std::string where = "limits." + key;
+    if (!list.is_array()) Fail(source, where, "must be an array of numbers");
+    std::vector<double> numbers;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      if (!list[i].is_number())
+        Fail(source, where + "[" + std::to_string(i) + "]", "must be a number");
+      numbers.push_back(list[i].get<double>());
+    }
+    values.emplace_back(key, std::move(numbers));
+  }
+  try {
+    static_cast<void>(MakeStateLimits(state_names, values));
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const std::size_t at = what.find("failed: ");
+    throw ModelError(source + ": " + (at == std::string::npos ? what : what.substr(at + 8)));
+  }
+  return values;
+}
+
 std::string Shape(const Eigen::MatrixXd& m) {
   return std::to_string(m.rows()) + "x" + std::to_string(m.cols());
 }
@@ -120,6 +164,9 @@ LinearModel ParseModelJson(const std::string& text, const std::string& source) {
   }
   model.state_names = ReadNames(root, "state_names", static_cast<int>(nx), "x", source);
   model.input_names = ReadNames(root, "input_names", static_cast<int>(model.B.cols()), "u", source);
+  model.state_units = ReadUnits(root, "state_units", static_cast<int>(nx), source);
+  model.input_units = ReadUnits(root, "input_units", static_cast<int>(model.B.cols()), source);
+  model.default_limits = ReadLimits(root, model.state_names, source);
   return model;
 }
 

@@ -15,6 +15,8 @@
 
 #include <Eigen/Core>
 
+#include "mpc/state_limits.h"
+
 namespace hmpc::mpc {
 
 /// A model file or text that does not describe a valid model. what() names the
@@ -33,6 +35,13 @@ struct LinearModel {
   Eigen::MatrixXd B;                     ///< nx×nu.
   Eigen::MatrixXd C;                     ///< 3×nx: position output.
   double Ts = 0.0;                       ///< Sample time of a discrete model [s]; 0 if continuous.
+  /// The units of the states and inputs, for people ("m/s", "rad", "model unit");
+  /// nx and nu entries, "" where the file says nothing.
+  std::vector<std::string> state_units;
+  std::vector<std::string> input_units;
+  /// The envelope the model is valid in (state_limits.h), as the file's "limits"
+  /// gives it; a scenario uses it unless it says otherwise. Empty: none.
+  LimitValues default_limits;
 
   [[nodiscard]] int num_states() const { return static_cast<int>(A.rows()); }
   [[nodiscard]] int num_inputs() const { return static_cast<int>(B.cols()); }
@@ -53,12 +62,14 @@ struct DiscreteModel {
 
 /// Parses a model from JSON text. Keys: "Ac" and "Bc" (continuous) or "Ad", "Bd"
 /// and "Ts" (discrete), exactly one pair; optional "state_names", "input_names"
-/// (default x0.., u0..) and "C" (default [I3 0]); other keys (provenance, notes)
-/// are ignored. Matrices are arrays of rows.
+/// (default x0.., u0..), "state_units", "input_units" (strings, default ""),
+/// "C" (default [I3 0]) and "limits" (an object of state_limits.h groups, e.g.
+/// {"velocity": [5, 5, 3]}); other keys (provenance, notes) are ignored.
+/// Matrices are arrays of rows.
 /// @param source names the text in messages (a file path, or "r50").
 /// @throws ModelError naming source, key and rule for malformed JSON, a missing
 ///         pair, ragged or mis-sized matrices, non-finite entries, fewer than 3
-///         states, or a bad Ts.
+///         states, a bad Ts, or "limits" that MakeStateLimits() rejects.
 [[nodiscard]] LinearModel ParseModelJson(const std::string& text, const std::string& source);
 
 /// Reads and parses a model file. @throws ModelError (also if it cannot be read).

@@ -1,8 +1,9 @@
 name: behind_u_wall
 description: >
   The target sits inside a U-shaped wall whose opening faces away from the start: the vehicle must
-  fly around the whole U and enter from behind. Tests deadlock avoidance (the goal reference
-  alone pulls into the wall) with the guide as reference. Expect: reached, collision-free.
+  fly around the whole U and enter from behind. Tests deadlock avoidance: the goal reference
+  alone pulls into the wall; the default progress reference follows the guide around it.
+  Expect: reached, collision-free.
 model: r50
 sample_time: 1.0
 input:   # model units; see README (suite conventions)
@@ -21,7 +22,6 @@ mpc:
   terminal: cost
   segment_safe: true
   clearance: 1.0
-  reference: guide
   max_steps: 60
 planner:
   algorithm: rrtconnect

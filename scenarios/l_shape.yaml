@@ -20,7 +20,6 @@ mpc:
   terminal: cost
   segment_safe: true
   clearance: 1.0
-  reference: goal
   max_steps: 40
 planner:
   algorithm: rrtconnect

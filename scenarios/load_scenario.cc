@@ -269,6 +269,48 @@ Rule ReadEnum(const RawValue& value, std::optional<Enum> (*parse)(std::string_vi
 }
 
 // ---------------------------------------------------------------------------
+// State limits (mpc/state_limits.h): the model's defaults unless the file or an
+// override says otherwise.
+
+// The model's default values of a group, or empty.
+std::vector<double> ModelDefault(const mpc::LinearModel& model, const std::string& key) {
+  for (const auto& [group, values] : model.default_limits) {
+    if (group == key) return values;
+  }
+  return {};
+}
+
+// Every group from the model's defaults.
+LimitsConfig ModelLimits(const mpc::LinearModel& model) {
+  LimitsConfig limits;
+  for (const mpc::LimitGroup& group : mpc::LimitGroups()) {
+    std::vector<double> values = ModelDefault(model, group.key);
+    const LimitSource source = values.empty() ? LimitSource::kOff : LimitSource::kModel;
+    limits.groups.push_back({group.key, std::move(values), source});
+  }
+  return limits;
+}
+
+// limits.state from the groups. @throws std::invalid_argument as mpc::MakeStateLimits().
+void ResolveLimits(const mpc::LinearModel& model, LimitsConfig* limits) {
+  mpc::LimitValues values;
+  for (const LimitsConfig::Group& group : limits->groups) {
+    if (!group.values.empty()) values.emplace_back(group.key, group.values);
+  }
+  limits->state = mpc::MakeStateLimits(model.state_names, values);
+}
+
+// The rule of mpc::MakeStateLimits()'s message, without the function's prefix.
+std::string LimitRule(const std::invalid_argument& e) {
+  const std::string what = e.what();
+  const std::size_t at = what.find("failed: ");
+  std::string rule = at == std::string::npos ? what : what.substr(at + 8);
+  const std::size_t colon = rule.find(": ");  // "limits.velocity[2]: ..." -> the rule alone
+  if (rule.rfind("limits", 0) == 0 && colon != std::string::npos) rule = rule.substr(colon + 2);
+  return rule;
+}
+
+// ---------------------------------------------------------------------------
 // The keys of the mpc, planner and solver sections: one table drives the file
 // and the command line, so that both apply the same rules.
 
@@ -330,14 +372,30 @@ const std::vector<Setting>& Settings() {
        [](const RawValue& v, Scenario* s) {
          return ReadNonNegative(v, &s->mpc.clearance_m);
        }},
-      {"mpc.reference", "reference", "goal | guide: what the cost pulls toward; default goal",
+      {"mpc.reference", "reference",
+       "progress | goal | guide: what the cost pulls toward (points moving along the guide, "
+       "the goal, the farthest guide vertex in sight); default progress",
        [](const RawValue& v, Scenario* s) {
-         return ReadEnum(v, ParseReference, {Reference::kGoal, Reference::kGuide},
+         return ReadEnum(v, ParseReference,
+                         {Reference::kProgress, Reference::kGoal, Reference::kGuide},
                          &s->mpc.reference);
        }},
       {"mpc.max_steps", "max-steps", "closed-loop steps before giving up, integer >= 1; default 50",
        [](const RawValue& v, Scenario* s) {
          return ReadIntegerAs(v, 1, false, &s->mpc.max_steps);
+       }},
+      {"mpc.path_safe", "path-safe",
+       "true | false: the flown path between samples (the held-input curve) stays outside "
+       "every box and within the limits, certified (avoid only); default true with avoid",
+       [](const RawValue& v, Scenario* s) {
+         const Rule broken = ReadBool(v, &s->mpc.path_safe);
+         if (!broken) s->mpc.path_safe_given = true;
+         return broken;
+       }},
+      {"mpc.path_points", "path-points",
+       "points per sample of the path-safe constraints, integer >= 1; default 6",
+       [](const RawValue& v, Scenario* s) {
+         return ReadIntegerAs(v, 1, false, &s->mpc.path_points);
        }},
       {"planner.algorithm", "planner",
        "rrtconnect | rrtstar | prmstar | bitstar | informedrrtstar; default rrtconnect",
@@ -375,6 +433,24 @@ const std::vector<Setting>& Settings() {
        [](const RawValue& v, Scenario* s) {
          return ReadNonNegative(v, &s->solver.gap);
        }},
+      // Command line only: the file's `limits` is a section (Loader::ReadLimits).
+      {"limits", "limits",
+       "none | model: no state limits at all, or the model's defaults (replacing the file's "
+       "limits section); default: the file's",
+       [](const RawValue& v, Scenario* s) -> Rule {
+         if (!IsPlainScalar(v) || !IsOneOf(v.text, {"none", "model"})) {
+           return "must be none or model (got " + Got(v, true) + ")";
+         }
+         s->limits = ModelLimits(s->model);
+         if (v.text == "none") {
+           for (LimitsConfig::Group& group : s->limits.groups) {
+             group.values.clear();
+             group.source = LimitSource::kOff;
+           }
+         }
+         ResolveLimits(s->model, &s->limits);  // the model's own defaults are valid
+         return std::nullopt;
+       }},
   };
   return kSettings;
 }
@@ -396,6 +472,25 @@ std::string DescribeBox(const geometry::Box& box) {
   return "min " + FormatVector(box.min_W) + ", max " + FormatVector(box.max_W);
 }
 
+// Where |x| <= bound fails for an endpoint given as a state, in words.
+std::optional<std::string> LimitViolation(const Scenario& scenario, const Endpoint& endpoint) {
+  const std::optional<int> i = mpc::FirstViolatedState(scenario.limits.state, endpoint.state);
+  if (!i) return std::nullopt;
+  const std::string& name = scenario.model.state_names[static_cast<std::size_t>(*i)];
+  for (const mpc::LimitGroup& group : mpc::LimitGroups()) {
+    for (std::size_t k = 0; k < group.states.size(); ++k) {
+      if (name != group.states[k]) continue;
+      const double scale = group.to_model_units;
+      return "state[" + std::to_string(*i) + "] ('" + name +
+             "') = " + FormatNumber(endpoint.state[*i] / scale) + " " + group.unit +
+             " is outside limits." + group.key + "[" + std::to_string(k) +
+             "] = " + FormatNumber(scenario.limits.state.bound[*i] / scale) + " " + group.unit +
+             " (|value| must be <= the limit; raise it or write limits: none)";
+    }
+  }
+  return "state[" + std::to_string(*i) + "] ('" + name + "') is outside the state limits";
+}
+
 std::optional<Problem> CheckCrossRules(const Scenario& scenario) {
   if (scenario.mpc.formulation == Formulation::kPaper && scenario.mpc.segment_safe_given &&
       scenario.mpc.segment_safe) {
@@ -403,6 +498,28 @@ std::optional<Problem> CheckCrossRules(const Scenario& scenario) {
                    "is true, but segment_safe applies to formulation avoid only (mpc.formulation "
                    "is paper); set it to false or remove it",
                    {"mpc.segment_safe", "mpc.formulation"}};
+  }
+  if (scenario.mpc.path_safe_given && scenario.mpc.path_safe) {
+    if (scenario.mpc.formulation == Formulation::kPaper) {
+      return Problem{"mpc.path_safe",
+                     "is true, but path_safe applies to formulation avoid only (mpc.formulation "
+                     "is paper: the seed constrains the samples only); set it to false or "
+                     "remove it",
+                     {"mpc.path_safe", "mpc.formulation"}};
+    }
+    if (!scenario.model.is_continuous) {
+      return Problem{"mpc.path_safe",
+                     "is true, but the model is discrete (Ad, Bd): the flown path between "
+                     "samples needs the continuous model (Ac, Bc); set it to false",
+                     {"mpc.path_safe"}};
+    }
+  }
+  const std::pair<const char*, const Endpoint*> limited[] = {{"start", &scenario.start},
+                                                             {"goal", &scenario.goal}};
+  for (const auto& [which, endpoint] : limited) {
+    if (std::optional<std::string> violation = LimitViolation(scenario, *endpoint)) {
+      return Problem{EndpointKey(which, *endpoint), *violation, {"limits"}};
+    }
   }
   const std::pair<const char*, const Endpoint*> endpoints[] = {{"start", &scenario.start},
                                                                {"goal", &scenario.goal}};
@@ -422,12 +539,18 @@ std::optional<Problem> CheckCrossRules(const Scenario& scenario) {
   return std::nullopt;
 }
 
-// The effective segment_safe: avoid-only, true by default.
-void ResolveSegmentSafe(MpcConfig* mpc) {
+// The effective segment_safe and path_safe: avoid-only, true by default
+// (path_safe also needs a continuous model).
+void ResolveSegmentSafe(MpcConfig* mpc, bool continuous_model) {
   if (mpc->formulation == Formulation::kPaper) {
     mpc->segment_safe = false;
   } else if (!mpc->segment_safe_given) {
     mpc->segment_safe = true;
+  }
+  if (mpc->formulation == Formulation::kPaper || !continuous_model) {
+    mpc->path_safe = false;
+  } else if (!mpc->path_safe_given) {
+    mpc->path_safe = true;
   }
 }
 
@@ -509,6 +632,7 @@ class Loader {
   void ReadInput(const Located& where);
   void ReadWorkspace(const Located& where);
   void ReadObstacles(const Located& where);
+  void ReadLimits(const Located& where);
   void ReadSection(const Located& where);
   void CheckPlacement() const;
 
@@ -696,6 +820,19 @@ void Loader::ReadInput(const Located& where) {
                FormatNumber(upper[i]) + ")");
     }
   }
+  // ±30° written as ±0.5236: degrees that look like radians.
+  if (degrees && std::max(lower.cwiseAbs().maxCoeff(), upper.cwiseAbs().maxCoeff()) < 2.0 &&
+      (lower.cwiseAbs().maxCoeff() > 0.0 || upper.cwiseAbs().maxCoeff() > 0.0)) {
+    scenario_.warnings.push_back(Compose(
+        source_, lower_at.line, lower_at.path,
+        "every value of lower_deg and upper_deg is below 2 in magnitude: they look like "
+        "radians, but are read as degrees (a bound of " +
+            FormatNumber(std::max(lower.cwiseAbs().maxCoeff(), upper.cwiseAbs().maxCoeff())) +
+            " deg = " +
+            FormatNumber(std::max(lower.cwiseAbs().maxCoeff(), upper.cwiseAbs().maxCoeff()) * kPi /
+                         180.0) +
+            " model units); write lower/upper for model units"));
+  }
   scenario_.input.given_in = degrees ? InputUnits::kDegrees : InputUnits::kModel;
   // pi/180 first: x * pi would overflow for |x| near the largest double.
   const double scale = degrees ? kPi / 180.0 : 1.0;
@@ -764,6 +901,62 @@ void Loader::ReadObstacles(const Located& where) {
     }
     scenario_.obstacles.push_back(std::move(obstacle));
   }
+}
+
+// `limits: none`, or a map of groups, each a list of positive numbers in the
+// group's unit or `none`; groups not named keep the model's defaults.
+void Loader::ReadLimits(const Located& where) {
+  const RawValue raw = ToRaw(where.node);
+  if (raw.kind == RawValue::Kind::kScalar && IsPlainScalar(raw) && raw.text == "none") {
+    for (LimitsConfig::Group& group : scenario_.limits.groups) {
+      group.values.clear();
+      group.source = LimitSource::kOff;
+    }
+    scenario_.limits.state = mpc::MakeStateLimits(scenario_.model.state_names, {});
+    return;
+  }
+  if (raw.kind != RawValue::Kind::kMap) {
+    Fail(where.line, where.path,
+         "must be none or a map of velocity, attitude_deg, rate_deg_s, flapping_deg (got " +
+             Got(raw, true) + ")");
+  }
+  std::vector<std::string> keys;
+  for (const mpc::LimitGroup& group : mpc::LimitGroups()) keys.emplace_back(group.key);
+  for (const Entry& entry : ReadMap(where, keys)) {
+    const mpc::LimitGroup& group = *mpc::FindLimitGroup(entry.key);
+    LimitsConfig::Group& out =
+        *std::find_if(scenario_.limits.groups.begin(), scenario_.limits.groups.end(),
+                      [&](const LimitsConfig::Group& g) {
+                        return g.key == entry.key;
+                      });
+    const RawValue value = ToRaw(entry.value.node);
+    if (value.kind == RawValue::Kind::kScalar && IsPlainScalar(value) && value.text == "none") {
+      out.values.clear();
+      out.source = LimitSource::kOff;
+      continue;
+    }
+    std::string names;
+    for (const char* state : group.states) names += std::string(names.empty() ? "" : ", ") + state;
+    const Eigen::VectorXd values =
+        ReadVector(entry.value, static_cast<Eigen::Index>(group.states.size()),
+                   " [" + names + "] in " + group.unit + ", or none");
+    for (Eigen::Index k = 0; k < values.size(); ++k) {
+      if (!(values[k] > 0.0)) {
+        Fail(LineOf(entry.value.node[static_cast<std::size_t>(k)], entry.value.line),
+             entry.value.path + "[" + std::to_string(k) + "]",
+             "must be > 0 (a bound on |" + std::string(group.states[static_cast<std::size_t>(k)]) +
+                 "| in " + group.unit + "; got " + FormatNumber(values[k]) + ")");
+      }
+    }
+    out.values.assign(values.data(), values.data() + values.size());
+    out.source = LimitSource::kFile;
+    try {
+      ResolveLimits(scenario_.model, &scenario_.limits);
+    } catch (const std::invalid_argument& e) {
+      Fail(entry.value.line, entry.value.path, LimitRule(e));
+    }
+  }
+  ResolveLimits(scenario_.model, &scenario_.limits);
 }
 
 // Reads an mpc, planner or solver map (or mpc.weights) by the Settings() table.
@@ -889,7 +1082,7 @@ Scenario Loader::Load(const std::string& text) {
   scenario_.file = source_;
   const std::vector<Entry> entries =
       ReadMap(root, {"name", "description", "model", "sample_time", "start", "goal", "input",
-                     "workspace", "obstacles", "mpc", "planner", "solver"});
+                     "workspace", "obstacles", "limits", "mpc", "planner", "solver"});
   for (const std::string& key : kRequired) Require(entries, root, key);
 
   const Located& name = *Find(entries, "name");
@@ -903,6 +1096,8 @@ Scenario Loader::Load(const std::string& text) {
     scenario_.description.erase(end == std::string::npos ? 0 : end + 1);
   }
   ReadModel(*Find(entries, "model"));
+  scenario_.limits = ModelLimits(scenario_.model);
+  ResolveLimits(scenario_.model, &scenario_.limits);  // checked when the model was parsed
 
   const Located& sample_time = *Find(entries, "sample_time");
   Check(sample_time, ReadPositive(ToRaw(sample_time.node), &scenario_.sample_time_s));
@@ -919,6 +1114,7 @@ Scenario Loader::Load(const std::string& text) {
   ReadInput(*Find(entries, "input"));
   ReadWorkspace(*Find(entries, "workspace"));
   if (const Located* obstacles = Find(entries, "obstacles")) ReadObstacles(*obstacles);
+  if (const Located* limits = Find(entries, "limits")) ReadLimits(*limits);
   for (const char* section : {"mpc", "planner", "solver"}) {
     if (const Located* at = Find(entries, section)) ReadSection(*at);
   }
@@ -927,7 +1123,7 @@ Scenario Loader::Load(const std::string& text) {
   if (const std::optional<Problem> problem = CheckCrossRules(scenario_)) {
     Fail(scenario_.lines.at(problem->key), problem->key, problem->rule);
   }
-  ResolveSegmentSafe(&scenario_.mpc);
+  ResolveSegmentSafe(&scenario_.mpc, scenario_.model.is_continuous);
   return std::move(scenario_);
 }
 
@@ -1027,7 +1223,7 @@ void ApplyOverrides(Scenario* scenario,
     throw ScenarioError(option.empty() ? result.file : "", 0, option,
                         problem->key + where + ": " + problem->rule);
   }
-  ResolveSegmentSafe(&result.mpc);
+  ResolveSegmentSafe(&result.mpc, result.model.is_continuous);
   *scenario = std::move(result);
 }
 
@@ -1075,6 +1271,14 @@ std::string ToJson(const Scenario& scenario, int indent) {
                                    {"min", vector(obstacle.box.min_W)},
                                    {"max", vector(obstacle.box.max_W)}});
   }
+  ordered_json& limits = config["limits"];
+  limits = ordered_json::object();
+  ordered_json sources = ordered_json::object();
+  for (const LimitsConfig::Group& group : scenario.limits.groups) {
+    limits[group.key] = group.values.empty() ? ordered_json(nullptr) : ordered_json(group.values);
+    sources[group.key] = ToString(group.source);
+  }
+  limits["source"] = std::move(sources);
   const MpcConfig& mpc = scenario.mpc;
   config["mpc"] = {{"formulation", ToString(mpc.formulation)},
                    {"horizon", mpc.horizon},
@@ -1086,6 +1290,8 @@ std::string ToJson(const Scenario& scenario, int indent) {
                      {"aux", mpc.weights.aux},
                      {"terminal", mpc.weights.terminal}}},
                    {"segment_safe", mpc.segment_safe},
+                   {"path_safe", mpc.path_safe},
+                   {"path_points", mpc.path_points},
                    {"clearance", mpc.clearance_m},
                    {"reference", ToString(mpc.reference)},
                    {"max_steps", mpc.max_steps}};

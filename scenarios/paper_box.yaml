@@ -20,6 +20,10 @@ input:
 workspace:
   min: [-200, -200, -200]
   max: [300, 300, 300]
+# The seed limits the inputs only: its plan pitches and rolls through hundreds of degrees, far
+# outside the hover linearization (README, "Flyable plans"); paper_box_flyable.yaml is the same
+# query within the model's limits.
+limits: none
 obstacles:
   - name: box
     min: [40, 40, 40]

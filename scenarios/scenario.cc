@@ -39,6 +39,8 @@ std::string_view ToString(Reference value) {
       return "goal";
     case Reference::kGuide:
       return "guide";
+    case Reference::kProgress:
+      return "progress";
   }
   return "?";
 }
@@ -93,6 +95,18 @@ std::string_view ToString(InputUnits value) {
   return "?";
 }
 
+std::string_view ToString(LimitSource value) {
+  switch (value) {
+    case LimitSource::kModel:
+      return "model";
+    case LimitSource::kFile:
+      return "file";
+    case LimitSource::kOff:
+      return "none";
+  }
+  return "?";
+}
+
 std::ostream& operator<<(std::ostream& out, Formulation value) {
   return out << ToString(value);
 }
@@ -114,6 +128,9 @@ std::ostream& operator<<(std::ostream& out, PointForm value) {
 std::ostream& operator<<(std::ostream& out, InputUnits value) {
   return out << ToString(value);
 }
+std::ostream& operator<<(std::ostream& out, LimitSource value) {
+  return out << ToString(value);
+}
 
 std::optional<Formulation> ParseFormulation(std::string_view text) {
   static constexpr Formulation kValues[] = {Formulation::kPaper, Formulation::kAvoid};
@@ -126,7 +143,8 @@ std::optional<Terminal> ParseTerminal(std::string_view text) {
 }
 
 std::optional<Reference> ParseReference(std::string_view text) {
-  static constexpr Reference kValues[] = {Reference::kGoal, Reference::kGuide};
+  static constexpr Reference kValues[] = {Reference::kGoal, Reference::kGuide,
+                                          Reference::kProgress};
   return ParseBySpelling(text, kValues);
 }
 

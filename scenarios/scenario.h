@@ -23,6 +23,7 @@
 
 #include "geometry/box.h"
 #include "mpc/model.h"
+#include "mpc/state_limits.h"
 
 namespace hmpc::scenarios {
 
@@ -38,12 +39,13 @@ enum class Terminal {
   kCost,      ///< (x_N - x_goal)' P (x_N - x_goal) in the cost (default).
 };
 
-/// mpc.reference: the x_f the stage cost pulls toward (DESIGN.md, formulation conventions).
-/// The project's default is kGoal: it is the seed's cost, and the only choice
-/// that makes the reported objective comparable with an independent solver.
+/// mpc.reference: what each stage cost pulls toward (DESIGN.md, formulation
+/// conventions). A terminal equality pins x_N = x_goal whichever it is.
 enum class Reference {
-  kGoal,   ///< x_f = the goal state at every step (default).
-  kGuide,  ///< x_f = the guide path's sample while the target is far (avoids deadlock).
+  kGoal,      ///< x_f = the goal state at every stage: the seed's J, which `hmpc export` writes.
+  kGuide,     ///< x_f = a hover state at the farthest guide vertex in sight.
+  kProgress,  ///< x_f,k = points moving along the guide ahead of the vehicle at the pace the
+              ///< model can fly, with the guide's velocity, ending at the goal (default).
 };
 
 /// planner.algorithm: the OMPL planner of the guide path.
@@ -69,6 +71,13 @@ enum class InputUnits {
   kDegrees,  ///< `lower_deg` / `upper_deg`, converted to radians.
 };
 
+/// Where a group of limits came from.
+enum class LimitSource {
+  kModel,  ///< The model's default (its file's "limits").
+  kFile,   ///< The scenario's `limits` section (or an override).
+  kOff,    ///< Turned off: `limits: none`, or the group written as `none`.
+};
+
 /// The file spelling of each value ("paper", "equality", "guide+shift", ...).
 [[nodiscard]] std::string_view ToString(Formulation value);
 [[nodiscard]] std::string_view ToString(Terminal value);
@@ -77,6 +86,7 @@ enum class InputUnits {
 [[nodiscard]] std::string_view ToString(WarmStart value);
 [[nodiscard]] std::string_view ToString(PointForm value);
 [[nodiscard]] std::string_view ToString(InputUnits value);
+[[nodiscard]] std::string_view ToString(LimitSource value);
 
 std::ostream& operator<<(std::ostream& out, Formulation value);
 std::ostream& operator<<(std::ostream& out, Terminal value);
@@ -85,6 +95,7 @@ std::ostream& operator<<(std::ostream& out, PlannerAlgorithm value);
 std::ostream& operator<<(std::ostream& out, WarmStart value);
 std::ostream& operator<<(std::ostream& out, PointForm value);
 std::ostream& operator<<(std::ostream& out, InputUnits value);
+std::ostream& operator<<(std::ostream& out, LimitSource value);
 
 /// The value whose ToString() is `text` exactly (case-sensitive), or std::nullopt.
 [[nodiscard]] std::optional<Formulation> ParseFormulation(std::string_view text);
@@ -115,8 +126,28 @@ struct MpcConfig {
   bool segment_safe = true;
   bool segment_safe_given = false;  ///< true iff the file or an override set segment_safe.
   double clearance_m = 0.0;         ///< Every box is inflated by this on every side [m]; >= 0.
-  Reference reference = Reference::kGoal;
+  Reference reference = Reference::kProgress;
   int max_steps = 50;  ///< Closed-loop steps before the query gives up; >= 1.
+  /// The flown path between samples (the held-input curve of the continuous
+  /// model) stays outside every box, and the limits hold along it. Effective
+  /// value: false with kPaper or a discrete model; otherwise the given value,
+  /// else true.
+  bool path_safe = true;
+  bool path_safe_given = false;  ///< true iff the file or an override set path_safe.
+  int path_points = 6;           ///< Points per sample q of the path constraints; >= 1.
+};
+
+/// The `limits` section (mpc/state_limits.h), resolved against the model.
+struct LimitsConfig {
+  /// One per group of mpc::LimitGroups(), in that order: the values in the
+  /// group's unit (empty: no limit) and their source.
+  struct Group {
+    std::string key;
+    std::vector<double> values;
+    LimitSource source = LimitSource::kOff;
+  };
+  std::vector<Group> groups;
+  ::hmpc::mpc::StateLimits state;  ///< The limits in model units (nx entries; +inf: none).
 };
 
 /// The `planner:` section.
@@ -176,9 +207,14 @@ struct Scenario {
   geometry::Box workspace;  ///< Bounds on position; valid (min < max).
   std::vector<Obstacle> obstacles;
 
+  LimitsConfig limits;  ///< Start and goal states lie within them.
   MpcConfig mpc;
   PlannerConfig planner;
   SolverConfig solver;
+
+  /// Things that are allowed but probably not meant, each located like an
+  /// error ("FILE:LINE: key: why"); the CLI prints them.
+  std::vector<std::string> warnings;
 
   /// 1-based line of every key path that the file gave ("mpc.horizon",
   /// "obstacles[1].max"), for messages about the file after loading.

@@ -1,9 +1,8 @@
 name: u_shape
 description: >
   The seed's third obstacle shape: a U of three boxes open toward the start, the target behind its
-  base. The pull of the cost leads into the U; the vehicle must go around an arm or over it, and
-  with the goal as reference the horizon-8 plan finds that way itself (behind_u_wall is where it
-  does not). Expect: reached, collision-free.
+  base. The pull of the goal leads into the U; the vehicle must go around an arm or over it, as
+  the guide does. Expect: reached, collision-free.
 model: r50
 sample_time: 1.0
 input:   # model units; see README (suite conventions)
@@ -22,7 +21,6 @@ mpc:
   terminal: cost
   segment_safe: true
   clearance: 1.0
-  reference: goal
   max_steps: 40
 planner:
   algorithm: rrtconnect

@@ -15,10 +15,12 @@ endfunction()
 
 add_library(hmpc_test_utilities STATIC
   test_utilities/brute_force_miqp.cc
+  test_utilities/flown_replay.cc
   test_utilities/random_miqp.cc)
 add_library(hmpc::test_utilities ALIAS hmpc_test_utilities)
 target_include_directories(hmpc_test_utilities PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(hmpc_test_utilities PUBLIC Eigen3::Eigen PRIVATE hmpc::mpc_qp hmpc::warnings)
+target_link_libraries(hmpc_test_utilities PUBLIC Eigen3::Eigen hmpc::geometry_types
+                      PRIVATE hmpc::mpc_qp hmpc::warnings)
 
 hmpc_add_test(mpc/model_test.cc hmpc::mpc nlohmann_json::nlohmann_json GTest::gmock_main)
 hmpc_add_test(mpc/miqp_test.cc hmpc::mpc GTest::gmock_main)

@@ -114,8 +114,13 @@ int RunCompare(const CompareOptions& options) {
   const auto world = MakeWorld(scenario);
   const planning::GuidePath guide = PlanGuide(scenario, world);
   std::vector<StrategyRun> runs;
-  for (const mpc::WarmStartStrategy strategy : strategies) {
-    runs.push_back({strategy, RunLoop(scenario, world, guide, strategy)});
+  try {
+    for (const mpc::WarmStartStrategy strategy : strategies) {
+      runs.push_back({strategy, RunLoop(scenario, world, guide, strategy)});
+    }
+  } catch (const scenarios::ScenarioError& e) {  // the path margins need more than the file gives
+    std::cerr << "hmpc compare: " << e.what() << "\n";
+    return kExitBadInput;
   }
   const std::string disagreement = FindDisagreement(runs);
 

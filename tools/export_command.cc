@@ -2,8 +2,9 @@
 // MIQP of one MPC step as QPS (free MPS with QUADOBJ, binaries between MARKER
 // INTORG/INTEND lines; mpc/miqp/qps.h), so that Gurobi, CPLEX, SCIP or HiGHS
 // can solve the same problem that `hmpc plan` solves at that step. The spec is
-// the one `hmpc plan` uses (tools/pipeline.h MakeSpec()); step 0 starts from the
-// scenario's start state; step k > 0 from the state the closed loop of `hmpc
+// the one `hmpc plan` uses (tools/pipeline.h MakeSpec(), mpc::StepSpec()), with
+// the cost's reference the loop would have there; step 0 starts from the
+// scenario's start state, step k > 0 from the state the closed loop of `hmpc
 // plan` reaches after k steps (OMPL is seeded, so the run is reproducible).
 
 #include <iostream>
@@ -29,18 +30,19 @@ struct ExportOptions {
   ScenarioOverrideOptions overrides;
 };
 
-// The state at `step`: the scenario's start for step 0; else the closed loop of
-// `hmpc plan` (same guide, warm start and solver settings) run for `step` steps.
-// Returns false (after printing why) if the loop stops earlier.
-bool StateAtStep(const scenarios::Scenario& scenario, int step, Eigen::VectorXd* x) {
+// The states x_0..x_step of the closed loop of `hmpc plan` (same guide, warm
+// start and solver settings): the start alone for step 0. Returns false (after
+// printing why) if the loop stops earlier.
+bool StatesUpToStep(const scenarios::Scenario& scenario,
+                    const std::shared_ptr<const geometry::CollisionWorld>& world,
+                    const planning::GuidePath& guide, int step,
+                    std::vector<Eigen::VectorXd>* states) {
   if (step == 0) {
-    *x = scenario.start.state;
+    *states = {scenario.start.state};
     return true;
   }
   scenarios::Scenario upto = scenario;
   upto.mpc.max_steps = step;
-  const std::shared_ptr<const geometry::CollisionWorld> world = MakeWorld(upto);
-  const planning::GuidePath guide = PlanGuide(upto, world);
   const LoopOutcome outcome = RunLoop(upto, world, guide, ToStrategy(upto.solver.warm_start));
   if (static_cast<int>(outcome.loop.states.size()) <= step) {
     std::cerr << "hmpc export: --step " << step << ": the closed loop stopped after "
@@ -48,7 +50,7 @@ bool StateAtStep(const scenarios::Scenario& scenario, int step, Eigen::VectorXd*
               << "), so step " << step << " has no state\n";
     return false;
   }
-  *x = outcome.loop.states[static_cast<std::size_t>(step)];
+  states->assign(outcome.loop.states.begin(), outcome.loop.states.begin() + step + 1);
   return true;
 }
 
@@ -65,22 +67,36 @@ int Export(const ExportOptions& options) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;
   }
-  if (scenario.mpc.reference != scenarios::Reference::kGoal) {
-    std::cerr << "hmpc export " << options.file
-              << ": mpc.reference guide needs the guide path's reference point; export writes the "
-                 "cost toward the goal only (use --reference goal)\n";
+  mpc::HybridMpcSpec spec;
+  try {
+    spec = MakeSpec(scenario);  // first: it rejects what the path margins cannot take
+  } catch (const scenarios::ScenarioError& e) {
+    std::cerr << "hmpc export: " << e.what() << "\n";
     return kExitBadInput;
   }
-  Eigen::VectorXd x;
-  if (!StateAtStep(scenario, options.step, &x)) return kExitFailed;
-  mpc::HybridMpcSpec spec = MakeSpec(scenario);
-  if (spec.formulation == mpc::Formulation::kPaper) {
-    // As the closed loop does at every step: the exact reachable hull from x.
-    spec.state_bounds = mpc::ReachableStateBounds(spec.model, x, spec.u_lower, spec.u_upper,
-                                                  spec.horizon, spec.workspace);
-    spec.enforce_state_bounds = false;
+  const mpc::ClosedLoopSettings settings =
+      MakeLoopSettings(scenario, ToStrategy(scenario.solver.warm_start));
+  if (mpc::StepHorizon(spec, settings, options.step) < 1) {
+    std::cerr << "hmpc export: --step " << options.step << ": the terminal equality's arrival "
+              << "step " << spec.horizon << " has passed, so step " << options.step
+              << " has no MIQP\n";
+    return kExitBadInput;
   }
-  const mpc::HybridMpcProblem problem = mpc::BuildHybridMpcProblem(spec, x);
+  const std::shared_ptr<const geometry::CollisionWorld> world = MakeWorld(scenario);
+  const planning::GuidePath guide = PlanGuide(scenario, world);
+  std::vector<Eigen::VectorXd> states;
+  if (!StatesUpToStep(scenario, world, guide, options.step, &states)) return kExitFailed;
+  // The guide's samples as the closed loop takes them at every step up to this
+  // one (its progress along the guide is the loop's), for the cost's reference.
+  const mpc::GuideSampler sampler =
+      MakeGuideSampler(UsableGuide(scenario, guide), spec, world, MakeGuidePace(scenario));
+  mpc::GuideSamples samples;
+  for (int k = 0; k <= options.step; ++k) {
+    samples = sampler(states[static_cast<std::size_t>(k)], k, mpc::StepHorizon(spec, settings, k));
+  }
+  const Eigen::VectorXd& x = states.back();
+  const mpc::HybridMpcSpec step_spec = mpc::StepSpec(spec, settings, samples, x, options.step);
+  const mpc::HybridMpcProblem problem = mpc::BuildHybridMpcProblem(step_spec, x);
   try {
     mpc::WriteQpsFile(problem.miqp, options.out,
                       scenario.name + "_step" + std::to_string(options.step));

@@ -23,6 +23,12 @@ model = {
                    "Bc(w, delta_coll) = -122.86 (erratum: printed -122.96), see README.md",
     "state_names": d["state_names"],
     "input_names": d["input_names"],
+    "state_units": ["m", "m", "m", "m/s", "m/s", "rad/s", "rad", "rad", "m/s", "rad/s", "rad/s",
+                    "rad", "rad", "rad"],
+    "input_units": ["model unit"] * 4,
+    "limits": {"velocity": [5, 5, 3], "attitude_deg": [15, 15], "rate_deg_s": [60, 60, 60]},
+    "limits_note": "The envelope of the hover linearization; README.md, 'Flyable plans', has the "
+                   "reasoning. Scenarios use it unless their 'limits' section says otherwise.",
     "Ac": d["Ac"],
     "Bc": d["Bc_corrected"],
     "C": d["C"],

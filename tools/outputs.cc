@@ -33,7 +33,76 @@ json Points(const std::vector<Eigen::Vector3d>& points) {
   return out;
 }
 
+json Names(const std::vector<std::string>& names) {
+  json out = json::array();
+  for (const std::string& name : names) out.push_back(name);
+  return out;
+}
+
 }  // namespace
+
+json MaxFlownJson(const scenarios::Scenario& scenario, const FlownPathCheck& flown) {
+  json out = json::object();
+  const std::vector<std::string>& names = scenario.model.state_names;
+  for (const mpc::LimitGroup& group : mpc::LimitGroups()) {
+    json values = json::array();
+    bool any = false;
+    for (const char* state : group.states) {
+      const auto it = std::find(names.begin(), names.end(), state);
+      if (it == names.end()) {
+        values.push_back(nullptr);
+        continue;
+      }
+      any = true;
+      values.push_back(flown.max_abs_state[it - names.begin()] / group.to_model_units);
+    }
+    out[group.key] = any ? values : json(nullptr);
+  }
+  out["speed"] = flown.max_speed;
+  return out;
+}
+
+std::string FlightSummary(const scenarios::Scenario& scenario, const FlownPathCheck& flown) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(1);
+  const std::vector<std::string>& names = scenario.model.state_names;
+  out << "flight: max speed " << flown.max_speed << " m/s";
+  for (const mpc::LimitGroup& group : mpc::LimitGroups()) {
+    std::string values;
+    for (const char* state : group.states) {
+      const auto it = std::find(names.begin(), names.end(), state);
+      if (it == names.end()) continue;
+      std::ostringstream value;
+      value.setf(std::ios::fixed);
+      value.precision(1);
+      value << (values.empty() ? "" : " ") << state << " "
+            << flown.max_abs_state[it - names.begin()] / group.to_model_units;
+      values += value.str();
+    }
+    if (!values.empty()) out << ", " << group.key << " " << values;
+  }
+  // Against the limits in force, or against the model's envelope when there are none.
+  const mpc::StateLimits envelope = mpc::MakeStateLimits(names, scenario.model.default_limits);
+  if (scenario.limits.state.num_limited() > 0) {
+    out << "; " << flown.limit_violations << " samples exceed the limits";
+  } else {
+    out << "; no state limits";
+    std::vector<std::string> outside;
+    for (Eigen::Index i = 0; i < envelope.bound.size(); ++i) {
+      if (envelope.IsLimited(static_cast<int>(i)) && flown.max_abs_state[i] > envelope.bound[i]) {
+        outside.push_back(names[static_cast<std::size_t>(i)]);
+      }
+    }
+    if (!outside.empty()) {
+      out << " (outside the model's envelope on";
+      for (const std::string& name : outside) out << " " << name;
+      out << ": its linearization does not hold there)";
+    }
+  }
+  if (!flown.available) out << "; the model is discrete: only the samples were checked";
+  return out.str();
+}
 
 json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& guide,
                 const LoopOutcome& outcome, mpc::WarmStartStrategy warm_start) {
@@ -50,7 +119,10 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                      {"length", guide.length_m},
                      {"waypoints", Points(guide.waypoints)}};
   json steps = json::array();
-  for (const mpc::StepReport& step : loop.steps) {
+  const FlownPathCheck& flown = outcome.flown;
+  for (std::size_t i = 0; i < loop.steps.size(); ++i) {
+    const mpc::StepReport& step = loop.steps[i];
+    const bool flew = i < flown.step_depth.size();
     steps.push_back({{"k", step.k},
                      {"state", Vector(step.state)},
                      {"input", Vector(step.input)},
@@ -62,9 +134,12 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                      {"qp_solves", step.info.qp_solves},
                      {"qp_iterations", step.info.qp_iterations},
                      {"solve_time_ms", 1e3 * step.info.solve_time_s},
+                     {"setup_ms", 1e3 * step.setup_time_s},
                      {"warm_start", std::string(mpc::ToString(warm_start))},
                      {"incumbent_from_warm_start", step.incumbent_from_warm_start},
-                     {"predicted_positions", Points(step.predicted_positions)}});
+                     {"predicted_positions", Points(step.predicted_positions)},
+                     {"path_depth", flew ? json(flown.step_depth[i]) : json(nullptr)},
+                     {"limit_violations", flew ? Names(flown.step_violations[i]) : json::array()}});
   }
   result["steps"] = std::move(steps);
   json trajectory = json::array();
@@ -79,21 +154,36 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                             {"segment_collisions", check.segment_collisions},
                             {"outside_workspace_samples", check.outside_workspace_samples},
                             {"min_clearance", Number(check.min_clearance)},
-                            {"min_segment_clearance", Number(check.min_segment_clearance)}};
+                            {"min_segment_clearance", Number(check.min_segment_clearance)},
+                            {"flown_path_checked", flown.available},
+                            {"path_collisions", flown.path_collisions},
+                            {"path_outside_workspace", flown.path_outside_workspace},
+                            {"min_path_clearance", Number(flown.min_path_clearance)},
+                            {"limit_violations", flown.limit_violations},
+                            {"max_flown", MaxFlownJson(scenario, flown)}};
   result["totals"] = {{"steps", loop.steps.size()},
                       {"nodes", loop.total_nodes},
                       {"qp_solves", loop.total_qp_solves},
                       {"qp_iterations", loop.total_qp_iterations},
-                      {"solve_time_ms", 1e3 * loop.total_solve_time_s}};
+                      {"solve_time_ms", 1e3 * loop.total_solve_time_s},
+                      {"setup_ms", 1e3 * loop.total_setup_time_s}};
   return result;
 }
 
 std::string TrajectoryCsv(const scenarios::Scenario& scenario, const LoopOutcome& outcome) {
   std::ostringstream csv;
   csv.precision(10);
-  csv << "t,x,y,z";
-  for (const std::string& name : scenario.model.state_names) csv << ",state_" << name;
-  for (const std::string& name : scenario.model.input_names) csv << ",input_" << name;
+  // Each column names its unit in brackets where the model gives one.
+  const auto unit = [](const std::vector<std::string>& units, std::size_t i) {
+    return i < units.size() && !units[i].empty() ? " [" + units[i] + "]" : std::string();
+  };
+  csv << "t [s],x [m],y [m],z [m]";
+  for (std::size_t i = 0; i < scenario.model.state_names.size(); ++i) {
+    csv << ",state_" << scenario.model.state_names[i] << unit(scenario.model.state_units, i);
+  }
+  for (std::size_t i = 0; i < scenario.model.input_names.size(); ++i) {
+    csv << ",input_" << scenario.model.input_names[i] << unit(scenario.model.input_units, i);
+  }
   csv << "\n";
   const std::vector<Eigen::VectorXd>& states = outcome.loop.states;
   for (std::size_t k = 0; k < states.size(); ++k) {
@@ -117,7 +207,9 @@ PlotData MakePlotData(const scenarios::Scenario& scenario, const planning::Guide
   std::ostringstream title;
   title << scenario.name << ": " << mpc::ToString(outcome.loop.status) << " in "
         << outcome.loop.steps.size() << " steps, "
-        << (outcome.check.IsCollisionFree() ? "collision-free" : "COLLISIONS");
+        << (outcome.check.IsCollisionFree() && outcome.flown.path_collisions == 0 ? "collision-free"
+                                                                                  : "COLLISIONS")
+        << (outcome.flown.limit_violations == 0 ? "" : ", LIMITS EXCEEDED");
   data.title = title.str();
   for (const scenarios::Obstacle& obstacle : scenario.obstacles) {
     data.obstacles.push_back(obstacle.box);

@@ -24,6 +24,18 @@ namespace hmpc::tools {
                                         const LoopOutcome& outcome,
                                         mpc::WarmStartStrategy warm_start);
 
+/// The largest flown value of every limit group's states, in the group's units
+/// ({"velocity": [u, v, w], "attitude_deg": [θ, φ], ..., "speed": m/s}; null
+/// for a state the model does not have).
+[[nodiscard]] nlohmann::json MaxFlownJson(const scenarios::Scenario& scenario,
+                                          const FlownPathCheck& flown);
+
+/// One line on the flight: the maxima of MaxFlownJson() and how many samples
+/// exceed the limits, or, without limits, which states leave the model's own
+/// envelope (its default limits).
+[[nodiscard]] std::string FlightSummary(const scenarios::Scenario& scenario,
+                                        const FlownPathCheck& flown);
+
 /// One row per executed state: t, x, y, z, every state by name, then the input
 /// applied from that state on (empty in the last row).
 [[nodiscard]] std::string TrajectoryCsv(const scenarios::Scenario& scenario,

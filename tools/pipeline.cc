@@ -1,15 +1,24 @@
 #include "tools/pipeline.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <iterator>
 #include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "geometry/contract.h"
+#include "geometry/curve_check.h"
+#include "mpc/flown_path.h"
 #include "mpc/mld/obstacle_encoding.h"
 #include "planning/guide_path_planner.h"
 #include "planning/resample.h"
+#include "scenarios/load_scenario.h"
 
 namespace hmpc::tools {
 namespace {
@@ -19,6 +28,12 @@ namespace {
 // penetration of the true boxes in the independent check.
 constexpr double kSolverMargin_m = 1e-4;
 
+// How closely the flown path's clearance and maxima are certified.
+constexpr double kClearanceTolerance_m = 1e-3;
+constexpr double kMaximumTolerance = 1e-7;  // relative to 1 + |x|
+// A limit counts as exceeded beyond the QP's row tolerance, 1e-6 (1 + L).
+constexpr double kLimitTolerance = 1e-6;
+
 // The scenario's obstacles, each grown by `inflation_m` on every side.
 std::vector<geometry::Box> Obstacles(const scenarios::Scenario& scenario, double inflation_m) {
   std::vector<geometry::Box> boxes;
@@ -27,6 +42,96 @@ std::vector<geometry::Box> Obstacles(const scenarios::Scenario& scenario, double
     boxes.push_back(obstacle.box.Inflated(inflation_m));
   }
   return boxes;
+}
+
+// The states of one sample at the times the curve check asks for (the ends and
+// midpoints of halved pieces): each from the latest earlier state by the
+// transition over the gap, which takes few distinct values, so that few
+// matrix exponentials are computed. Times are kept as ticks of Ts / 2^40,
+// exact for the check's dyadic pieces.
+class SampleStates {
+ public:
+  SampleStates(const mpc::SampleFlow& flow, const Eigen::VectorXd& x, const Eigen::VectorXd& u)
+      : flow_(flow), u_(u) {
+    states_.emplace(0, x);
+  }
+
+  const Eigen::VectorXd& At(double t) {
+    const auto tick = static_cast<long long>(std::llround(t / flow_.Ts() * kTicks));
+    const auto found = states_.find(tick);
+    if (found != states_.end()) return found->second;
+    const auto before = std::prev(states_.upper_bound(tick));
+    const long long gap = tick - before->first;
+    auto step = steps_.find(gap);
+    if (step == steps_.end()) {
+      Eigen::MatrixXd Phi, Gamma;
+      flow_.Transition(flow_.Ts() * static_cast<double>(gap) / kTicks, &Phi, &Gamma);
+      step = steps_.emplace(gap, std::make_pair(std::move(Phi), std::move(Gamma))).first;
+    }
+    Eigen::VectorXd x = step->second.first * before->second + step->second.second * u_;
+    return states_.emplace(tick, std::move(x)).first->second;
+  }
+
+ private:
+  static constexpr double kTicks = 1099511627776.0;  // 2^40
+  const mpc::SampleFlow& flow_;
+  const Eigen::VectorXd& u_;
+  std::map<long long, Eigen::VectorXd> states_;
+  std::map<long long, std::pair<Eigen::MatrixXd, Eigen::MatrixXd>> steps_;
+};
+
+// A ScenarioError about `key` of the scenario's file (its line if the file gave it).
+scenarios::ScenarioError KeyError(const scenarios::Scenario& scenario, const std::string& key,
+                                  const std::string& rule) {
+  const auto line = scenario.lines.find(key);
+  return scenarios::ScenarioError(scenario.file, line == scenario.lines.end() ? 0 : line->second,
+                                  key, rule);
+}
+
+// The rule of an invalid_argument, without the function's prefix.
+std::string Rule(const std::invalid_argument& e) {
+  const std::string what = e.what();
+  const std::size_t at = what.find("failed: ");
+  return at == std::string::npos ? what : what.substr(at + 8);
+}
+
+// path_safe: the maps of the points of a sample and their margins (flown_path.h).
+void AddPathConstraints(const scenarios::Scenario& scenario, mpc::HybridMpcSpec* spec) {
+  const mpc::SampleFlow flow(scenario.model.A, scenario.model.B, scenario.sample_time_s);
+  const int q = scenario.mpc.path_points;
+  spec->path_safe = true;
+  spec->path = flow.PointMaps(q);
+  const std::array<int, 3> positions = mpc::PositionStates(spec->model.C);
+  try {
+    spec->path_margins = mpc::ComputePathMargins(
+        flow, q, spec->u_lower, spec->u_upper, spec->limits, positions, scenario.model.state_names);
+    spec->first_path_margins =
+        mpc::ComputePathMargins(flow, q, spec->u_lower, spec->u_upper, spec->limits, positions,
+                                scenario.model.state_names, &scenario.start.state);
+  } catch (const std::invalid_argument& e) {
+    throw KeyError(scenario, "mpc.path_safe",
+                   Rule(e) +
+                       "; or set mpc.path_safe: false (the flown path is then only "
+                       "verified, not constrained)");
+  }
+  // A margin that reaches its limit leaves nothing to plan with.
+  for (const mpc::PathMargins* margins : {&spec->path_margins, &spec->first_path_margins}) {
+    for (int i = 0; i < spec->limits.bound.size(); ++i) {
+      if (!spec->limits.IsLimited(i) || margins->state[i] < spec->limits.bound[i]) continue;
+      const std::string& name = scenario.model.state_names[static_cast<std::size_t>(i)];
+      for (const mpc::LimitGroup& group : mpc::LimitGroups()) {
+        const auto it = std::find(group.states.begin(), group.states.end(), name);
+        if (it == group.states.end()) continue;
+        std::ostringstream rule;
+        rule << "between two of the " << q << " path points of a sample, '" << name
+             << "' may swing by up to " << margins->state[i] / group.to_model_units << " "
+             << group.unit << ", as much as its limit of "
+             << spec->limits.bound[i] / group.to_model_units << " " << group.unit
+             << ": raise mpc.path_points (or the limit)";
+        throw KeyError(scenario, "limits." + std::string(group.key), rule.str());
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -67,6 +172,7 @@ mpc::HybridMpcSpec MakeSpec(const scenarios::Scenario& scenario) {
   spec.weights.delta = scenario.mpc.weights.delta;
   spec.weights.aux = scenario.mpc.weights.aux;
   spec.weights.terminal = scenario.mpc.weights.terminal;
+  spec.limits = scenario.limits.state;
   if (scenario.mpc.formulation == scenarios::Formulation::kPaper) {
     spec.formulation = mpc::Formulation::kPaper;
     spec.segment_safe = false;
@@ -78,6 +184,7 @@ mpc::HybridMpcSpec MakeSpec(const scenarios::Scenario& scenario) {
     spec.formulation = mpc::Formulation::kAvoid;
     spec.segment_safe = scenario.mpc.segment_safe;
   }
+  if (scenario.mpc.path_safe) AddPathConstraints(scenario, &spec);
   return spec;
 }
 
@@ -87,7 +194,7 @@ mpc::ClosedLoopSettings MakeLoopSettings(const scenarios::Scenario& scenario,
   settings.max_steps = scenario.mpc.max_steps;
   settings.goal_tolerance_m = scenario.goal_tolerance_m;
   settings.warm_start = warm_start;
-  settings.reference_from_guide = scenario.mpc.reference == scenarios::Reference::kGuide;
+  settings.reference = MakeGuidePace(scenario).reference;
   settings.bnb.max_nodes = static_cast<int>(
       std::min<std::int64_t>(scenario.solver.node_limit, std::numeric_limits<int>::max()));
   settings.bnb.time_limit_s = scenario.solver.time_limit_s;
@@ -154,14 +261,51 @@ double NominalStepLength(const mpc::DiscreteModel& model, const Eigen::VectorXd&
   return std::max(0.0, reach_m) / horizon;
 }
 
+GuidePace MakeGuidePace(const scenarios::Scenario& scenario) {
+  GuidePace pace;
+  switch (scenario.mpc.reference) {
+    case scenarios::Reference::kGoal:
+      pace.reference = mpc::CostReference::kGoal;
+      break;
+    case scenarios::Reference::kGuide:
+      pace.reference = mpc::CostReference::kGuideVertex;
+      break;
+    case scenarios::Reference::kProgress:
+      pace.reference = mpc::CostReference::kGuideProgress;
+      break;
+  }
+  if (!scenario.model.is_continuous) return pace;
+  // ṗ = C Ac x: the velocity states are those that C Ac selects (u, v, w for the R-50).
+  const Eigen::MatrixXd rates = scenario.model.C * scenario.model.A;
+  for (int axis = 0; axis < 3; ++axis) {
+    int selected = -1;
+    for (Eigen::Index j = 0; j < rates.cols(); ++j) {
+      if (rates(axis, j) == 0.0) continue;
+      if (rates(axis, j) != 1.0 || selected >= 0) {
+        selected = -2;
+        break;
+      }
+      selected = static_cast<int>(j);
+    }
+    if (selected < 0) return GuidePace{{-1, -1, -1}, pace.speed_limit_m_s, pace.reference};
+    pace.velocity_states[static_cast<std::size_t>(axis)] = selected;
+    if (scenario.limits.state.IsLimited(selected)) {
+      pace.speed_limit_m_s[axis] = scenario.limits.state.bound[selected];
+    }
+  }
+  return pace;
+}
+
 mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide, const mpc::HybridMpcSpec& spec,
-                                   std::shared_ptr<const geometry::CollisionWorld> world) {
+                                   std::shared_ptr<const geometry::CollisionWorld> world,
+                                   const GuidePace& pace) {
   HMPC_THROW_UNLESS(world != nullptr, "world must not be null");
   auto path = std::make_shared<const planning::ArcLengthPath>(guide.waypoints);
   auto progress_m = std::make_shared<double>(0.0);
   const bool terminal_cost = spec.terminal == mpc::TerminalKind::kCost;
-  return [path, progress_m, model = spec.model, u_lower = spec.u_lower, u_upper = spec.u_upper,
-          terminal_cost, world](const Eigen::VectorXd& x, int /*k*/, int horizon) {
+  return [path, progress_m, model = spec.model, x_goal = spec.x_goal, u_lower = spec.u_lower,
+          u_upper = spec.u_upper, terminal_cost, world,
+          pace](const Eigen::VectorXd& x, int /*k*/, int horizon) {
     const Eigen::Vector3d p = model.C * x;
     // Progress comes from where the vehicle is, not from k: a vehicle held up
     // by an obstacle keeps its samples, and one that overtakes the clock's
@@ -171,14 +315,41 @@ mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide, const mpc::
     const std::vector<Eigen::Vector3d>& w = path->waypoints();
     const std::size_t segment = static_cast<std::size_t>(here.segment);
     const std::size_t next = std::min<std::size_t>(segment + 1, w.size() - 1);
+    const double length = path->length_m();
+    // The guide's direction at arc length s (zero at its end).
+    const auto direction = [&](double s) -> Eigen::Vector3d {
+      const double ahead = std::min(length, s + 1e-6 * std::max(1.0, length));
+      const Eigen::Vector3d d = path->PointAt(ahead) - path->PointAt(s);
+      return d.norm() > 0.0 ? Eigen::Vector3d(d.normalized()) : Eigen::Vector3d::Zero();
+    };
+    // The fastest the limits allow along d [m/s], +inf without speed limits.
+    const auto top_speed = [&](const Eigen::Vector3d& d) {
+      double v = std::numeric_limits<double>::infinity();
+      for (int a = 0; a < 3; ++a) {
+        if (std::abs(d[a]) > 1e-12) v = std::min(v, pace.speed_limit_m_s[a] / std::abs(d[a]));
+      }
+      return v;
+    };
 
-    double step_m = (path->length_m() - here.s_m) / horizon;
+    // The arc lengths s_0..s_{N+1} of the samples (s_{N+1} gives the last velocity).
+    std::vector<double> s(static_cast<std::size_t>(horizon + 2), here.s_m);
+    double uniform = (length - here.s_m) / horizon;
     if (terminal_cost && next != segment && w[next] != w[segment]) {
-      step_m = std::min(step_m,
-                        NominalStepLength(model, u_lower, u_upper, w[next] - w[segment], horizon));
+      uniform = std::min(uniform,
+                         NominalStepLength(model, u_lower, u_upper, w[next] - w[segment], horizon));
+    }
+    for (int k = 0; k <= horizon; ++k) {
+      double step = uniform;
+      const Eigen::Vector3d d = direction(s[static_cast<std::size_t>(k)]);
+      if (terminal_cost && d.norm() > 0.0 && std::isfinite(top_speed(d))) {
+        step = top_speed(d) * model.Ts;  // the pace the limits allow, not the rest over N
+      }
+      s[static_cast<std::size_t>(k + 1)] = std::min(length, s[static_cast<std::size_t>(k)] + step);
     }
     mpc::GuideSamples samples;
-    samples.positions = path->Sample(here.s_m, step_m, horizon);
+    for (int k = 0; k <= horizon; ++k) {
+      samples.positions.push_back(path->PointAt(s[static_cast<std::size_t>(k)]));
+    }
     samples.positions.front() = p;
     // The farthest vertex in sight: the cost pulls around the obstacles the
     // guide goes around, and the next corner comes into sight before the
@@ -190,8 +361,37 @@ mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide, const mpc::
         break;
       }
     }
+    if (pace.reference == mpc::CostReference::kGuideProgress) {
+      // The goal state, moved to the guide's sample and given the guide's
+      // velocity between this sample and the next.
+      const std::array<int, 3> position = mpc::PositionStates(model.C);
+      for (int k = 0; k <= horizon; ++k) {
+        Eigen::VectorXd r = x_goal;
+        const Eigen::Vector3d at = path->PointAt(s[static_cast<std::size_t>(k)]);
+        const Eigen::Vector3d velocity =
+            (path->PointAt(s[static_cast<std::size_t>(k + 1)]) - at) / model.Ts;
+        for (int a = 0; a < 3; ++a) {
+          r[position[static_cast<std::size_t>(a)]] = at[a];
+          if (pace.velocity_states[0] >= 0) {
+            r[pace.velocity_states[static_cast<std::size_t>(a)]] = velocity[a];
+          }
+        }
+        samples.stage_references.push_back(std::move(r));
+      }
+    }
     return samples;
   };
+}
+
+planning::GuidePath UsableGuide(const scenarios::Scenario& scenario,
+                                const planning::GuidePath& guide) {
+  // Without a guide path to the goal, the straight segment stands in for it:
+  // samples inside a box then have no opinion, so the warm start is partial.
+  planning::GuidePath used = guide;
+  if (!planning::HasSolution(guide.status)) {
+    used.waypoints = {scenario.start.p_W, scenario.goal.p_W};
+  }
+  return used;
 }
 
 LoopOutcome RunLoop(const scenarios::Scenario& scenario,
@@ -200,15 +400,11 @@ LoopOutcome RunLoop(const scenarios::Scenario& scenario,
                     const std::function<void(const mpc::StepReport&)>& on_step) {
   const mpc::HybridMpcSpec spec = MakeSpec(scenario);
   const mpc::ClosedLoopSettings settings = MakeLoopSettings(scenario, warm_start);
-  // Without a guide path to the goal, the straight segment stands in for it:
-  // samples inside a box then have no opinion, so the warm start is partial.
-  planning::GuidePath used = guide;
-  if (!planning::HasSolution(guide.status)) {
-    used.waypoints = {scenario.start.p_W, scenario.goal.p_W};
-  }
   LoopOutcome outcome;
-  outcome.loop = mpc::RunClosedLoop(spec, scenario.start.state, settings,
-                                    MakeGuideSampler(used, spec, world), on_step);
+  outcome.loop = mpc::RunClosedLoop(
+      spec, scenario.start.state, settings,
+      MakeGuideSampler(UsableGuide(scenario, guide), spec, world, MakeGuidePace(scenario)),
+      on_step);
   for (const Eigen::VectorXd& x : outcome.loop.states) {
     outcome.executed.push_back(spec.model.C * x);
   }
@@ -216,7 +412,85 @@ LoopOutcome RunLoop(const scenarios::Scenario& scenario,
   // margin, so min_clearance then says how much of it the trajectory kept.
   const geometry::CollisionWorld raw_world(Obstacles(scenario, 0.0), scenario.workspace);
   outcome.check = raw_world.CheckTrajectory(outcome.executed);
+  outcome.flown = CheckFlownPath(scenario, outcome.loop);
   return outcome;
+}
+
+FlownPathCheck CheckFlownPath(const scenarios::Scenario& scenario,
+                              const mpc::ClosedLoopResult& loop) {
+  FlownPathCheck out;
+  const int nx = scenario.model.num_states();
+  out.max_abs_state = Eigen::VectorXd::Zero(nx);
+  // The states the report covers: those of the limit groups that the model has.
+  std::vector<int> reported;
+  const std::vector<std::string>& names = scenario.model.state_names;
+  for (const mpc::LimitGroup& group : mpc::LimitGroups()) {
+    for (const char* state : group.states) {
+      const auto it = std::find(names.begin(), names.end(), state);
+      if (it != names.end()) reported.push_back(static_cast<int>(it - names.begin()));
+    }
+  }
+  std::array<int, 3> velocity{-1, -1, -1};
+  for (int axis = 0; axis < 3; ++axis) {
+    const auto it = std::find(names.begin(), names.end(), std::string(1, "uvw"[axis]));
+    if (it != names.end())
+      velocity[static_cast<std::size_t>(axis)] = static_cast<int>(it - names.begin());
+  }
+  const bool has_velocity = velocity[0] >= 0 && velocity[1] >= 0 && velocity[2] >= 0;
+  const auto speed = [&](const Eigen::VectorXd& x) {
+    if (!has_velocity) return 0.0;
+    return std::sqrt(x[velocity[0]] * x[velocity[0]] + x[velocity[1]] * x[velocity[1]] +
+                     x[velocity[2]] * x[velocity[2]]);
+  };
+  for (const Eigen::VectorXd& x : loop.states) {
+    for (const int s : reported)
+      out.max_abs_state[s] = std::max(out.max_abs_state[s], std::abs(x[s]));
+    out.max_speed = std::max(out.max_speed, speed(x));
+  }
+  if (!scenario.model.is_continuous) return out;
+  out.available = true;
+  const mpc::SampleFlow flow(scenario.model.A, scenario.model.B, scenario.sample_time_s);
+  const std::array<int, 3> positions = mpc::PositionStates(scenario.model.C);
+  const std::vector<geometry::Box> boxes = Obstacles(scenario, 0.0);
+  const mpc::StateLimits& limits = scenario.limits.state;
+  for (std::size_t k = 0; k + 1 < loop.states.size() && k < loop.steps.size(); ++k) {
+    const Eigen::VectorXd& x = loop.states[k];
+    const Eigen::VectorXd& u = loop.steps[k].input;
+    SampleStates states(flow, x, u);
+    geometry::Curve curve;
+    curve.duration_s = scenario.sample_time_s;
+    curve.position = [&](double t) -> Eigen::Vector3d {
+      return scenario.model.C * states.At(t);
+    };
+    curve.acceleration_bound = [&](double t, double width) -> Eigen::Vector3d {
+      const Eigen::VectorXd bound = flow.SecondDerivativeBound(states.At(t), u, width);
+      return Eigen::Vector3d(bound[positions[0]], bound[positions[1]], bound[positions[2]]);
+    };
+    const geometry::CurveCheck check =
+        geometry::CheckCurve(curve, boxes, scenario.workspace, geometry::kDefaultContactTolerance,
+                             kClearanceTolerance_m);
+    out.min_path_clearance = std::min(out.min_path_clearance, check.min_signed_distance);
+    out.path_collisions += check.collides ? 1 : 0;
+    out.path_outside_workspace += check.leaves_workspace ? 1 : 0;
+    out.step_depth.push_back(std::max(0.0, -check.min_signed_distance));
+    std::vector<std::string> violated;
+    for (const int s : reported) {
+      const double scale = limits.IsLimited(s) ? limits.bound[s] : std::abs(x[s]);
+      const mpc::SampleMaximum maximum =
+          mpc::MaximumOverSample(flow, x, u, s, kMaximumTolerance * (1.0 + scale));
+      out.max_abs_state[s] = std::max(out.max_abs_state[s], maximum.value);
+      if (limits.IsLimited(s) &&
+          maximum.value > limits.bound[s] + kLimitTolerance * (1.0 + limits.bound[s])) {
+        violated.push_back(names[static_cast<std::size_t>(s)]);
+      }
+    }
+    out.limit_violations += violated.empty() ? 0 : 1;
+    out.step_violations.push_back(std::move(violated));
+    for (int i = 1; i < 64 && has_velocity; ++i) {
+      out.max_speed = std::max(out.max_speed, speed(states.At(scenario.sample_time_s * i / 64)));
+    }
+  }
+  return out;
 }
 
 }  // namespace hmpc::tools

@@ -5,8 +5,11 @@
 /// scenario -> collision world -> OMPL guide path -> closed-loop hybrid MPC ->
 /// independent verification of the executed trajectory.
 
+#include <array>
 #include <functional>
+#include <limits>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -24,7 +27,12 @@ namespace hmpc::tools {
     const scenarios::Scenario& scenario);
 
 /// The MIQP description of every step (model at the scenario's sample time,
-/// inflated boxes, weights, formulation).
+/// inflated boxes, weights, formulation, state limits) and, with path_safe,
+/// the path points and their margins (mpc/flown_path.h; some 40 ms for the
+/// R-50 at q = 6).
+/// @throws scenarios::ScenarioError naming mpc.path_safe or the limits when the
+///         flown path's margins cannot be bounded or reach a limit (more path
+///         points or more limits are needed).
 [[nodiscard]] mpc::HybridMpcSpec MakeSpec(const scenarios::Scenario& scenario);
 
 /// The closed loop's settings from the scenario's mpc and solver sections.
@@ -60,7 +68,23 @@ namespace hmpc::tools {
                                        const Eigen::VectorXd& u_upper,
                                        const Eigen::Vector3d& direction, int horizon);
 
-/// The guide on each MPC step's time grid, and the step's reference point.
+/// How the guide's samples move along the guide, and what the cost pulls toward.
+struct GuidePace {
+  /// The states whose values are the position's rates (the rows of C·Ac select
+  /// them: u, v, w for the R-50); all −1 if C·Ac is not such a selection, and
+  /// the progress reference then gives positions only.
+  std::array<int, 3> velocity_states{-1, -1, -1};
+  /// |ṗ_a| ≤ speed_limit_m_s[a]: the limits of velocity_states; +inf where none.
+  Eigen::Vector3d speed_limit_m_s =
+      Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  mpc::CostReference reference = mpc::CostReference::kGoal;
+};
+
+/// The pace of a scenario: its continuous model's velocity states, their
+/// limits and mpc.reference.
+[[nodiscard]] GuidePace MakeGuidePace(const scenarios::Scenario& scenario);
+
+/// The guide on each MPC step's time grid, and the step's references.
 ///
 /// Progress: the guide is a polyline of arc length L (planning/resample.h). At
 /// every call, s_0 is the arc length of the guide point nearest the vehicle's
@@ -68,36 +92,65 @@ namespace hmpc::tools {
 /// call starts at 0), so progress follows the vehicle, never goes back, and
 /// does not depend on the step index k.
 ///
-/// Samples: p_0 = p, and p_k = guide(s_0 + k·step), k = 1..N (N = the step's
-/// horizon), clamped at the guide's end, with
+/// Samples: p_0 = p, and p_k = guide(s_k), k = 1..N (N = the step's horizon),
+/// clamped at the guide's end, with s_{k+1} = s_k + step_k and
 ///
-///   step = (L − s_0) / N                                   terminal equality,
-///   step = min((L − s_0) / N, NominalStepLength(d, N))     terminal cost,
+///   step_k = (L − s_0) / N                                 terminal equality;
+///   step_k = Ts · v(d_k)                                   terminal cost, with a speed limit;
+///   step_k = min((L − s_0) / N, NominalStepLength(d, N))   terminal cost, without one;
 ///
-/// where d is the direction of the guide segment holding s_0 (at the guide's
-/// end or on a zero-length segment, the first rule). With a terminal equality the plan must end at
-/// the target in N steps, so the rest of the guide is spread over them. With a
-/// terminal cost the samples go no faster than v_nom = NominalStepLength/Ts,
-/// the fastest the model can get along the guide from hover in N steps; a
-/// sample farther than that is where no plan can be at step k. (For the suite's
-/// R-50 and ±1 inputs v_nom·Ts ≥ 399 m per step never binds against guide
-/// steps of at most ~21 m, so the suite's results equal those of
-/// step = (L − s_0)/N, measured with `hmpc compare`; it can bind for slow
-/// models, small input bounds or a short Ts.)
+/// d_k the guide's direction at s_k (d the direction of the segment holding
+/// s_0) and v(d) = min_a L_a / |d_a| the fastest the velocity limits L allow
+/// along d (GuidePace). With a terminal equality the plan must end at the
+/// target in N steps, so the rest of the guide is spread over them. With a
+/// terminal cost the samples move at the pace the limits allow, or without
+/// limits no faster than v_nom = NominalStepLength/Ts, the fastest the model
+/// gets along the guide from hover in N steps (for the R-50 with ±1 inputs
+/// ≥ 399 m per step, so the rest-over-N rule decides).
 ///
-/// Reference (reference: guide): the farthest guide vertex after s_0 in line of
+/// References. kGuideVertex: the farthest guide vertex after s_0 in line of
 /// sight of p (the segment from p to it is free in `world`), else the end of
-/// the segment holding s_0. The goal itself is the reference as soon as it is
-/// in sight.
+/// the segment holding s_0; the goal itself as soon as it is in sight.
+/// kGuideProgress: x_ref,k = the goal state with its position replaced by
+/// guide(s_k) and, when GuidePace has velocity states, its velocity by
+/// (guide(s_{k+1}) − guide(s_k)) / Ts, k = 0..N: points that run ahead of the
+/// vehicle's progress at the pace above and stop at the target (a "carrot" as
+/// in model predictive contouring control).
 ///
-/// The returned callable keeps copies of the guide, spec.model, the input
-/// bounds and `world` (shared), and the progress s_0 as state: one sampler per
-/// closed loop, not thread-safe.
+/// The returned callable keeps copies of the guide, spec.model, the goal, the
+/// input bounds, the pace and `world` (shared), and the progress s_0 as state:
+/// one sampler per closed loop, not thread-safe.
 /// @pre guide.waypoints is not empty (else std::invalid_argument).
 /// @throws std::invalid_argument as planning::ArcLengthPath and NominalStepLength().
 [[nodiscard]] mpc::GuideSampler MakeGuideSampler(
     const planning::GuidePath& guide, const mpc::HybridMpcSpec& spec,
-    std::shared_ptr<const geometry::CollisionWorld> world);
+    std::shared_ptr<const geometry::CollisionWorld> world, const GuidePace& pace = {});
+
+/// The flown path of an executed trajectory: the held-input curve of the
+/// continuous model over every executed sample (mpc/flown_path.h), checked
+/// against the obstacles as given, the workspace and the state limits, each
+/// certified (geometry/curve_check.h, mpc::MaximumOverSample()).
+struct FlownPathCheck {
+  bool available = false;          ///< False for a discrete model: only the samples are known.
+  int path_collisions = 0;         ///< Executed samples whose curve enters a box deeper than τ.
+  int path_outside_workspace = 0;  ///< Executed samples whose curve leaves the workspace by > τ.
+  /// Least signed distance of the curve to the obstacles as given [m] (attained;
+  /// the proven least is within 1 mm of it); +inf without obstacles or samples.
+  double min_path_clearance = std::numeric_limits<double>::infinity();
+  /// Per executed step: how deep its sample's curve enters a box [m] (0 if it
+  /// does not), and the states whose limit its curve exceeds.
+  std::vector<double> step_depth;
+  std::vector<std::vector<std::string>> step_violations;
+  /// Executed samples whose curve exceeds a state limit by more than 1e-6 (1 + L).
+  int limit_violations = 0;
+  /// Per state: the largest |x_s| over the samples and the curves between them
+  /// (attained, within 1e-7 (1 + |x|) of the proven maximum); computed for the
+  /// states of the limit groups (mpc/state_limits.h) the model has, 0 elsewhere.
+  Eigen::VectorXd max_abs_state;
+  /// The largest |(u, v, w)| at the samples and at 64 points per sample [m/s]
+  /// (0 if the model has no states named u, v, w).
+  double max_speed = 0.0;
+};
 
 /// Everything one closed loop produced, checked.
 struct LoopOutcome {
@@ -107,7 +160,27 @@ struct LoopOutcome {
   /// inflated by mpc.clearance) and the workspace, by FCL; min_clearance and
   /// min_segment_clearance are distances to those boxes.
   geometry::TrajectoryCheck check;
+  /// The flown path between the samples, against the same boxes, the workspace
+  /// and the scenario's state limits.
+  FlownPathCheck flown;
+
+  /// No collision at the samples, on the segments or along the flown path, no
+  /// sample or flown point outside the workspace, and no limit exceeded.
+  [[nodiscard]] bool IsSafe() const {
+    return check.IsCollisionFree() && flown.path_collisions == 0 &&
+           flown.path_outside_workspace == 0 && flown.limit_violations == 0;
+  }
 };
+
+/// The guide the closed loop follows: `guide`, or without a path to the goal
+/// the straight segment from the start to the goal (whose samples inside a box
+/// then have no opinion, so the warm start is partial).
+[[nodiscard]] planning::GuidePath UsableGuide(const scenarios::Scenario& scenario,
+                                              const planning::GuidePath& guide);
+
+/// Checks the flown path of `loop` (FlownPathCheck).
+[[nodiscard]] FlownPathCheck CheckFlownPath(const scenarios::Scenario& scenario,
+                                            const mpc::ClosedLoopResult& loop);
 
 /// Runs the closed loop with `warm_start` and checks its trajectory (see
 /// LoopOutcome::check). `world` (MakeWorld(): the inflated boxes) gives the

@@ -52,11 +52,15 @@ void PrintSummary(const scenarios::Scenario& scenario, const planning::GuidePath
       loop.steps.size(), loop.total_nodes, Median(nodes), Max(nodes), loop.total_qp_solves,
       Median(qp_solves), Max(qp_solves), 1e3 * loop.total_solve_time_s, Median(times_ms),
       Max(times_ms));
+  const FlownPathCheck& flown = outcome.flown;
   std::printf(
-      "verification: %d sample collisions, %d segment collisions, %d samples outside the "
-      "workspace, min clearance %.3f m\n",
-      outcome.check.sample_collisions, outcome.check.segment_collisions,
-      outcome.check.outside_workspace_samples, outcome.check.min_clearance);
+      "verification: %d sample, %d segment and %d flown-path collisions, %d samples and %d flown "
+      "samples outside the workspace; least clearance %.3f m at the samples, %.3f m on the "
+      "segments, %.3f m along the flown path\n",
+      outcome.check.sample_collisions, outcome.check.segment_collisions, flown.path_collisions,
+      outcome.check.outside_workspace_samples, flown.path_outside_workspace,
+      outcome.check.min_clearance, outcome.check.min_segment_clearance, flown.min_path_clearance);
+  std::printf("%s\n", FlightSummary(scenario, flown).c_str());
 }
 
 int RunPlan(const PlanOptions& options) {
@@ -67,6 +71,9 @@ int RunPlan(const PlanOptions& options) {
   } catch (const scenarios::ScenarioError& e) {
     std::cerr << "hmpc plan: " << e.what() << "\n";
     return kExitBadInput;
+  }
+  for (const std::string& warning : scenario.warnings) {
+    std::cerr << "hmpc plan: warning: " << warning << "\n";
   }
   for (const std::string* path : {&options.out, &options.csv, &options.svg}) {
     if (path->empty()) continue;
@@ -90,7 +97,13 @@ int RunPlan(const PlanOptions& options) {
                  (C * step.state - p_goal).norm());
   };
   const mpc::WarmStartStrategy strategy = ToStrategy(scenario.solver.warm_start);
-  const LoopOutcome outcome = RunLoop(scenario, world, guide, strategy, on_step);
+  LoopOutcome outcome;
+  try {
+    outcome = RunLoop(scenario, world, guide, strategy, on_step);
+  } catch (const scenarios::ScenarioError& e) {  // the path margins need more than the file gives
+    std::cerr << "hmpc plan: " << e.what() << "\n";
+    return kExitBadInput;
+  }
 
   try {
     if (!options.out.empty()) {
@@ -106,12 +119,15 @@ int RunPlan(const PlanOptions& options) {
     return kExitFailed;
   }
   PrintSummary(scenario, guide, outcome);
-  const bool success =
-      outcome.loop.status == mpc::ClosedLoopStatus::kReached && outcome.check.IsCollisionFree();
-  if (outcome.loop.status == mpc::ClosedLoopStatus::kReached && !outcome.check.IsCollisionFree()) {
-    std::cerr << "hmpc plan: the goal was reached but the trajectory collides\n";
+  const bool reached = outcome.loop.status == mpc::ClosedLoopStatus::kReached;
+  if (reached && !outcome.IsSafe()) {
+    std::cerr << "hmpc plan: the goal was reached, but "
+              << (outcome.flown.limit_violations > 0 && outcome.check.IsCollisionFree() &&
+                          outcome.flown.path_collisions == 0
+                      ? "the flown path exceeds the state limits\n"
+                      : "the trajectory collides or leaves the workspace\n");
   }
-  return success ? kExitOk : kExitFailed;
+  return reached && outcome.IsSafe() ? kExitOk : kExitFailed;
 }
 
 }  // namespace

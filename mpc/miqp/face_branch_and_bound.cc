@@ -33,6 +33,9 @@ FaceBranchAndBound::FaceBranchAndBound(int max_variables, int max_constraints, i
   decided_.reserve(static_cast<size_t>(max_binaries));
   hint_face_.reserve(static_cast<size_t>(max_binaries));
   incumbent_faces_.reserve(static_cast<size_t>(max_binaries));
+  named_rows_.reserve(static_cast<size_t>(max_constraints));
+  row_has_binary_.reserve(static_cast<size_t>(max_constraints));
+  base_rows_.reserve(static_cast<size_t>(max_constraints));
   face_upper_.resize(max_rows);
   incumbent_x_.resize(max_variables);
   w_.resize(max_variables);
@@ -160,23 +163,32 @@ BnbStatus FaceBranchAndBound::Solve(const HybridMpcProblem& problem, const Binar
   }
 
   // Encoding rows are the ones the groups name; count the other rows and the face rows.
+  // A face whose binary cannot be 1 never enters a relaxation: no rows.
+  const auto can_hold = [&](const DisjunctionFace& face) {
+    return !face.impossible && face.binary >= 0 && face.binary < n &&
+           miqp.x_upper[face.binary] >= 0.5;
+  };
   int num_face_rows = 0;
   for (const DisjunctionGroup& group : problem.groups) {
     for (const DisjunctionFace& face : group.faces) {
       for (const HalfSpaceRow& half : face.half_spaces) {
-        HMPC_THROW_UNLESS(half.g.size() == n, "a face half-space has " +
-                                                  std::to_string(half.g.size()) +
-                                                  " coefficients; expected " + std::to_string(n));
-        if (half.g.cwiseAbs().maxCoeff() > 0.0) ++num_face_rows;
+        HMPC_THROW_UNLESS(half.g.size() <= n,
+                          "a face half-space has " + std::to_string(half.g.size()) +
+                              " coefficients; expected at most " + std::to_string(n));
+        if (can_hold(face) && half.g.cwiseAbs().maxCoeff() > 0.0) ++num_face_rows;
       }
     }
   }
-  int num_base_rows = 0;
-  for (int r = 0; r < m; ++r) {
-    bool has_binary = false;
-    for (const int i : miqp.binary_indices) has_binary = has_binary || miqp.A(r, i) != 0.0;
-    if (!has_binary) ++num_base_rows;
+  // The rows with a binary, found column by column (A is column-major).
+  row_has_binary_.assign(static_cast<size_t>(m), false);
+  for (const int i : miqp.binary_indices) {
+    const auto column = miqp.A.col(i);
+    for (int r = 0; r < m; ++r) {
+      if (column[r] != 0.0) row_has_binary_[static_cast<size_t>(r)] = true;
+    }
   }
+  int num_base_rows = 0;
+  for (int r = 0; r < m; ++r) num_base_rows += row_has_binary_[static_cast<size_t>(r)] ? 0 : 1;
   num_base_rows_ = num_base_rows;
   const int nc = static_cast<int>(continuous_.size());
   const int rows = num_base_rows + num_face_rows;
@@ -198,28 +210,36 @@ BnbStatus FaceBranchAndBound::Solve(const HybridMpcProblem& problem, const Binar
     qp_.x_lower[a] = miqp.x_lower[i];
     qp_.x_upper[a] = miqp.x_upper[i];
   }
-  int row = 0;
-  for (int r = 0; r < m; ++r) {
-    bool has_binary = false;
-    for (const int i : miqp.binary_indices) has_binary = has_binary || miqp.A(r, i) != 0.0;
-    if (has_binary) {
-      bool named = false;
-      for (const DisjunctionGroup& group : problem.groups) {
-        named = named || group.at_least_one_row == r;
-        for (const DisjunctionFace& face : group.faces) {
-          named = named || std::find(face.big_m_rows.begin(), face.big_m_rows.end(), r) !=
-                               face.big_m_rows.end();
-        }
+  // The rows that the groups name (their encoding), to check the rows with binaries.
+  named_rows_.assign(static_cast<size_t>(m), false);
+  for (const DisjunctionGroup& group : problem.groups) {
+    if (group.at_least_one_row >= 0 && group.at_least_one_row < m) {
+      named_rows_[static_cast<size_t>(group.at_least_one_row)] = true;
+    }
+    for (const DisjunctionFace& face : group.faces) {
+      for (const int r : face.big_m_rows) {
+        if (r >= 0 && r < m) named_rows_[static_cast<size_t>(r)] = true;
       }
-      HMPC_THROW_UNLESS(named, "Miqp row " + std::to_string(r) +
-                                   " involves a binary but encodes no face of a group");
+    }
+  }
+  base_rows_.clear();
+  for (int r = 0; r < m; ++r) {
+    if (row_has_binary_[static_cast<size_t>(r)]) {
+      HMPC_THROW_UNLESS(
+          named_rows_[static_cast<size_t>(r)],
+          "Miqp row " + std::to_string(r) + " involves a binary but encodes no face of a group");
       continue;
     }
-    for (int a = 0; a < nc; ++a) qp_.A(row, a) = miqp.A(r, continuous_[static_cast<size_t>(a)]);
-    qp_.lower[row] = miqp.lower[r];
-    qp_.upper[row] = miqp.upper[r];
-    ++row;
+    qp_.lower[static_cast<Eigen::Index>(base_rows_.size())] = miqp.lower[r];
+    qp_.upper[static_cast<Eigen::Index>(base_rows_.size())] = miqp.upper[r];
+    base_rows_.push_back(r);
   }
+  for (int a = 0; a < nc; ++a) {  // column by column, as A is stored
+    const auto from = miqp.A.col(continuous_[static_cast<size_t>(a)]);
+    auto to = qp_.A.col(a);
+    for (int k = 0; k < num_base_rows; ++k) to[k] = from[base_rows_[static_cast<size_t>(k)]];
+  }
+  int row = num_base_rows;
   faces_.assign(static_cast<size_t>(kFaces * num_groups), FaceRows{});
   const double tolerance = settings_.qp.primal_tolerance;
   for (int g = 0; g < num_groups; ++g) {
@@ -231,21 +251,24 @@ BnbStatus FaceBranchAndBound::Solve(const HybridMpcProblem& problem, const Binar
       HMPC_THROW_UNLESS(face.binary >= 0 && face.binary < n,
                         "group " + std::to_string(g) + " face " + std::to_string(f) +
                             " has binary index " + std::to_string(face.binary));
-      out.possible = !face.impossible && miqp.x_upper[face.binary] >= 0.5;
+      out.possible = can_hold(face);
       out.forced = miqp.x_lower[face.binary] > 0.5;
       for (const HalfSpaceRow& half : face.half_spaces) {
+        if (!can_hold(face)) break;
         if (!(half.g.cwiseAbs().maxCoeff() > 0.0)) {  // a constant row (p_0)
           out.possible = out.possible && half.h >= -tolerance;
           continue;
         }
         double least = 0.0;  // min of g·x over the variable bounds (interval test)
         for (const int i : miqp.binary_indices) {
+          if (i >= half.g.size()) break;  // increasing: the rest lie beyond g
           HMPC_THROW_UNLESS(half.g[i] == 0.0, "a half-space of group " + std::to_string(g) +
                                                   " face " + std::to_string(f) +
                                                   " involves binary variable " + std::to_string(i));
         }
         for (int a = 0; a < nc; ++a) {
-          const double coefficient = half.g[continuous_[static_cast<size_t>(a)]];
+          const int i = continuous_[static_cast<size_t>(a)];
+          const double coefficient = i < half.g.size() ? half.g[i] : 0.0;
           qp_.A(row, a) = coefficient;
           if (coefficient != 0.0) {
             least += coefficient * (coefficient > 0.0 ? qp_.x_lower[a] : qp_.x_upper[a]);

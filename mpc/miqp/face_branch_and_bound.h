@@ -120,7 +120,10 @@ class FaceBranchAndBound {
   Eigen::VectorXd face_upper_;    // h of every face row, by qp_ row
   Eigen::VectorXd incumbent_x_;   // over the continuous variables
   std::vector<int> incumbent_faces_;
-  Eigen::VectorXd w_;  // scratch over all Miqp variables
+  std::vector<bool> named_rows_;      // per Miqp row: one of the groups' encoding rows
+  std::vector<bool> row_has_binary_;  // per Miqp row
+  std::vector<int> base_rows_;        // the Miqp rows without a binary, in order
+  Eigen::VectorXd w_;                 // scratch over all Miqp variables
   Eigen::VectorXd hw_;
   int num_base_rows_ = 0;
 };

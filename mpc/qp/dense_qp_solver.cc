@@ -88,7 +88,10 @@ struct DenseQpSolver::Workspace {
         act_sign(max_n, 0),
         act_eq(max_n, 0),
         state(max_n + max_m, 0),
-        implied(max_n + max_m, 0) {}
+        implied(max_n + max_m, 0) {
+    run_start.reserve(static_cast<std::size_t>(max_m));
+    run_length.reserve(static_cast<std::size_t>(max_m));
+  }
 
   int cap_n;
   int cap_m;
@@ -113,6 +116,40 @@ struct DenseQpSolver::Workspace {
   // the working set, which can make it independent again.
   std::vector<signed char> implied;  // 0, or the implied side (+1 lower, −1 upper)
   int num_implied = 0;
+  // Runs [start, start + length) of consecutive rows with a finite side: the rows whose
+  // A x the solve needs. A row with both sides infinite can neither be violated nor
+  // enter the working set (a branch and bound keeps its undecided rows that way), so
+  // its entry of Ax is left as it is.
+  std::vector<int> run_start, run_length;
+  int num_live_rows = 0;
+
+  void FindLiveRows(const DenseQp& qp) {
+    run_start.clear();
+    run_length.clear();
+    num_live_rows = 0;
+    for (int i = 0; i < m; ++i) {
+      if (!(std::isfinite(qp.lower[i]) || std::isfinite(qp.upper[i]))) continue;
+      ++num_live_rows;
+      if (!run_start.empty() && run_start.back() + run_length.back() == i) {
+        ++run_length.back();
+      } else {
+        run_start.push_back(i);
+        run_length.push_back(1);
+      }
+    }
+  }
+
+  // Ax = A x on the live rows.
+  void ComputeAx(const DenseQp& qp) {
+    if (num_live_rows == m) {
+      if (m > 0) Ax.head(m).noalias() = qp.A * x.head(n);
+      return;
+    }
+    for (std::size_t k = 0; k < run_start.size(); ++k) {
+      Ax.segment(run_start[k], run_length[k]).noalias() =
+          qp.A.middleRows(run_start[k], run_length[k]) * x.head(n);
+    }
+  }
 
   int n = 0;  // Size of the problem being solved.
   int m = 0;
@@ -402,7 +439,7 @@ struct DenseQpSolver::Workspace {
     Lm.transpose().triangularView<Eigen::Upper>().solveInPlace(d.head(n));
     x.head(n) += d.head(n);
     tmp.head(n).noalias() = qp.H * x.head(n);
-    if (m > 0) Ax.head(m).noalias() = qp.A * x.head(n);
+    ComputeAx(qp);
   }
 
   // The Farkas certificate (y, z) as written into the result, whose nonzero entries are
@@ -552,6 +589,7 @@ QpStatus DenseQpSolver::Solve(const DenseQp& qp, const WorkingSet& warm_start,
     ws.factored_m = m;
   }
   info.factorization_reused = same_h;
+  ws.FindLiveRows(qp);
   const MatrixMap Lm = ws.MatL();
   ws.v0.head(n) = qp.f;
   Lm.triangularView<Eigen::Lower>().solveInPlace(ws.v0.head(n));
@@ -697,7 +735,7 @@ QpStatus DenseQpSolver::Solve(const DenseQp& qp, const WorkingSet& warm_start,
       int p = -1;
       int p_sign = 0;
       double p_violation = tolerance;
-      if (m > 0) ws.Ax.head(m).noalias() = qp.A * ws.x.head(n);
+      ws.ComputeAx(qp);
       for (int id = 0; id < num_ids; ++id) {
         if (ws.state[id] != 0 || ws.implied[id]) continue;
         const double value = id < m ? ws.Ax(id) : ws.x(id - m);

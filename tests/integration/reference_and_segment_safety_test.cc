@@ -13,6 +13,7 @@
 #include <cmath>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -124,7 +125,8 @@ TEST(ReferenceTest, GoalReferenceStepObjectiveIsDesignJTowardTheGoal) {
   for (const mpc::StepReport& step : outcome.loop.steps) {
     SCOPED_TRACE(testing::Message() << "step " << step.k);
     ASSERT_TRUE(std::isfinite(step.objective));
-    const mpc::HybridMpcProblem problem = mpc::BuildHybridMpcProblem(spec, step.state);
+    const mpc::HybridMpcProblem problem = mpc::BuildHybridMpcProblem(
+        mpc::StepSpec(spec, settings, mpc::GuideSamples{}, step.state, step.k), step.state);
     mpc::FaceBranchAndBound solver(problem.miqp.num_variables(), problem.miqp.num_constraints(),
                                    problem.miqp.num_binaries(), settings.bnb);
     mpc::BnbResult result;
@@ -153,9 +155,15 @@ TEST(ReferenceTest, GoalReferenceStepObjectiveIsDesignJTowardTheGoal) {
 // straight through. With segment_safe true both ends of every segment share one
 // face, so the executed polyline is outside the box.
 TEST(SegmentSafetyTest, SamplesOnlyConstraintsLetASegmentCutTheBoxAndVerificationReportsIt) {
+  // As the seed flies: no state limits (so that a sample can be 60 m from the
+  // next), the cost toward the goal, no flown-path constraints.
+  const std::vector<std::pair<std::string, std::string>> seed_like = {
+      {"limits", "none"}, {"reference", "goal"}, {"path-safe", "false"}};
   scenarios::Scenario samples_only = LoadSuiteFile("box");
+  scenarios::ApplyOverrides(&samples_only, seed_like);
   scenarios::ApplyOverride(&samples_only, "segment-safe", "false");
   scenarios::Scenario segment_safe = LoadSuiteFile("box");
+  scenarios::ApplyOverrides(&segment_safe, seed_like);
   scenarios::ApplyOverride(&segment_safe, "segment-safe", "true");
   const auto world = MakeWorld(samples_only);
   const planning::GuidePath guide = PlanGuide(samples_only, world);

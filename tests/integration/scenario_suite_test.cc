@@ -9,10 +9,12 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <gtest/gtest.h>
 
 #include "geometry/path_checks.h"
 #include "scenarios/load_scenario.h"
+#include "tests/test_utilities/flown_replay.h"
 #include "tools/pipeline.h"
 
 namespace hmpc::tools {
@@ -20,6 +22,26 @@ namespace {
 
 // Step optima of two strategies must agree to this, relative to max(1, |J|).
 constexpr double kObjectiveTolerance = 1e-6;
+// Two closed loops are at the same state while they agree to this, relative to
+// 1 + ‖x‖∞. Each step's optimum is proven to the QP's tolerances, so two loops
+// may part by that much where the cost is flat in some direction of the inputs
+// (the velocity limits of flyable plans make such steps common); from there on
+// they solve different problems, whose optima need not agree.
+constexpr double kSameStateTolerance = 1e-6;
+
+bool SameState(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() <=
+         kSameStateTolerance * (1.0 + std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()));
+}
+
+// The executed inputs of a loop, one per executed step.
+std::vector<Eigen::VectorXd> Inputs(const LoopOutcome& outcome) {
+  std::vector<Eigen::VectorXd> inputs;
+  for (std::size_t k = 0; k + 1 < outcome.loop.states.size(); ++k) {
+    inputs.push_back(outcome.loop.steps[k].input);
+  }
+  return inputs;
+}
 
 // What each scenario must end in when it is not "reached" (the README explains each).
 const std::map<std::string, mpc::ClosedLoopStatus> kExpectedStatus = {
@@ -66,6 +88,8 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
   for (const scenarios::Obstacle& obstacle : scenario.obstacles) {
     boxes.push_back(obstacle.box.Inflated(scenario.mpc.clearance_m));
   }
+  std::vector<geometry::Box> given;
+  for (const scenarios::Obstacle& obstacle : scenario.obstacles) given.push_back(obstacle.box);
   for (const LoopOutcome* outcome : {&cold, &warm}) {
     EXPECT_TRUE(outcome->check.IsCollisionFree())
         << outcome->check.sample_collisions << " sample and " << outcome->check.segment_collisions
@@ -73,14 +97,46 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
     if (scenario.mpc.formulation == scenarios::Formulation::kAvoid) {
       EXPECT_TRUE(geometry::IsPathCollisionFree(outcome->executed, boxes));
     }
+    // The flown path between the samples, by hmpc's certified check and by an
+    // independent replay of the continuous model at 200 points per sample.
+    const FlownPathCheck& flown = outcome->flown;
+    ASSERT_TRUE(flown.available);
+    const test::FlownReplay replay = test::ReplayFlownPath(
+        scenario.model.A, scenario.model.B, scenario.model.C, scenario.sample_time_s,
+        outcome->loop.states, Inputs(*outcome), given);
+    EXPECT_LT(replay.max_end_error, 1e-6);  // the replay meets every next reported state
+    if (!given.empty() && !outcome->loop.steps.empty() && outcome->loop.states.size() > 1) {
+      // hmpc's least clearance is attained on the curve and proven within 1 mm of
+      // the true least; the replay's lies at or above the true least, by at most
+      // what the curve moves between two of its points (speed × Ts / 200).
+      EXPECT_LE(flown.min_path_clearance, replay.min_signed_distance + 1e-3);
+      EXPECT_GE(flown.min_path_clearance,
+                replay.min_signed_distance - flown.max_speed * scenario.sample_time_s / 200);
+    }
+    if (scenario.mpc.path_safe) {
+      EXPECT_EQ(flown.path_collisions, 0);
+      EXPECT_EQ(flown.path_outside_workspace, 0);
+      EXPECT_EQ(replay.penetrating_samples, 0);
+    }
+    EXPECT_EQ(flown.limit_violations, 0);
+    for (int i = 0; i < scenario.model.num_states(); ++i) {
+      if (!scenario.limits.state.IsLimited(i)) continue;
+      const double limit = scenario.limits.state.bound[i];
+      EXPECT_LE(replay.max_abs_state[i], limit * (1.0 + 1e-6))
+          << "state " << scenario.model.state_names[static_cast<std::size_t>(i)];
+      EXPECT_GE(flown.max_abs_state[i], replay.max_abs_state[i] - 1e-7 * (1.0 + limit));
+    }
   }
 
-  ASSERT_EQ(warm.loop.steps.size(), cold.loop.steps.size());
+  // Each step's optimum agrees while the two loops are at the same state.
   int feasible_hints = 0;
-  for (std::size_t k = 0; k < cold.loop.steps.size(); ++k) {
+  int compared_steps = 0;
+  for (std::size_t k = 0; k < std::min(cold.loop.steps.size(), warm.loop.steps.size()); ++k) {
     SCOPED_TRACE(testing::Message() << "step " << k);
     const mpc::StepReport& c = cold.loop.steps[k];
     const mpc::StepReport& w = warm.loop.steps[k];
+    if (!SameState(c.state, w.state)) break;
+    ++compared_steps;
     EXPECT_EQ(c.status, w.status);
     if (std::isfinite(c.objective)) {
       EXPECT_NEAR(w.objective, c.objective,
@@ -96,11 +152,11 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
   // cold solve is not counted) is always feasible, keeps the optimum and, as any
   // feasible hint here, adds no nodes.
   const LoopOutcome oracle = RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kOptimal);
-  ASSERT_EQ(oracle.loop.steps.size(), cold.loop.steps.size());
-  for (std::size_t k = 0; k < cold.loop.steps.size(); ++k) {
+  for (std::size_t k = 0; k < std::min(cold.loop.steps.size(), oracle.loop.steps.size()); ++k) {
     SCOPED_TRACE(testing::Message() << "optimal hint, step " << k);
     const mpc::StepReport& c = cold.loop.steps[k];
     const mpc::StepReport& o = oracle.loop.steps[k];
+    if (!SameState(c.state, o.state)) break;
     EXPECT_EQ(c.status, o.status);
     if (!std::isfinite(c.objective)) continue;
     EXPECT_TRUE(o.info.hint_feasible);
@@ -108,6 +164,9 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
                 kObjectiveTolerance * std::max(1.0, std::abs(c.objective)));
     EXPECT_LE(o.info.nodes_explored, c.info.nodes_explored);
   }
+  // The loops part at most near the end, where the cost is flattest.
+  EXPECT_GE(2 * compared_steps, static_cast<int>(cold.loop.steps.size()));
+  RecordProperty("compared_steps", std::to_string(compared_steps));
   RecordProperty("feasible_hint_steps", std::to_string(feasible_hints));
   RecordProperty("cold_nodes", std::to_string(cold.loop.total_nodes));
   RecordProperty("warm_nodes", std::to_string(warm.loop.total_nodes));

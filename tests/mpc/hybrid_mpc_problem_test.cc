@@ -371,7 +371,7 @@ TEST(HybridMpcProblemTest, AvoidRowsAgreeWithDirectChecks) {
             const Eigen::Vector3d p = x[ends[e]].head<3>();
             const double violation = faces[f].g.dot(p) - faces[f].h;
             // The half-space over w is the face at that point.
-            EXPECT_NEAR(face.half_spaces[e].g.dot(w) - face.half_spaces[e].h, violation, 1e-8);
+            EXPECT_NEAR(face.half_spaces[e].Value(w) - face.half_spaces[e].h, violation, 1e-8);
             if (ends[e] == 0) {
               EXPECT_EQ(face.impossible, violation > 0);
               continue;

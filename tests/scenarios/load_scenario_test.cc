@@ -170,8 +170,11 @@ TEST(LoadScenarioTest, AppliesTheDefaultsOfTheFormat) {
   EXPECT_TRUE(dut.mpc.segment_safe);
   EXPECT_FALSE(dut.mpc.segment_safe_given);
   EXPECT_EQ(dut.mpc.clearance_m, 0.0);
-  EXPECT_EQ(dut.mpc.reference, Reference::kGoal);
+  EXPECT_EQ(dut.mpc.reference, Reference::kProgress);
   EXPECT_EQ(dut.mpc.max_steps, 50);
+  EXPECT_TRUE(dut.mpc.path_safe);
+  EXPECT_FALSE(dut.mpc.path_safe_given);
+  EXPECT_EQ(dut.mpc.path_points, 6);
   EXPECT_EQ(dut.planner.algorithm, PlannerAlgorithm::kRrtConnect);
   EXPECT_EQ(dut.planner.time_limit_s, 1.0);
   EXPECT_EQ(dut.planner.seed, 1u);
@@ -342,10 +345,11 @@ TEST(LoadScenarioTest, RejectsAStrayFlowEntryInsteadOfHanging) {
 TEST(LoadScenarioTest, RejectsUnknownKeysAtEveryLevel) {
   EXPECT_EQ(ErrorOf(kValid + "horizon: 4\n"),
             "test.yaml:18: horizon: unknown key; expected one of name, description, model, "
-            "sample_time, start, goal, input, workspace, obstacles, mpc, planner, solver");
+            "sample_time, start, goal, input, workspace, obstacles, limits, mpc, planner, solver");
   EXPECT_EQ(ErrorOf(kValid + "mpc:\n  horizn: 4\n"),
             "test.yaml:19: mpc.horizn: unknown key; expected one of formulation, horizon, "
-            "terminal, weights, segment_safe, clearance, reference, max_steps");
+            "terminal, weights, segment_safe, clearance, reference, max_steps, path_safe, "
+            "path_points");
   EXPECT_EQ(ErrorOf(kValid + "mpc:\n  weights: {state: 1, inputs: 2}\n"),
             "test.yaml:19: mpc.weights.inputs: unknown key; expected one of state, input, delta, "
             "aux, terminal");
@@ -517,7 +521,8 @@ TEST(LoadScenarioTest, RejectsEnumValuesListingTheChoices) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"mpc: {formulation: pwa}", "mpc.formulation: must be one of paper, avoid (got \"pwa\")"},
       {"mpc: {terminal: soft}", "mpc.terminal: must be one of equality, cost (got \"soft\")"},
-      {"mpc: {reference: path}", "mpc.reference: must be one of goal, guide (got \"path\")"},
+      {"mpc: {reference: path}",
+       "mpc.reference: must be one of progress, goal, guide (got \"path\")"},
       {"planner: {algorithm: RRTConnect}",
        "planner.algorithm: must be one of rrtconnect, rrtstar, prmstar, bitstar, "
        "informedrrtstar (got \"RRTConnect\")"},
@@ -858,7 +863,7 @@ TEST(ApplyOverridesTest, EveryOverridableKeyIsAKeyOfTheFile) {
     yaml += indent + key.key.substr(dot + 1) + ": [bad]\n";
     EXPECT_THAT(ErrorOf(kValid + yaml), HasSubstr(": " + key.key + ": must be")) << yaml;
   }
-  EXPECT_EQ(options.size(), 19u);
+  EXPECT_EQ(options.size(), 22u);
 }
 
 // ----------------------------------------------------------------------------
@@ -888,8 +893,14 @@ TEST(ToJsonTest, PrintsTheEffectiveSettings) {
   EXPECT_EQ(dut["mpc"]["terminal"], "cost");
   EXPECT_EQ(dut["mpc"]["weights"]["terminal"], 1.0);
   EXPECT_EQ(dut["mpc"]["segment_safe"], true);
-  EXPECT_EQ(dut["mpc"]["reference"], "goal");
+  EXPECT_EQ(dut["mpc"]["reference"], "progress");
   EXPECT_EQ(dut["mpc"]["max_steps"], 50);
+  EXPECT_EQ(dut["mpc"]["path_safe"], true);
+  EXPECT_EQ(dut["mpc"]["path_points"], 6);
+  EXPECT_EQ(dut["limits"]["velocity"], nlohmann::json::parse("[5.0, 5.0, 3.0]"));
+  EXPECT_EQ(dut["limits"]["flapping_deg"], nullptr);
+  EXPECT_EQ(dut["limits"]["source"]["attitude_deg"], "model");
+  EXPECT_EQ(dut["limits"]["source"]["flapping_deg"], "none");
   EXPECT_EQ(dut["planner"]["algorithm"], "rrtconnect");
   EXPECT_EQ(dut["planner"]["seed"], 1);
   EXPECT_EQ(dut["solver"]["warm_start"], "guide");
@@ -912,7 +923,7 @@ TEST(ScenarioEnumsTest, SpellingsRoundTrip) {
   for (const Terminal v : {Terminal::kEquality, Terminal::kCost}) {
     EXPECT_EQ(ParseTerminal(ToString(v)), v);
   }
-  for (const Reference v : {Reference::kGoal, Reference::kGuide}) {
+  for (const Reference v : {Reference::kGoal, Reference::kGuide, Reference::kProgress}) {
     EXPECT_EQ(ParseReference(ToString(v)), v);
   }
   for (const PlannerAlgorithm v :

@@ -49,7 +49,7 @@ TEST(CheckCommandTest, RejectsABadFileWithTheLocatedMessage) {
   EXPECT_EQ(run.exit_status, 2);
   EXPECT_EQ(run.out, "");
   EXPECT_THAT(run.err,
-              HasSubstr(path.string() + ":29: mpc.horizon: must be an integer >= 1 (got 2.5)"));
+              HasSubstr(path.string() + ":33: mpc.horizon: must be an integer >= 1 (got 2.5)"));
   std::filesystem::remove(path);
 }
 

@@ -258,17 +258,21 @@ TEST(MakeGuideSamplerTest, RejectsAnEmptyGuideOrNoWorld) {
 
 // --- Verification against the obstacles as given -------------------------------
 
-// l_shape with mpc.clearance = 2 m (its file says 1 m): the MIQP keeps the
-// vehicle outside the boxes grown by 2 m (+ 0.1 mm of solver margin), and the
-// optimal path rides that grown boundary round the corner. So, measured to the
-// boxes as given, every segment clears them by at least 2 m and the closest
-// one by at most a little more (with the old meaning, distances to the inflated
-// boxes, the closest segment would be at ~0.1 mm). min_clearance and
-// min_segment_clearance are recomputed independently of FCL in closed form.
+// l_shape with mpc.clearance = 2 m (its file says 1 m), flown as the seed
+// would (no state limits, the cost toward the goal, chords only): the MIQP
+// keeps the vehicle outside the boxes grown by 2 m (+ 0.1 mm of solver
+// margin), and the optimal path rides that grown boundary round the corner.
+// So, measured to the boxes as given, every segment clears them by at least
+// 2 m and the closest one by at most a little more (with the old meaning,
+// distances to the inflated boxes, the closest segment would be at ~0.1 mm).
+// min_clearance and min_segment_clearance are recomputed independently of FCL
+// in closed form.
 TEST(RunLoopTest, VerificationMeasuresTheRawBoxes) {
   scenarios::Scenario scenario =
       scenarios::LoadScenario(std::string(HMPC_SOURCE_DIR) + "/scenarios/l_shape.yaml");
-  scenarios::ApplyOverride(&scenario, "clearance", "2.0");
+  scenarios::ApplyOverrides(
+      &scenario,
+      {{"limits", "none"}, {"reference", "goal"}, {"path-safe", "false"}, {"clearance", "2.0"}});
   scenarios::ApplyOverride(&scenario, "time-limit", "1e6");  // node limits decide, not the clock
   const double clearance = scenario.mpc.clearance_m;
   ASSERT_EQ(clearance, 2.0);

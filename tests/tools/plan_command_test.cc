@@ -49,7 +49,8 @@ TEST_F(PlanCommandTest, WritesTheResultCsvAndSvgAndExitsZeroWhenReached) {
                        " --csv " + csv.string() + " --svg " + svg.string());
   ASSERT_EQ(run.exit_status, 0) << run.out << run.err;
   EXPECT_THAT(run.out, HasSubstr("box: reached"));
-  EXPECT_THAT(run.out, HasSubstr("0 sample collisions, 0 segment collisions"));
+  EXPECT_THAT(run.out, HasSubstr("0 sample, 0 segment and 0 flown-path collisions"));
+  EXPECT_THAT(run.out, HasSubstr("0 samples exceed the limits"));
 
   const nlohmann::json result = nlohmann::json::parse(ReadFile(out));
   for (const char* key : {"scenario", "status", "message", "config", "guide", "steps", "trajectory",
@@ -78,7 +79,9 @@ TEST_F(PlanCommandTest, WritesTheResultCsvAndSvgAndExitsZeroWhenReached) {
   EXPECT_EQ(result["config"]["name"], "box");
 
   const std::string csv_text = ReadFile(csv);
-  EXPECT_EQ(csv_text.rfind("t,x,y,z,state_x", 0), 0u);
+  EXPECT_EQ(csv_text.rfind("t [s],x [m],y [m],z [m],state_x [m]", 0), 0u);
+  EXPECT_NE(csv_text.find("state_theta [rad]"), std::string::npos);
+  EXPECT_NE(csv_text.find("input_delta_coll [model unit]"), std::string::npos);
   EXPECT_THAT(ReadFile(svg), HasSubstr("<svg"));
   EXPECT_THAT(ReadFile(svg), HasSubstr("Side view (x-z)"));
 }

@@ -174,7 +174,7 @@ TEST(FaceBranchAndBoundTest, MatchesGenericBranchAndBoundOnR50Instances) {
         ASSERT_GE(f, 0);
         for (const HalfSpaceRow& half :
              problem.groups[g].faces[static_cast<size_t>(f)].half_spaces) {
-          EXPECT_LE(half.g.dot(solved.face.x), half.h + kFeasibilityTolerance);
+          EXPECT_LE(half.Value(solved.face.x), half.h + kFeasibilityTolerance);
         }
       }
     }
