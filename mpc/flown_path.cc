@@ -99,9 +99,9 @@ class CertifiedMaximizer {
         residual = std::max(residual, certificate.residual);
       }
     }
-    HMPC_THROW_UNLESS(residual < 0.5, "the certificate's residual " + Number(residual) +
-                                          " is too large to bound the polytope");
-    norm_bound_ = largest / (1.0 - residual);
+    // A residual near 1 means the QP's regularization, not a row, stopped some
+    // coordinate: the polytope is unbounded there (as far as ε can tell).
+    norm_bound_ = residual < 0.5 ? largest / (1.0 - residual) : kInf;
     if (!(norm_bound_ < kUnbounded)) {
       int worst = 0;
       for (int j = 0; j < n_; ++j) {

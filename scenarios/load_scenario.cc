@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <iomanip>
 #include <limits>
 #include <map>
 #include <optional>
@@ -480,11 +481,16 @@ std::optional<std::string> LimitViolation(const Scenario& scenario, const Endpoi
   for (const mpc::LimitGroup& group : mpc::LimitGroups()) {
     for (std::size_t k = 0; k < group.states.size(); ++k) {
       if (name != group.states[k]) continue;
-      const double scale = group.to_model_units;
-      return "state[" + std::to_string(*i) + "] ('" + name +
-             "') = " + FormatNumber(endpoint.state[*i] / scale) + " " + group.unit +
-             " is outside limits." + group.key + "[" + std::to_string(k) +
-             "] = " + FormatNumber(scenario.limits.state.bound[*i] / scale) + " " + group.unit +
+      // The limit as its group gives it, the state in the same unit to 6 digits.
+      const auto config = std::find_if(scenario.limits.groups.begin(), scenario.limits.groups.end(),
+                                       [&](const LimitsConfig::Group& g) {
+                                         return g.key == group.key;
+                                       });
+      std::ostringstream value;
+      value << std::setprecision(6) << endpoint.state[*i] / group.to_model_units;
+      return "state[" + std::to_string(*i) + "] ('" + name + "') = " + value.str() + " " +
+             group.unit + " is outside limits." + group.key + "[" + std::to_string(k) +
+             "] = " + FormatNumber(config->values[k]) + " " + group.unit +
              " (|value| must be <= the limit; raise it or write limits: none)";
     }
   }
@@ -918,7 +924,7 @@ void Loader::ReadLimits(const Located& where) {
   if (raw.kind != RawValue::Kind::kMap) {
     Fail(where.line, where.path,
          "must be none or a map of velocity, attitude_deg, rate_deg_s, flapping_deg (got " +
-             Got(raw, true) + ")");
+             Got(raw, false) + ")");
   }
   std::vector<std::string> keys;
   for (const mpc::LimitGroup& group : mpc::LimitGroups()) keys.emplace_back(group.key);

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "scenarios/load_scenario.h"
@@ -53,18 +54,40 @@ json Finite(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);
 }
 
-// Empty if every step's objective agrees with the first strategy's; else the first disagreement.
+// Two closed loops are at the same state while they agree to this, relative to
+// 1 + ‖x‖∞. Each optimum is proven to the QP's tolerances, so two loops can part
+// by that much where the cost is flat in some direction of the inputs; from
+// there on their steps are different problems, and their optima are not compared.
+constexpr double kSameStateTolerance = 1e-6;
+
+bool SameState(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return a.size() == b.size() &&
+         (a - b).cwiseAbs().maxCoeff() <=
+             kSameStateTolerance *
+                 (1.0 + std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()));
+}
+
+// The steps of `run` that start where the first strategy's do: the compared ones.
+std::size_t ComparedSteps(const std::vector<StrategyRun>& runs, const StrategyRun& run) {
+  const std::vector<mpc::StepReport>& reference = runs.front().outcome.loop.steps;
+  const std::vector<mpc::StepReport>& steps = run.outcome.loop.steps;
+  std::size_t k = 0;
+  while (k < steps.size() && k < reference.size() &&
+         SameState(steps[k].state, reference[k].state)) {
+    ++k;
+  }
+  return k;
+}
+
+// Empty if every compared step's objective agrees with the first strategy's; else
+// the first disagreement.
 std::string FindDisagreement(const std::vector<StrategyRun>& runs) {
   const std::vector<mpc::StepReport>& reference = runs.front().outcome.loop.steps;
   for (const StrategyRun& run : runs) {
     const std::vector<mpc::StepReport>& steps = run.outcome.loop.steps;
     std::ostringstream message;
-    if (steps.size() != reference.size()) {
-      message << mpc::ToString(run.strategy) << " ran " << steps.size() << " steps, "
-              << mpc::ToString(runs.front().strategy) << " " << reference.size();
-      return message.str();
-    }
-    for (std::size_t k = 0; k < steps.size(); ++k) {
+    const std::size_t compared = ComparedSteps(runs, run);
+    for (std::size_t k = 0; k < compared; ++k) {
       const double a = reference[k].objective;
       const double b = steps[k].objective;
       const bool both_infinite = !std::isfinite(a) && !std::isfinite(b);
@@ -75,6 +98,14 @@ std::string FindDisagreement(const std::vector<StrategyRun>& runs) {
                 << mpc::ToString(runs.front().strategy) << " J = " << a;
         return message.str();
       }
+    }
+    // Loops at the same state through their last step must end alike.
+    if (compared == steps.size() && compared == reference.size() &&
+        run.outcome.loop.status != runs.front().outcome.loop.status) {
+      message << mpc::ToString(run.strategy) << " ended " << mpc::ToString(run.outcome.loop.status)
+              << ", " << mpc::ToString(runs.front().strategy) << " "
+              << mpc::ToString(runs.front().outcome.loop.status);
+      return message.str();
     }
   }
   return "";
@@ -143,13 +174,18 @@ int RunCompare(const CompareOptions& options) {
       qps.push_back(step.info.qp_solves);
       times_ms.push_back(1e3 * step.info.solve_time_s);
       all_optimal = all_optimal && step.status == mpc::BnbStatus::kOptimal;
+      const std::size_t k = steps.size();
+      const FlownPathCheck& flown = run.outcome.flown;
       steps.push_back({{"k", step.k},
                        {"objective", Finite(step.objective)},
                        {"status", std::string(mpc::ToString(step.status))},
                        {"nodes", step.info.nodes_explored},
                        {"qp_solves", step.info.qp_solves},
                        {"solve_time_ms", 1e3 * step.info.solve_time_s},
-                       {"hint_feasible", step.info.hint_feasible}});
+                       {"setup_ms", 1e3 * step.setup_time_s},
+                       {"hint_feasible", step.info.hint_feasible},
+                       {"path_depth",
+                        k < flown.step_depth.size() ? json(flown.step_depth[k]) : json(nullptr)}});
     }
     const double first_ms = times_ms.empty() ? 0.0 : times_ms.front();
     const double guide_ms = run.strategy == mpc::WarmStartStrategy::kNone ||
@@ -165,15 +201,29 @@ int RunCompare(const CompareOptions& options) {
         nodes.empty() ? 0.0 : nodes.front(), Median(nodes), Max(nodes), loop.total_qp_solves,
         qps.empty() ? 0.0 : qps.front(), Median(qps), Max(qps), Median(times_ms), Max(times_ms),
         first_ms + guide_ms, all_optimal ? "yes" : "no");
+    const geometry::TrajectoryCheck& check = run.outcome.check;
+    const FlownPathCheck& flown = run.outcome.flown;
     strategies_json.push_back({{"name", std::string(mpc::ToString(run.strategy))},
                                {"status", std::string(mpc::ToString(loop.status))},
                                {"all_optimal", all_optimal},
+                               {"compared_steps", ComparedSteps(runs, run)},
                                {"steps", std::move(steps)},
                                {"guide_time_ms", guide_ms},
+                               {"verification",
+                                {{"sample_collisions", check.sample_collisions},
+                                 {"segment_collisions", check.segment_collisions},
+                                 {"path_collisions", flown.path_collisions},
+                                 {"path_outside_workspace", flown.path_outside_workspace},
+                                 {"min_clearance", Finite(check.min_clearance)},
+                                 {"min_segment_clearance", Finite(check.min_segment_clearance)},
+                                 {"min_path_clearance", Finite(flown.min_path_clearance)},
+                                 {"limit_violations", flown.limit_violations},
+                                 {"max_flown", MaxFlownJson(scenario, flown)}}},
                                {"totals",
                                 {{"nodes", loop.total_nodes},
                                  {"qp_solves", loop.total_qp_solves},
-                                 {"solve_time_ms", 1e3 * loop.total_solve_time_s}}}});
+                                 {"solve_time_ms", 1e3 * loop.total_solve_time_s},
+                                 {"setup_ms", 1e3 * loop.total_setup_time_s}}}});
   }
   const json result = {{"scenario", scenario.name},
                        {"objectives_agree", disagreement.empty()},
@@ -191,8 +241,25 @@ int RunCompare(const CompareOptions& options) {
     std::cerr << "hmpc compare: the strategies' optima disagree: " << disagreement << "\n";
     return kExitFailed;
   }
-  std::printf("objectives: every step agrees across strategies (to %g relative)\n",
-              kAgreementTolerance);
+  std::printf(
+      "objectives: every step agrees across strategies (to %g relative, while the loops are at "
+      "the same state)\n",
+      kAgreementTolerance);
+  // As `hmpc plan`: success is every strategy reaching the goal safely.
+  std::vector<std::string> failed;
+  for (const StrategyRun& run : runs) {
+    if (run.outcome.loop.status != mpc::ClosedLoopStatus::kReached || !run.outcome.IsSafe()) {
+      failed.push_back(std::string(mpc::ToString(run.strategy)) + " " +
+                       std::string(mpc::ToString(run.outcome.loop.status)) +
+                       (run.outcome.IsSafe() ? "" : " (collides or exceeds a limit)"));
+    }
+  }
+  if (!failed.empty()) {
+    std::cerr << "hmpc compare: not every strategy reached the goal safely:";
+    for (const std::string& f : failed) std::cerr << " " << f << ";";
+    std::cerr << "\n";
+    return kExitFailed;
+  }
   return kExitOk;
 }
 

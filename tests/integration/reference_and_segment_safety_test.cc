@@ -1,11 +1,16 @@
-// Two properties of the closed loop that the scenario suite alone does not
-// show, each on a suite file with an override:
+// Properties of the closed loop that the scenario suite alone does not show,
+// each on a suite file with an override:
 //  * mpc.reference: on behind_u_wall the cost toward the goal alone stalls in
 //    front of the U (a local minimum of the horizon-8 problem), the cost toward
-//    the guide's visible vertex flies round it;
+//    the guide's visible vertex flies round it, and the default (points moving
+//    along the guide) flies round it sooner;
 //  * mpc.segment_safe: on box, constraints on the samples alone keep every
 //    sample out of the block while a segment between two samples cuts through
-//    it, and the verification reports it; segment-safe constraints do not.
+//    it, and the verification reports it; segment-safe constraints do not;
+//  * mpc.path_safe: on slalom, flown as fast as the seed flies, the chords
+//    between the samples stay outside every box while the flown curve between
+//    two of them cuts a pole; the verification reports it, an independent
+//    replay confirms it, and the path-safe plan within the limits flies clear.
 // Node limits only: the solver's time limit is lifted, so nothing depends on
 // the machine's speed.
 
@@ -23,6 +28,7 @@
 #include "mpc/hybrid_mpc_problem.h"
 #include "mpc/miqp/face_branch_and_bound.h"
 #include "scenarios/load_scenario.h"
+#include "tests/test_utilities/flown_replay.h"
 #include "tools/pipeline.h"
 
 namespace hmpc::tools {
@@ -99,8 +105,18 @@ TEST(ReferenceTest, GoalReferenceStallsBehindTheUWallAndGuideReferenceReachesThe
   EXPECT_TRUE(to_guide.check.IsCollisionFree());
   EXPECT_TRUE(geometry::IsPathCollisionFree(to_guide.executed, InflatedBoxes(guide_scenario)));
 
+  // The default, points moving along the guide at the pace the limits allow:
+  // it reaches as well, without braking at every vertex, so sooner.
+  const scenarios::Scenario progress_scenario = LoadSuiteFile("behind_u_wall");
+  ASSERT_EQ(progress_scenario.mpc.reference, scenarios::Reference::kProgress);
+  const LoopOutcome to_progress = RunLoop(progress_scenario, world, guide, strategy);
+  EXPECT_EQ(to_progress.loop.status, mpc::ClosedLoopStatus::kReached) << to_progress.loop.message;
+  EXPECT_TRUE(to_progress.IsSafe());
+  EXPECT_LT(to_progress.loop.steps.size(), to_guide.loop.steps.size());
+
   RecordProperty("goal_final_distance_m", std::to_string(DistanceToGoal(goal_scenario, to_goal)));
   RecordProperty("guide_steps", std::to_string(to_guide.loop.steps.size()));
+  RecordProperty("progress_steps", std::to_string(to_progress.loop.steps.size()));
 }
 
 // With reference goal, x_f of every step is the goal state, and the objective a
@@ -206,6 +222,62 @@ TEST(SegmentSafetyTest, SamplesOnlyConstraintsLetASegmentCutTheBoxAndVerificatio
   EXPECT_TRUE(geometry::IsPathCollisionFree(safe.executed, InflatedBoxes(segment_safe)));
 
   RecordProperty("samples_only_segment_collisions", std::to_string(cut.check.segment_collisions));
+}
+
+std::vector<Eigen::VectorXd> Inputs(const LoopOutcome& outcome) {
+  std::vector<Eigen::VectorXd> inputs;
+  for (std::size_t k = 0; k + 1 < outcome.loop.states.size(); ++k) {
+    inputs.push_back(outcome.loop.steps[k].input);
+  }
+  return inputs;
+}
+
+// slalom: five poles across the way. Without state limits and with the cost
+// toward the goal (as the seed flies), samples 1 s apart are tens of metres
+// apart and the held-input curve between two of them bends away from its chord
+// by metres: segment-safe constraints keep every chord out of the grown poles,
+// but the curve of one sample enters a pole as given (measured: 0.31 m deep).
+// With the defaults (limits, path-safe, progress reference) the curve is
+// constrained and stays clear by at least the clearance.
+TEST(FlownPathTest, ChordOnlyConstraintsLetTheCurveCutAPoleAndPathSafeOnesDoNot) {
+  scenarios::Scenario chords = LoadSuiteFile("slalom");
+  scenarios::ApplyOverrides(&chords,
+                            {{"limits", "none"}, {"reference", "goal"}, {"path-safe", "false"}});
+  ASSERT_TRUE(chords.mpc.segment_safe);
+  const scenarios::Scenario flown = LoadSuiteFile("slalom");
+  const auto world = MakeWorld(chords);
+  const planning::GuidePath guide = PlanGuide(chords, world);
+  const mpc::WarmStartStrategy strategy = ToStrategy(chords.solver.warm_start);
+  std::vector<geometry::Box> given;
+  for (const scenarios::Obstacle& obstacle : chords.obstacles) given.push_back(obstacle.box);
+
+  const LoopOutcome cut = RunLoop(chords, world, guide, strategy);
+  EXPECT_EQ(cut.loop.status, mpc::ClosedLoopStatus::kReached) << cut.loop.message;
+  EXPECT_TRUE(cut.check.IsCollisionFree());  // every sample and chord is outside
+  EXPECT_TRUE(geometry::IsPathCollisionFree(cut.executed, InflatedBoxes(chords)));
+  EXPECT_GE(cut.flown.path_collisions, 1);
+  EXPECT_LT(cut.flown.min_path_clearance, -0.1);
+  EXPECT_FALSE(cut.IsSafe());
+  const test::FlownReplay cut_replay =
+      test::ReplayFlownPath(chords.model.A, chords.model.B, chords.model.C, chords.sample_time_s,
+                            cut.loop.states, Inputs(cut), given);
+  EXPECT_GE(cut_replay.penetrating_samples, 1);
+  EXPECT_NEAR(cut_replay.min_signed_distance, cut.flown.min_path_clearance, 0.05);
+  // The deepest step is the one the replay finds inside.
+  const auto deepest = std::max_element(cut.flown.step_depth.begin(), cut.flown.step_depth.end());
+  EXPECT_NEAR(*deepest, -cut.flown.min_path_clearance, 1e-12);
+
+  const LoopOutcome safe = RunLoop(flown, world, guide, strategy);
+  EXPECT_EQ(safe.loop.status, mpc::ClosedLoopStatus::kReached) << safe.loop.message;
+  EXPECT_TRUE(safe.IsSafe());
+  EXPECT_EQ(safe.flown.path_collisions, 0);
+  EXPECT_GE(safe.flown.min_path_clearance, flown.mpc.clearance_m - 1e-3);
+  const test::FlownReplay safe_replay =
+      test::ReplayFlownPath(flown.model.A, flown.model.B, flown.model.C, flown.sample_time_s,
+                            safe.loop.states, Inputs(safe), given);
+  EXPECT_EQ(safe_replay.penetrating_samples, 0);
+  EXPECT_GE(safe_replay.min_signed_distance, flown.mpc.clearance_m - 1e-3);
+  RecordProperty("chord_only_depth_m", std::to_string(*deepest));
 }
 
 }  // namespace

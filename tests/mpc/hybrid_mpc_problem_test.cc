@@ -1,5 +1,6 @@
 #include "mpc/hybrid_mpc_problem.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <random>
@@ -393,6 +394,166 @@ TEST(HybridMpcProblemTest, AvoidRowsAgreeWithDirectChecks) {
     EXPECT_GT(inside, 100);
     EXPECT_GT(outside, 100);
   }
+}
+
+// The row of `name` in the MIQP, or -1.
+int RowNamed(const HybridMpcProblem& p, const std::string& name) {
+  const auto it = std::find(p.miqp.row_names.begin(), p.miqp.row_names.end(), name);
+  return it == p.miqp.row_names.end() ? -1 : static_cast<int>(it - p.miqp.row_names.begin());
+}
+
+StateLimits R50Limits() {
+  const LinearModel model = BuiltinModel("r50");
+  return MakeStateLimits(model.state_names, model.default_limits);
+}
+
+// |x_k,s| ≤ L_s on x_1..x_N in both formulations: the row of (k, s) holds
+// exactly when the simulated state does.
+TEST(HybridMpcProblemTest, LimitRowsAgreeWithTheSimulation) {
+  for (const Formulation formulation : {Formulation::kAvoid, Formulation::kPaper}) {
+    SCOPED_TRACE(formulation == Formulation::kAvoid ? "avoid" : "paper");
+    HybridMpcSpec spec = MakeSpec(formulation, TerminalKind::kCost, false);
+    spec.limits = R50Limits();
+    const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
+    ASSERT_TRUE(formulation == Formulation::kAvoid || !dut.trap_eliminated);
+    std::mt19937 rng(31);
+    int held = 0, broken = 0;
+    for (int trial = 0; trial < 100; ++trial) {
+      Point point = RandomPoint(dut, 0.02, &rng);
+      if (formulation == Formulation::kPaper) {  // consistent δ, z: the MLD's own logic
+        Eigen::VectorXd x = PaperStart();
+        for (int k = 0; k < spec.horizon; ++k) {
+          const MldEvaluation e = dut.paper->builder.Evaluate(x, point.u[k]);
+          point.delta[k] = e.delta;
+          point.z[k] = e.z;
+          x = e.z;
+        }
+      }
+      const Eigen::VectorXd w = Assemble(dut, point);
+      const std::vector<Eigen::VectorXd> x = Simulate(spec, dut, PaperStart(), point);
+      const Eigen::VectorXd ax = dut.miqp.A * w;
+      for (int k = 1; k <= spec.horizon; ++k) {
+        for (int i = 0; i < 14; ++i) {
+          const int r = RowNamed(dut, "lim" + std::to_string(k) + "_" + spec.model.state_names[i]);
+          ASSERT_EQ(r >= 0, spec.limits.IsLimited(i)) << "k " << k << " state " << i;
+          if (r < 0) continue;
+          EXPECT_NEAR(dut.miqp.upper[r], spec.limits.bound[i] - (x[k][i] - ax[r]), 1e-7);
+          const bool in = std::abs(x[k][i]) <= spec.limits.bound[i];
+          (in ? held : broken)++;
+          EXPECT_EQ(ax[r] >= dut.miqp.lower[r] - 1e-9 && ax[r] <= dut.miqp.upper[r] + 1e-9, in);
+        }
+      }
+    }
+    EXPECT_GT(held, 100);
+    EXPECT_GT(broken, 100);
+  }
+}
+
+// path_safe: the rows at the q + 1 points of every sample are the flown path's
+// states there (by the continuous model, independently of the MIQP's maps),
+// on the safe side by the margin; a point shared by two samples takes the
+// larger margin, and sample 0 takes first_path_margins.
+TEST(HybridMpcProblemTest, PathSafeRowsAreTheFlownPathAtThePoints) {
+  const LinearModel model = BuiltinModel("r50");
+  const SampleFlow flow(model.A, model.B, 1.0);
+  const int q = 3;
+  HybridMpcSpec spec = MakeSpec(Formulation::kAvoid, TerminalKind::kCost, true);
+  spec.workspace = geometry::Box{Eigen::Vector3d::Constant(-60), Eigen::Vector3d::Constant(160)};
+  spec.limits = R50Limits();
+  spec.path_safe = true;
+  spec.path = flow.PointMaps(q);
+  spec.path_margins.state = 0.1 * spec.limits.bound.unaryExpr([](double L) {
+    return std::isfinite(L) ? L : 0.0;
+  });
+  spec.path_margins.state.head(3) = Eigen::Vector3d(0.25, 0.5, 0.75);
+  spec.first_path_margins.state = 0.5 * spec.path_margins.state;
+  const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
+  EXPECT_TRUE(dut.path_safe);
+  EXPECT_TRUE(dut.segment_safe);
+  std::mt19937 rng(37);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Point point = RandomPoint(dut, 0.02, &rng);
+    const Eigen::VectorXd w = Assemble(dut, point);
+    const Eigen::VectorXd ax = dut.miqp.A * w;
+    // The flown path's points, sample by sample.
+    std::vector<std::vector<Eigen::VectorXd>> at(spec.horizon);
+    Eigen::VectorXd x = PaperStart();
+    for (int k = 0; k < spec.horizon; ++k) {
+      for (int i = 0; i <= q; ++i) at[k].push_back(flow.State(x, point.u[k], i / double(q)));
+      x = at[k].back();
+    }
+    const auto margin = [&](int k) -> const Eigen::VectorXd& {
+      return k == 0 ? spec.first_path_margins.state : spec.path_margins.state;
+    };
+    for (int k = 0; k < spec.horizon; ++k) {
+      for (int i = 1; i <= q; ++i) {
+        const std::string tag =
+            i < q ? std::to_string(k) + "." + std::to_string(i) : std::to_string(k + 1);
+        const Eigen::VectorXd m =
+            i < q || k + 1 == spec.horizon ? margin(k) : margin(k).cwiseMax(margin(k + 1));
+        for (int s = 0; s < 14; ++s) {
+          if (!spec.limits.IsLimited(s)) continue;
+          const int r = RowNamed(dut, "lim" + tag + "_" + spec.model.state_names[s]);
+          ASSERT_GE(r, 0) << tag;
+          EXPECT_NEAR(dut.miqp.upper[r] - ax[r], spec.limits.bound[s] - m[s] - at[k][i][s],
+                      1e-7 * (1.0 + std::abs(at[k][i][s])));
+          EXPECT_NEAR(ax[r] - dut.miqp.lower[r], at[k][i][s] + spec.limits.bound[s] - m[s],
+                      1e-7 * (1.0 + std::abs(at[k][i][s])));
+        }
+        for (int a = 0; a < 3; ++a) {
+          const int r = RowNamed(dut, std::string("ws") + tag + "_" + "xyz"[a]);
+          ASSERT_GE(r, 0) << tag;
+          EXPECT_NEAR(dut.miqp.upper[r] - ax[r], spec.workspace.max_W[a] - m[a] - at[k][i][a],
+                      1e-7 * (1.0 + std::abs(at[k][i][a])));
+        }
+      }
+    }
+    for (const DisjunctionGroup& g : dut.groups) {
+      const std::array<FaceHalfSpace, 6> faces = BoxFaces(spec.obstacles[g.box]);
+      for (int f = 0; f < 6; ++f) {
+        const DisjunctionFace& face = g.faces[f];
+        ASSERT_EQ(face.half_spaces.size(), static_cast<std::size_t>(q + 1));
+        const int axis = f / 2;
+        for (int e = 0; e <= q; ++e) {
+          const Eigen::Vector3d p = at[g.step][e].head<3>();
+          // g·p − (h − m): the face's side at the point, the margin kept.
+          EXPECT_NEAR(face.half_spaces[e].Value(w) - face.half_spaces[e].h,
+                      faces[f].g.dot(p) - faces[f].h + margin(g.step)[axis], 1e-7);
+        }
+      }
+    }
+  }
+}
+
+// Stage references replace the target stage by stage: Objective(w) is J with
+// x_f,k at stage k and x_f,N in the terminal term.
+TEST(HybridMpcProblemTest, StageReferencesReplaceTheTargetStageByStage) {
+  HybridMpcSpec spec = MakeSpec(Formulation::kAvoid, TerminalKind::kCost, true);
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int k = 0; k <= spec.horizon; ++k) {
+    spec.stage_references.push_back(Eigen::VectorXd::NullaryExpr(14, [&] {
+      return 50.0 * unit(rng);
+    }));
+  }
+  const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
+  for (int trial = 0; trial < 20; ++trial) {
+    const Point point = RandomPoint(dut, 1.0, &rng);
+    const std::vector<Eigen::VectorXd> x = Simulate(spec, dut, PaperStart(), point);
+    double j = 0.0;
+    for (int k = 0; k < spec.horizon; ++k) {
+      j += spec.weights.state * (x[k] - spec.stage_references[k]).squaredNorm() +
+           spec.weights.input * point.u[k].squaredNorm();
+    }
+    j += spec.weights.terminal * (x[spec.horizon] - spec.stage_references.back()).squaredNorm();
+    EXPECT_NEAR(dut.miqp.Objective(Assemble(dut, point)), j, kRelativeTolerance * j);
+  }
+  spec.stage_references.pop_back();
+  EXPECT_THAT(
+      [&] {
+        (void)BuildHybridMpcProblem(spec, PaperStart());
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("stage_references")));
 }
 
 // Sizes for the seed's setup (N = 4, one box, nu = 4).

@@ -639,6 +639,111 @@ TEST(LoadScenarioTest, RejectsSegmentSafeWithThePaperFormulation) {
 }
 
 // ----------------------------------------------------------------------------
+// State limits and the flown path.
+
+TEST(LoadScenarioTest, StateLimitsDefaultToTheModels) {
+  const Scenario dut = Load(kValid);
+  const std::vector<std::string>& names = dut.model.state_names;
+  const auto bound = [&](const std::string& state) {
+    return dut.limits.state.bound[std::find(names.begin(), names.end(), state) - names.begin()];
+  };
+  EXPECT_EQ(bound("u"), 5.0);
+  EXPECT_EQ(bound("v"), 5.0);
+  EXPECT_EQ(bound("w"), 3.0);
+  EXPECT_NEAR(bound("theta"), 15.0 * kPi / 180, 1e-15);
+  EXPECT_NEAR(bound("r"), 60.0 * kPi / 180, 1e-15);
+  EXPECT_FALSE(dut.limits.state.IsLimited(0));  // no limit on positions
+  EXPECT_FALSE(dut.limits.state.IsLimited(7));  // nor on flapping (a), by default
+  ASSERT_EQ(dut.limits.groups.size(), 4u);
+  EXPECT_EQ(dut.limits.groups[0].key, "velocity");
+  EXPECT_EQ(dut.limits.groups[0].source, LimitSource::kModel);
+  EXPECT_EQ(dut.limits.groups[3].key, "flapping_deg");
+  EXPECT_EQ(dut.limits.groups[3].source, LimitSource::kOff);
+}
+
+TEST(LoadScenarioTest, ReadsTheLimitsSection) {
+  const Scenario none = Load(kValid + "limits: none\n");
+  EXPECT_EQ(none.limits.state.num_limited(), 0);
+  for (const LimitsConfig::Group& group : none.limits.groups) {
+    EXPECT_EQ(group.source, LimitSource::kOff);
+  }
+  const Scenario some = Load(kValid +
+                             "limits:\n  velocity: [4, 4, 2]\n  rate_deg_s: none\n"
+                             "  flapping_deg: [5, 6]\n");
+  EXPECT_EQ(some.limits.groups[0].source, LimitSource::kFile);
+  EXPECT_EQ(some.limits.groups[0].values, (std::vector<double>{4, 4, 2}));
+  EXPECT_EQ(some.limits.groups[1].source, LimitSource::kModel);  // attitude from the model
+  EXPECT_EQ(some.limits.groups[2].source, LimitSource::kOff);
+  EXPECT_EQ(some.limits.groups[3].source, LimitSource::kFile);
+  EXPECT_EQ(some.limits.state.num_limited(), 3 + 2 + 2);
+  EXPECT_NEAR(some.limits.state.bound[12], 6.0 * kPi / 180, 1e-15);  // b
+}
+
+TEST(LoadScenarioTest, RejectsBadLimits) {
+  EXPECT_EQ(ErrorOf(kValid + "limits: 5\n"),
+            "test.yaml:18: limits: must be none or a map of velocity, attitude_deg, rate_deg_s, "
+            "flapping_deg (got 5)");
+  EXPECT_EQ(ErrorOf(kValid + "limits: {speed: [5]}\n"),
+            "test.yaml:18: limits.speed: unknown key; expected one of velocity, attitude_deg, "
+            "rate_deg_s, flapping_deg");
+  EXPECT_EQ(ErrorOf(kValid + "limits: {velocity: [5, 5]}\n"),
+            "test.yaml:18: limits.velocity: must have 3 numbers [u, v, w] in m/s, or none (got 2)");
+  EXPECT_EQ(ErrorOf(kValid + "limits:\n  attitude_deg: [20, 0]\n"),
+            "test.yaml:19: limits.attitude_deg[1]: must be > 0 (a bound on |phi| in deg; got 0)");
+  EXPECT_EQ(ErrorOf(kValid + "limits: {rate_deg_s: [.inf, 1, 1]}\n"),
+            "test.yaml:18: limits.rate_deg_s[0]: must be finite (got .inf)");
+}
+
+TEST(LoadScenarioTest, RejectsAStartOrGoalOutsideTheLimits) {
+  const std::string fast =
+      With("  position: [5, 5, 5]\n", "  state: [5, 5, 5, 7, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n");
+  EXPECT_EQ(ErrorOf(fast),
+            "test.yaml:5: start.state: state[3] ('u') = 7 m/s is outside limits.velocity[0] = 5 "
+            "m/s (|value| must be <= the limit; raise it or write limits: none)");
+  EXPECT_EQ(ErrorOf(fast + "limits: {velocity: [8, 5, 3]}\n"), "");
+  EXPECT_EQ(ErrorOf(fast + "limits: none\n"), "");
+  const std::string tilted = With("  position: [80, 80, 80]\n",
+                                  "  state: [80, 80, 80, 0, 0, 0, 0.3, 0, 0, 0, 0, 0, 0, 0]\n");
+  EXPECT_THAT(ErrorOf(tilted), HasSubstr("goal.state: state[6] ('theta') = 17.1887 deg is outside "
+                                         "limits.attitude_deg[0] = 15 deg"));
+  // An override can lift or restore the limits; the rule is checked again.
+  Scenario lifted = Load(fast + "limits: none\n");
+  EXPECT_THAT(OverrideErrorOf(lifted, "limits", "model"),
+              HasSubstr("--limits: start.state (test.yaml:5): state[3] ('u') = 7 m/s"));
+  EXPECT_THAT(OverrideErrorOf(lifted, "limits", "off"),
+              HasSubstr("--limits: must be none or model (got \"off\")"));
+  Scenario limited = Load(kValid);
+  ApplyOverride(&limited, "limits", "none");
+  EXPECT_EQ(limited.limits.state.num_limited(), 0);
+}
+
+TEST(LoadScenarioTest, PathSafeIsTheDefaultOfTheAvoidFormulationOnly) {
+  const Scenario avoid = Load(kValid);
+  EXPECT_TRUE(avoid.mpc.path_safe);
+  const Scenario paper = Load(kValid + "mpc: {formulation: paper}\n");
+  EXPECT_FALSE(paper.mpc.path_safe);
+  EXPECT_EQ(ErrorOf(kValid + "mpc:\n  formulation: paper\n  path_safe: true\n"),
+            "test.yaml:20: mpc.path_safe: is true, but path_safe applies to formulation avoid "
+            "only (mpc.formulation is paper: the seed constrains the samples only); set it to "
+            "false or remove it");
+  EXPECT_EQ(ErrorOf(kValid + "mpc: {path_points: 0}\n"),
+            "test.yaml:18: mpc.path_points: must be an integer >= 1 (got 0)");
+  const Scenario chords = Load(kValid + "mpc: {path_safe: false, path_points: 3}\n");
+  EXPECT_FALSE(chords.mpc.path_safe);
+  EXPECT_EQ(chords.mpc.path_points, 3);
+}
+
+TEST(LoadScenarioTest, WarnsOfDegreesThatLookLikeRadians) {
+  const Scenario dut =
+      Load(With("  lower: [-30, -30, -30, -30]\n  upper: [30, 30, 30, 30]\n",
+                "  lower_deg: [-0.5, -0.5, -0.5, -0.5]\n  upper_deg: [0.5, 0.5, 0.5, 0.5]\n"));
+  ASSERT_EQ(dut.warnings.size(), 1u);
+  EXPECT_THAT(dut.warnings[0], StartsWith("test.yaml:9: input.lower_deg: every value of lower_deg "
+                                          "and upper_deg is below 2 in magnitude"));
+  EXPECT_TRUE(Load(kValid).warnings.empty());
+}
+
+// ----------------------------------------------------------------------------
 // Models.
 
 // A 3-state discrete model (a position integrator with one input per axis) at Ts = 0.5 s.
@@ -669,6 +774,21 @@ TEST(LoadScenarioTest, LoadsAModelFileRelativeToTheScenario) {
   EXPECT_FALSE(dut.model.is_continuous);
   EXPECT_EQ(dut.input.lower, Eigen::Vector3d::Constant(-1));
   EXPECT_EQ(dut.start.state, Eigen::Vector3d(5, 5, 5));
+}
+
+TEST(LoadScenarioTest, ADiscreteModelHasNoFlownPathToConstrain) {
+  const std::filesystem::path dir = TempDir("discrete_path");
+  WriteFile(dir / "integrator.json", kDiscreteModel);
+  WriteFile(dir / "s.yaml", ForDiscreteModel("integrator.json"));
+  WriteFile(dir / "p.yaml", ForDiscreteModel("integrator.json") + "mpc: {path_safe: true}\n");
+  EXPECT_FALSE(LoadScenario((dir / "s.yaml").string()).mpc.path_safe);
+  const std::string path = (dir / "p.yaml").string();
+  EXPECT_THAT(
+      [&] {
+        static_cast<void>(LoadScenario(path));
+      },
+      ::testing::ThrowsMessage<ScenarioError>(
+          HasSubstr(path + ":18: mpc.path_safe: is true, but the model is discrete (Ad, Bd)")));
 }
 
 TEST(LoadScenarioTest, RejectsADiscreteModelAtAnotherSampleTime) {

@@ -29,6 +29,13 @@ TEST(ModelCommandTest, PrintsTheDiscretizedR50AsJson) {
     for (int k = 0; k < 14; ++k) EXPECT_DOUBLE_EQ(j["Ad"][i][k].get<double>(), expected.Ad(i, k));
   }
   EXPECT_EQ(j["C"].size(), 3u);
+  // Units, and what one model unit of an input drives: delta_coll, −122.86 m/s² of heave.
+  EXPECT_EQ(j["state_units"][6], "rad");
+  EXPECT_EQ(j["input_units"][0], "model unit");
+  EXPECT_EQ(j["input_effects"]["delta_coll"][0]["state"], "w");
+  EXPECT_DOUBLE_EQ(j["input_effects"]["delta_coll"][0]["rate_per_unit"].get<double>(), -122.86);
+  EXPECT_EQ(j["input_effects"]["delta_coll"][0]["unit"], "m/s/s");
+  EXPECT_EQ(j["limits"]["attitude_deg"], nlohmann::json::parse("[15, 15]"));
 }
 
 TEST(ModelCommandTest, RejectsBadModelAndSampleTime) {

@@ -63,17 +63,38 @@ TEST_F(PlanCommandTest, WritesTheResultCsvAndSvgAndExitsZeroWhenReached) {
   EXPECT_TRUE(result["guide"]["solved"]);
   ASSERT_FALSE(result["steps"].empty());
   const nlohmann::json& step = result["steps"][0];
-  for (const char* key : {"k", "state", "input", "objective", "bound", "gap", "status", "nodes",
-                          "qp_solves", "qp_iterations", "solve_time_ms", "warm_start",
-                          "incumbent_from_warm_start", "predicted_positions"}) {
+  for (const char* key :
+       {"k", "state", "input", "objective", "bound", "gap", "status", "nodes", "qp_solves",
+        "qp_iterations", "solve_time_ms", "setup_ms", "warm_start", "incumbent_from_warm_start",
+        "predicted_positions", "path_depth", "limit_violations"}) {
     EXPECT_TRUE(step.contains(key)) << key;
   }
+  EXPECT_EQ(step["path_depth"], 0.0);
+  EXPECT_TRUE(step["limit_violations"].empty());
   EXPECT_EQ(step["status"], "optimal");
   EXPECT_EQ(step["state"].size(), 14u);
   EXPECT_EQ(step["input"].size(), 4u);
   EXPECT_LE(step["bound"].get<double>(), step["objective"].get<double>() + 1e-9);
   EXPECT_EQ(result["verification"]["sample_collisions"], 0);
   EXPECT_EQ(result["verification"]["segment_collisions"], 0);
+  const nlohmann::json& verification = result["verification"];
+  EXPECT_TRUE(verification["flown_path_checked"]);
+  EXPECT_EQ(verification["path_collisions"], 0);
+  EXPECT_EQ(verification["path_outside_workspace"], 0);
+  EXPECT_EQ(verification["limit_violations"], 0);
+  // The flown path keeps the file's 1 m clearance, and its least clearance is
+  // at most the samples' (the samples are points of it).
+  EXPECT_GE(verification["min_path_clearance"].get<double>(), 1.0 - 1e-3);
+  EXPECT_LE(verification["min_path_clearance"].get<double>(),
+            verification["min_clearance"].get<double>() + 1e-9);
+  const nlohmann::json& flown = verification["max_flown"];
+  for (const char* group : {"velocity", "attitude_deg", "rate_deg_s", "flapping_deg"}) {
+    EXPECT_TRUE(flown.contains(group)) << group;
+  }
+  EXPECT_LE(flown["attitude_deg"][0].get<double>(), 15.0 + 1e-6);
+  EXPECT_LE(flown["velocity"][2].get<double>(), 3.0 + 1e-6);
+  EXPECT_GT(flown["speed"].get<double>(), 1.0);
+  EXPECT_EQ(result["config"]["limits"]["velocity"], nlohmann::json::parse("[5.0, 5.0, 3.0]"));
   EXPECT_EQ(result["totals"]["steps"], result["steps"].size());
   EXPECT_EQ(result["trajectory"].size(), result["steps"].size() + 1);
   EXPECT_EQ(result["config"]["name"], "box");
@@ -84,6 +105,38 @@ TEST_F(PlanCommandTest, WritesTheResultCsvAndSvgAndExitsZeroWhenReached) {
   EXPECT_NE(csv_text.find("input_delta_coll [model unit]"), std::string::npos);
   EXPECT_THAT(ReadFile(svg), HasSubstr("<svg"));
   EXPECT_THAT(ReadFile(svg), HasSubstr("Side view (x-z)"));
+}
+
+// Chord-only constraints (path_safe false) keep the limits at the samples only:
+// between them the flown path exceeds them, and the plan is not a success.
+TEST_F(PlanCommandTest, AFlownPathBeyondTheLimitsExitsOne) {
+  const fs::path out = dir_ / "result.json";
+  const test::CommandOutput run = test::RunCommand(
+      kHmpc + " plan " + kScenarios + "box.yaml --quiet --path-safe false --out " + out.string());
+  EXPECT_EQ(run.exit_status, 1) << run.out << run.err;
+  EXPECT_THAT(run.out, HasSubstr("box: reached"));
+  EXPECT_THAT(run.err, HasSubstr("the flown path exceeds the state limits"));
+  const nlohmann::json result = nlohmann::json::parse(ReadFile(out));
+  EXPECT_GT(result["verification"]["limit_violations"].get<int>(), 0);
+  bool named = false;
+  for (const nlohmann::json& step : result["steps"])
+    named = named || !step["limit_violations"].empty();
+  EXPECT_TRUE(named);
+}
+
+// Path-safe constraints need bounded states to bound the flown path between the
+// points: without limits the loader's check cannot say it, the set-up does, as bad input.
+TEST_F(PlanCommandTest, PathSafeWithoutLimitsIsBadInput) {
+  const fs::path out = dir_ / "result.json";
+  const test::CommandOutput run = test::RunCommand(
+      kHmpc + " plan " + kScenarios + "box.yaml --quiet --limits none --out " + out.string());
+  EXPECT_EQ(run.exit_status, 2) << run.out << run.err;
+  EXPECT_THAT(run.err, HasSubstr("mpc.path_safe: the flown path between the points is unbounded"));
+  EXPECT_FALSE(fs::exists(out));
+  const test::CommandOutput chords = test::RunCommand(
+      kHmpc + " plan " + kScenarios + "box.yaml --quiet --limits none --path-safe false");
+  EXPECT_EQ(chords.exit_status, 0) << chords.out << chords.err;
+  EXPECT_THAT(chords.out, HasSubstr("no state limits"));
 }
 
 TEST_F(PlanCommandTest, InfeasibleScenarioExitsOneAndSaysSo) {
@@ -165,9 +218,13 @@ TEST_F(PlanCommandTest, CompareAgreesAcrossStrategiesAndWritesItsJson) {
   EXPECT_EQ(result["strategies"][0]["name"], "none");
   EXPECT_EQ(result["strategies"][1]["name"], "guide+shift");
   for (const nlohmann::json& strategy : result["strategies"]) {
-    for (const char* key : {"name", "status", "steps", "guide_time_ms", "totals"}) {
+    for (const char* key :
+         {"name", "status", "steps", "guide_time_ms", "totals", "verification", "compared_steps"}) {
       EXPECT_TRUE(strategy.contains(key)) << key;
     }
+    EXPECT_EQ(strategy["verification"]["path_collisions"], 0);
+    EXPECT_EQ(strategy["verification"]["limit_violations"], 0);
+    EXPECT_TRUE(strategy["verification"]["max_flown"].contains("attitude_deg"));
     EXPECT_TRUE(strategy["steps"][0].contains("objective"));
     EXPECT_TRUE(strategy["totals"].contains("qp_solves"));
   }
