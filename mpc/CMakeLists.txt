@@ -23,6 +23,7 @@ add_library(hmpc_mpc
   flown_path.cc
   "${CMAKE_CURRENT_BINARY_DIR}/builtin_models.cc"
   miqp/miqp.cc
+  miqp/disjunctive_qp.cc
   closed_loop.cc
   mld/mld_system.cc
   mld/mld_builder.cc

@@ -24,15 +24,17 @@ class StepSolver {
   explicit StepSolver(const BnbSettings& settings) : settings_(settings) {}
 
   BnbStatus Solve(const HybridMpcProblem& problem, const BinaryHint& hint, BnbResult* result) {
-    const Miqp& miqp = problem.miqp;
     if (problem.formulation == Formulation::kAvoid) {
-      if (!face_ ||
-          !Fits(face_->max_variables(), face_->max_constraints(), face_->max_binaries(), miqp)) {
-        face_ = std::make_unique<FaceBranchAndBound>(miqp.num_variables(), miqp.num_constraints(),
-                                                     miqp.num_binaries(), settings_);
+      const DisjunctiveQp& d = problem.disjunctive;
+      const int rows = d.base.num_constraints() + d.num_face_rows();
+      if (!face_ || face_->max_continuous() < d.num_continuous() ||
+          face_->max_constraints() < rows || face_->max_binaries() < d.num_binaries()) {
+        face_ = std::make_unique<FaceBranchAndBound>(d.num_continuous(), rows, d.num_binaries(),
+                                                     settings_);
       }
-      return face_->Solve(problem, hint, result);
+      return face_->Solve(d, hint, result);
     }
+    const Miqp& miqp = problem.miqp;
     if (!generic_ || !Fits(generic_->max_variables(), generic_->max_constraints(),
                            generic_->max_binaries(), miqp)) {
       generic_ = std::make_unique<BranchAndBound>(miqp.num_variables(), miqp.num_constraints(),
@@ -54,7 +56,7 @@ class StepSolver {
 
 BinaryHint MakeHint(WarmStartStrategy strategy, const HybridMpcProblem& problem,
                     const GuideSamples& guide_samples, const StepReport* previous) {
-  const int nb = problem.miqp.num_binaries();
+  const int nb = problem.num_binaries();
   if (nb == 0) return std::nullopt;
   const bool has_previous = previous != nullptr && previous->delta.size() == nb;
   switch (strategy) {
@@ -252,7 +254,9 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
     if (needs_guide) samples = guide(x, k, horizon);
     const auto setup_start = std::chrono::steady_clock::now();
     const HybridMpcSpec step_spec = StepSpec(spec, settings, samples, x, k);
-    const HybridMpcProblem problem = BuildHybridMpcProblem(step_spec, x);
+    // The avoid steps need the disjunctive form only (FaceBranchAndBound).
+    const HybridMpcProblem problem =
+        BuildHybridMpcProblem(step_spec, x, step_spec.formulation == Formulation::kPaper);
     const double setup_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
     const StepReport* previous = result.steps.empty() ? nullptr : &result.steps.back();

@@ -48,27 +48,6 @@ struct Rows {
   }
 };
 
-// weight·‖S w + c‖² in the ½ wᵀHw + fᵀw + constant convention, for S = the
-// state map's leading columns (the rest of the map is 0).
-void AddSquared(const Eigen::Ref<const Eigen::MatrixXd>& S, const Eigen::VectorXd& c, double weight,
-                Miqp* q) {
-  if (weight == 0.0) return;
-  const Eigen::Index cols = S.cols();
-  q->H.topLeftCorner(cols, cols).noalias() += 2.0 * weight * S.transpose() * S;
-  q->f.head(cols).noalias() += 2.0 * weight * S.transpose() * c;
-  q->constant += weight * c.squaredNorm();
-}
-
-// weight·‖w_block − target‖² for the `size` variables of w from `offset`.
-void AddSquaredBlock(int offset, int size, const Eigen::VectorXd& target, double weight, Miqp* q) {
-  if (weight == 0.0) return;
-  for (int i = 0; i < size; ++i) {
-    q->H(offset + i, offset + i) += 2.0 * weight;
-    q->f[offset + i] -= 2.0 * weight * target[i];
-  }
-  q->constant += weight * target.squaredNorm();
-}
-
 bool IsFiniteNonNegative(double v) {
   return std::isfinite(v) && v >= 0.0;
 }
@@ -124,10 +103,11 @@ int HybridMpcIndex::Aux(int k, int which) const {
 Eigen::VectorXd HybridMpcProblem::PredictedState(int k, const Eigen::VectorXd& w) const {
   HMPC_THROW_UNLESS(0 <= k && k < static_cast<int>(state_maps.size()),
                     "step " + std::to_string(k) + " is outside 0..N");
-  HMPC_THROW_UNLESS(w.size() == miqp.num_variables(), "w has " + std::to_string(w.size()) +
-                                                          " entries; expected " +
-                                                          std::to_string(miqp.num_variables()));
-  return state_maps[static_cast<std::size_t>(k)] * w + state_offsets[static_cast<std::size_t>(k)];
+  HMPC_THROW_UNLESS(w.size() == index.num_variables, "w has " + std::to_string(w.size()) +
+                                                         " entries; expected " +
+                                                         std::to_string(index.num_variables));
+  const Eigen::MatrixXd& map = state_maps[static_cast<std::size_t>(k)];
+  return map * w.head(map.cols()) + state_offsets[static_cast<std::size_t>(k)];
 }
 
 void Validate(const HybridMpcSpec& spec) {
@@ -240,7 +220,391 @@ void Validate(const HybridMpcSpec& spec) {
   }
 }
 
-HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::VectorXd& x0) {
+namespace {
+
+// The pieces of one step's problem that both formulations share, built by
+// BuildHybridMpcProblem() and handed to the formulation's rows.
+struct Build {
+  const HybridMpcSpec& spec;
+  const Eigen::VectorXd& x0;
+  HybridMpcProblem& P;
+  int nx, nu, N, n;
+  int cols;  // leading columns of w where the state maps can be non-zero
+  std::array<int, 3> position;
+  Eigen::VectorXd x_lower, x_upper;  // over w
+  std::vector<std::string> names;    // over w
+  Eigen::MatrixXd H;                 // cols × cols (paper: n × n)
+  Eigen::VectorXd f;                 // cols
+  double constant = 0.0;
+
+  [[nodiscard]] auto S(int k) const {
+    return P.state_maps[static_cast<std::size_t>(k)].leftCols(cols);
+  }
+  [[nodiscard]] const Eigen::VectorXd& c(int k) const {
+    return P.state_offsets[static_cast<std::size_t>(k)];
+  }
+};
+
+// weight·‖S w + c‖² into the leading block of (H, f, constant).
+void AddSquared(const Eigen::Ref<const Eigen::MatrixXd>& S, const Eigen::VectorXd& c, double weight,
+                Build* b) {
+  if (weight == 0.0) return;
+  const Eigen::Index cols = S.cols();
+  b->H.topLeftCorner(cols, cols).noalias() += 2.0 * weight * S.transpose() * S;
+  b->f.head(cols).noalias() += 2.0 * weight * S.transpose() * c;
+  b->constant += weight * c.squaredNorm();
+}
+
+// weight·‖w_block − target‖² for the `size` variables of w from `offset`.
+void AddSquaredBlock(int offset, int size, const Eigen::VectorXd& target, double weight, Build* b) {
+  if (weight == 0.0) return;
+  for (int i = 0; i < size; ++i) {
+    b->H(offset + i, offset + i) += 2.0 * weight;
+    b->f[offset + i] -= 2.0 * weight * target[i];
+  }
+  b->constant += weight * target.squaredNorm();
+}
+
+// The points x_{k,i} of every sample (path_safe), affine in w; i = 0 is x_k and
+// i = q is x_{k+1}.
+struct PathPoints {
+  std::vector<std::vector<Eigen::MatrixXd>> map;
+  std::vector<std::vector<Eigen::VectorXd>> offset;
+};
+
+PathPoints MakePathPoints(const Build& b) {
+  PathPoints points;
+  if (!b.P.path_safe) return points;
+  const int q = b.spec.path.points;
+  points.map.resize(static_cast<std::size_t>(b.N));
+  points.offset.resize(static_cast<std::size_t>(b.N));
+  for (int k = 0; k < b.N; ++k) {
+    for (int i = 0; i <= q; ++i) {
+      if (i == 0 || i == q) {
+        points.map[static_cast<std::size_t>(k)].emplace_back(b.S(k + (i == 0 ? 0 : 1)));
+        points.offset[static_cast<std::size_t>(k)].push_back(b.c(k + (i == 0 ? 0 : 1)));
+        continue;
+      }
+      const Eigen::MatrixXd& Phi = b.spec.path.Phi[static_cast<std::size_t>(i - 1)];
+      Eigen::MatrixXd map = Phi * b.S(k);
+      map.middleCols(b.P.index.Input(k, 0), b.nu) +=
+          b.spec.path.Gamma[static_cast<std::size_t>(i - 1)];
+      points.map[static_cast<std::size_t>(k)].push_back(std::move(map));
+      points.offset[static_cast<std::size_t>(k)].push_back(Phi * b.c(k));
+    }
+  }
+  return points;
+}
+
+// The margins of sample k's points, and of the sample point x_k shared by
+// samples k − 1 and k (the larger); zero without path points.
+const Eigen::VectorXd& SampleMargin(const Build& b, const Eigen::VectorXd& none, int k) {
+  if (!b.P.path_safe) return none;
+  if (k == 0 && b.spec.first_path_margins.state.size() > 0) {
+    return b.spec.first_path_margins.state;
+  }
+  return b.spec.path_margins.state;
+}
+
+// The rows that hold whatever the binaries: workspace and limits at p_1..p_N
+// (and at the path points between), and the terminal equality; over w's
+// leading `cols` entries.
+void AddBaseRows(const Build& b, const PathPoints& points, Rows* rows) {
+  const Eigen::VectorXd none = Eigen::VectorXd::Zero(b.nx);
+  const auto shared_margin = [&](int k) -> Eigen::VectorXd {
+    return k < b.N ? SampleMargin(b, none, k - 1).cwiseMax(SampleMargin(b, none, k))
+                   : SampleMargin(b, none, k - 1);
+  };
+  const char* axis_names[3] = {"x", "y", "z"};
+  const auto add_workspace = [&](const Eigen::MatrixXd& map, const Eigen::VectorXd& offset,
+                                 const Eigen::VectorXd& margin, const std::string& tag) {
+    for (int r = 0; r < 3; ++r) {
+      const int i = b.position[static_cast<std::size_t>(r)];
+      rows->Add(map.row(i).transpose(), b.spec.workspace.min_W[r] + margin[i] - offset[i],
+                b.spec.workspace.max_W[r] - margin[i] - offset[i],
+                "ws" + tag + "_" + axis_names[r]);
+    }
+  };
+  const auto add_limits = [&](const Eigen::MatrixXd& map, const Eigen::VectorXd& offset,
+                              const Eigen::VectorXd& margin, const std::string& tag) {
+    for (int i = 0; i < b.spec.limits.bound.size(); ++i) {
+      if (!b.spec.limits.IsLimited(i)) continue;
+      const double L = b.spec.limits.bound[i] - margin[i];
+      rows->Add(map.row(i).transpose(), -L - offset[i], L - offset[i],
+                "lim" + tag + "_" + b.spec.model.state_names[static_cast<std::size_t>(i)]);
+    }
+  };
+  for (int k = 1; k <= b.N; ++k) {
+    const Eigen::MatrixXd map = b.S(k);
+    const Eigen::VectorXd margin = shared_margin(k);
+    add_workspace(map, b.c(k), margin, std::to_string(k));
+    add_limits(map, b.c(k), margin, std::to_string(k));
+  }
+  for (int k = 0; k < b.N && b.P.path_safe; ++k) {
+    for (int i = 1; i < b.spec.path.points; ++i) {
+      const std::string tag = std::to_string(k) + "." + std::to_string(i);
+      const Eigen::MatrixXd& map =
+          points.map[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
+      const Eigen::VectorXd& offset =
+          points.offset[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
+      add_workspace(map, offset, SampleMargin(b, none, k), tag);
+      add_limits(map, offset, SampleMargin(b, none, k), tag);
+    }
+  }
+  if (b.spec.terminal == TerminalKind::kEquality) {
+    for (int i = 0; i < b.nx; ++i) {
+      const double rhs = b.spec.x_goal[i] - b.c(b.N)[i];
+      rows->Add(b.S(b.N).row(i).transpose(), rhs, rhs,
+                "goal_" + b.spec.model.state_names[static_cast<std::size_t>(i)]);
+    }
+  }
+}
+
+// True if box j can matter at sample k (path_safe with speed bounds): the flown
+// path of samples 0..k stays within p_0 ± v·(k + 1)·Ts on every axis, as
+// |ṗ_a| ≤ v_a holds along it, so a box that this reach box does not meet (with
+// the face margins added) is outside every feasible plan's sample k anyway.
+bool MayReach(const Build& b, const geometry::Box& box, int k, const Eigen::VectorXd& margin) {
+  const Eigen::Vector3d& v = b.spec.path_speed_bound;
+  if (!b.P.path_safe || !v.allFinite()) return true;
+  const Eigen::Vector3d p0 = b.spec.model.C * b.x0;
+  for (int a = 0; a < 3; ++a) {
+    const double reach = v[a] * (k + 1) * b.spec.model.Ts;
+    const double m = margin[b.position[static_cast<std::size_t>(a)]];
+    if (box.max_W[a] + m <= p0[a] - reach || box.min_W[a] - m >= p0[a] + reach) return false;
+  }
+  return true;
+}
+
+// The avoid formulation as a DisjunctiveQp, with the groups' richer view.
+void BuildAvoid(Build* bp, bool with_miqp) {
+  Build& b = *bp;
+  HybridMpcProblem& P = b.P;
+  const HybridMpcSpec& spec = b.spec;
+  const int nc = b.cols;  // the continuous variables are U
+  DisjunctiveQp& d = P.disjunctive;
+  d.num_variables = b.n;
+  d.continuous.resize(static_cast<std::size_t>(nc));
+  for (int i = 0; i < nc; ++i) d.continuous[static_cast<std::size_t>(i)] = i;
+  d.binary_indices = P.miqp.binary_indices;
+  d.constant = b.constant;
+  d.base.H = b.H;
+  d.base.f = b.f;
+  d.base.x_lower = b.x_lower.head(nc);
+  d.base.x_upper = b.x_upper.head(nc);
+
+  const PathPoints points = MakePathPoints(b);
+  Rows base;
+  AddBaseRows(b, points, &base);
+  const int num_base = static_cast<int>(base.a.size());
+
+  // Face rows, group by group, and the Miqp's row numbers they would have.
+  const Eigen::VectorXd none = Eigen::VectorXd::Zero(b.nx);
+  const int q = P.path_safe ? spec.path.points : 0;
+  std::vector<Eigen::VectorXd> face_rows;
+  std::vector<double> face_upper, face_big_m;
+  std::vector<std::string> face_names;
+  int miqp_row = num_base;
+  const int J = static_cast<int>(spec.obstacles.size());
+  Eigen::MatrixXd point_map;
+  Eigen::VectorXd offset;
+  for (int s = 0; s < b.N; ++s) {
+    const int k = s + P.index.first_delta_step;
+    const Eigen::VectorXd& margins = SampleMargin(b, none, k);
+    for (int j = 0; j < J; ++j) {
+      const geometry::Box& box = spec.obstacles[static_cast<std::size_t>(j)];
+      if (!MayReach(b, box, k, margins)) {
+        for (int f = 0; f < 6; ++f) b.x_upper[P.index.Delta(k, 6 * j + f)] = 0.0;
+        ++P.unreachable_groups;
+        continue;
+      }
+      const std::array<FaceHalfSpace, 6> faces = BoxFaces(box);
+      DisjunctionGroup group;
+      DisjunctiveGroup compact;
+      group.box = compact.box = j;
+      group.step = compact.step = k;
+      const std::string tag = "k" + std::to_string(k) + "_box" + std::to_string(j);
+      for (int f = 0; f < 6; ++f) {
+        const FaceHalfSpace& face = faces[static_cast<std::size_t>(f)];
+        DisjunctionFace& out = group.faces[static_cast<std::size_t>(f)];
+        DisjunctiveFace& row_set = compact.faces[static_cast<std::size_t>(f)];
+        out.binary = row_set.binary = P.index.Delta(k, 6 * j + f);
+        row_set.first_row = static_cast<int>(face_rows.size());
+        // The face moved out by the margin of its axis (path-safe), and
+        // M = max over the workspace of g·p − (h − margin) (g is ± a unit
+        // vector; every point the rows constrain lies in the workspace).
+        const int axis = face.g[0] != 0.0 ? 0 : (face.g[1] != 0.0 ? 1 : 2);
+        const double margin = margins[b.position[static_cast<std::size_t>(axis)]];
+        const double big_m =
+            (face.g[axis] > 0.0 ? spec.workspace.max_W[axis] : -spec.workspace.min_W[axis]) -
+            face.h + margin;
+        HMPC_DEMAND(big_m > 0.0);  // the box meets the workspace's interior
+        // The points of the group: p_k (point form), p_k and p_{k+1}
+        // (segment-safe), or the q + 1 points of sample k (path-safe).
+        const int num_points = P.path_safe ? q + 1 : (P.segment_safe ? 2 : 1);
+        for (int e = 0; e < num_points; ++e) {
+          if (P.path_safe) {
+            point_map = points.map[static_cast<std::size_t>(k)][static_cast<std::size_t>(e)];
+            offset = points.offset[static_cast<std::size_t>(k)][static_cast<std::size_t>(e)];
+          } else {
+            point_map = b.S(k + e);
+            offset = b.c(k + e);
+          }
+          HalfSpaceRow half;
+          half.g = (face.g.transpose() * b.spec.model.C * point_map).transpose();
+          half.h = face.h - margin - face.g.dot(b.spec.model.C * offset);
+          if (k == 0 && e == 0) {  // p_0 is a constant: no row, maybe impossible
+            // In the closed loop p_0 is where the previous plan put the vehicle,
+            // on its face within the QP's tolerance: count that as on the face,
+            // or the plan that rides a face could not be continued.
+            if (half.h < 0.0 && half.h >= -kCurrentPositionTolerance_m) half.h = 0.0;
+            out.impossible = half.h < 0.0;
+            if (out.impossible) b.x_upper[out.binary] = 0.0;
+          } else if (!out.impossible) {  // a binary fixed at 0 needs no row
+            out.big_m_rows.push_back(miqp_row++);
+            face_rows.push_back(half.g);
+            face_upper.push_back(half.h);
+            face_big_m.push_back(big_m);
+            const std::string where =
+                P.path_safe ? std::to_string(k) + "." + std::to_string(e) : std::to_string(k + e);
+            face_names.push_back(tag + "_" + kFaceNames[static_cast<std::size_t>(f)] + "_p" +
+                                 where);
+          }
+          out.half_spaces.push_back(std::move(half));
+        }
+        row_set.possible = !out.impossible;
+        row_set.num_rows = static_cast<int>(face_rows.size()) - row_set.first_row;
+      }
+      group.at_least_one_row = miqp_row++;
+      face_names.push_back(tag + "_some_face");  // its Miqp row, after its faces'
+      P.groups.push_back(std::move(group));
+      d.groups.push_back(compact);
+    }
+  }
+
+  const int m_base = num_base;
+  d.base.A.resize(m_base, nc);
+  d.base.lower.resize(m_base);
+  d.base.upper.resize(m_base);
+  for (int r = 0; r < m_base; ++r) {
+    d.base.A.row(r) = base.a[static_cast<std::size_t>(r)].transpose();
+    d.base.lower[r] = base.lower[static_cast<std::size_t>(r)];
+    d.base.upper[r] = base.upper[static_cast<std::size_t>(r)];
+  }
+  const int num_face_rows = static_cast<int>(face_rows.size());
+  d.face_A.resize(num_face_rows, nc);
+  d.face_upper.resize(num_face_rows);
+  d.face_big_m.resize(num_face_rows);
+  for (int r = 0; r < num_face_rows; ++r) {
+    d.face_A.row(r) = face_rows[static_cast<std::size_t>(r)].transpose();
+    d.face_upper[r] = face_upper[static_cast<std::size_t>(r)];
+    d.face_big_m[r] = face_big_m[static_cast<std::size_t>(r)];
+  }
+  if (!with_miqp) return;
+
+  // The big-M MIQP over w = (U, δ): the base rows, then per group its faces'
+  // rows a·U + M δ ≤ h + M and Σ_f δ ≥ 1.
+  Miqp& miqp = P.miqp;
+  const int m = m_base + num_face_rows + static_cast<int>(P.groups.size());
+  miqp.H = Eigen::MatrixXd::Zero(b.n, b.n);
+  miqp.H.topLeftCorner(nc, nc) = b.H;
+  miqp.f = Eigen::VectorXd::Zero(b.n);
+  miqp.f.head(nc) = b.f;
+  miqp.constant = b.constant;
+  miqp.A = Eigen::MatrixXd::Zero(m, b.n);
+  miqp.lower.resize(m);
+  miqp.upper.resize(m);
+  miqp.A.topLeftCorner(m_base, nc) = d.base.A;
+  miqp.lower.head(m_base) = d.base.lower;
+  miqp.upper.head(m_base) = d.base.upper;
+  miqp.row_names = base.names;
+  std::size_t name = 0;
+  for (std::size_t g = 0; g < P.groups.size(); ++g) {
+    const DisjunctiveGroup& compact = d.groups[g];
+    for (const DisjunctiveFace& face : compact.faces) {
+      for (int r = face.first_row; r < face.first_row + face.num_rows; ++r) {
+        const int row = static_cast<int>(miqp.row_names.size());
+        miqp.A.row(row).head(nc) = d.face_A.row(r);
+        miqp.A(row, face.binary) = d.face_big_m[r];
+        miqp.lower[row] = -kInfinity;
+        miqp.upper[row] = d.face_upper[r] + d.face_big_m[r];
+        miqp.row_names.push_back(face_names[name++]);
+      }
+    }
+    const int row = static_cast<int>(miqp.row_names.size());
+    HMPC_DEMAND(row == P.groups[g].at_least_one_row);
+    for (const DisjunctiveFace& face : compact.faces) miqp.A(row, face.binary) = 1.0;
+    miqp.lower[row] = 1.0;
+    miqp.upper[row] = kInfinity;
+    miqp.row_names.push_back(face_names[name++]);
+  }
+}
+
+// The paper formulation's rows: the MLD's (or the never-trapped MLD's) rows on
+// every step and the state-bound rows, on top of the base rows; a dense Miqp.
+void BuildPaper(Build* bp) {
+  Build& b = *bp;
+  HybridMpcProblem& P = b.P;
+  const HybridMpcSpec& spec = b.spec;
+  const MldSystem* mld = P.trap_eliminated ? &P.paper->never_trapped_mld : &P.paper->mld;
+  const int nd = P.index.num_deltas_per_step, nz = P.index.num_aux_per_step;
+  Miqp& q = P.miqp;
+  q.H = b.H;
+  q.f = b.f;
+  q.constant = b.constant;
+  q.x_lower = b.x_lower;
+  q.x_upper = b.x_upper;
+  Rows rows;
+  AddBaseRows(b, PathPoints{}, &rows);
+  for (int k = 0; k < b.N; ++k) {
+    for (int r = 0; r < mld->num_rows(); ++r) {
+      // E2 δ_k + E3 z_k − E1 u_k − E4 (S_k w + c_k) ≤ E5
+      Eigen::VectorXd a = -(mld->E4.row(r) * b.S(k)).transpose();
+      a.segment(P.index.Input(k, 0), b.nu) -= mld->E1.row(r).transpose();
+      if (nd > 0) a.segment(P.index.Delta(k, 0), nd) += mld->E2.row(r).transpose();
+      if (nz > 0) a.segment(P.index.Aux(k, 0), nz) += mld->E3.row(r).transpose();
+      const double upper = mld->E5[r] + mld->E4.row(r).dot(b.c(k));
+      // Without the trap, the rows of fixed binaries (all of step 0, in_j ≤ δ_{j,f}
+      // and the OR's) hold by the bounds; the seed's MLD keeps every row.
+      if (P.trap_eliminated && ImpliedByBounds(a, upper, q)) continue;
+      rows.Add(a, -kInfinity, upper,
+               "k" + std::to_string(k) + "_" + mld->row_names[static_cast<std::size_t>(r)]);
+    }
+  }
+  if (spec.enforce_state_bounds) {
+    for (int k = 1; k < b.N; ++k) {
+      for (int i = 0; i < b.nx; ++i) {
+        double lo = spec.state_bounds.lower[i];
+        double up = spec.state_bounds.upper[i];
+        for (int r = 0; r < 3; ++r) {  // the workspace rows already imply these
+          if (b.position[static_cast<std::size_t>(r)] != i) continue;
+          if (lo <= spec.workspace.min_W[r]) lo = -kInfinity;
+          if (up >= spec.workspace.max_W[r]) up = kInfinity;
+        }
+        if (!std::isfinite(lo) && !std::isfinite(up)) continue;
+        rows.Add(
+            b.S(k).row(i).transpose(), lo - b.c(k)[i], up - b.c(k)[i],
+            "xb" + std::to_string(k) + "_" + spec.model.state_names[static_cast<std::size_t>(i)]);
+      }
+    }
+  }
+  const int m = static_cast<int>(rows.a.size());
+  q.A = Eigen::MatrixXd::Zero(m, b.n);
+  q.lower.resize(m);
+  q.upper.resize(m);
+  for (int r = 0; r < m; ++r) {
+    const Eigen::VectorXd& leading = rows.a[static_cast<std::size_t>(r)];
+    q.A.row(r).head(leading.size()) = leading.transpose();
+    q.lower[r] = rows.lower[static_cast<std::size_t>(r)];
+    q.upper[r] = rows.upper[static_cast<std::size_t>(r)];
+  }
+  q.row_names = std::move(rows.names);
+}
+
+}  // namespace
+
+HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::VectorXd& x0,
+                                       bool with_miqp) {
   Validate(spec);
   const DiscreteModel& model = spec.model;
   const int nx = model.num_states(), nu = model.num_inputs(), N = spec.horizon;
@@ -292,66 +656,63 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
   index.num_variables = index.aux_offset + N * nz;
   const int n = index.num_variables;
 
-  Miqp& q = P.miqp;
-  q.H = Eigen::MatrixXd::Zero(n, n);
-  q.f = Eigen::VectorXd::Zero(n);
-  q.x_lower = Eigen::VectorXd::Constant(n, -kInfinity);
-  q.x_upper = Eigen::VectorXd::Constant(n, kInfinity);
-  q.variable_names.resize(static_cast<std::size_t>(n));
+  // Without the MLD's δ and z in the dynamics (avoid), the state maps are zero
+  // beyond the inputs U: the work below runs on their leading `cols` columns.
+  Build b{spec, x0, P, nx, nu, N, n, paper ? n : N * nu, position, {}, {}, {}, {}, {}, 0.0};
+  b.x_lower = Eigen::VectorXd::Constant(n, -kInfinity);
+  b.x_upper = Eigen::VectorXd::Constant(n, kInfinity);
+  b.names.resize(static_cast<std::size_t>(n));
   for (int k = 0; k < N; ++k) {
     for (int i = 0; i < nu; ++i) {
       const int v = index.Input(k, i);
-      q.x_lower[v] = spec.u_lower[i];
-      q.x_upper[v] = spec.u_upper[i];
-      q.variable_names[static_cast<std::size_t>(v)] =
+      b.x_lower[v] = spec.u_lower[i];
+      b.x_upper[v] = spec.u_upper[i];
+      b.names[static_cast<std::size_t>(v)] =
           "u" + std::to_string(k) + "_" + model.input_names[static_cast<std::size_t>(i)];
     }
   }
+  Miqp& q = P.miqp;
   for (int s = 0; s < N; ++s) {
     const int k = s + index.first_delta_step;
     for (int d = 0; d < nd; ++d) {
       const int v = index.Delta(k, d);
-      q.x_lower[v] = 0.0;
-      q.x_upper[v] = 1.0;
+      b.x_lower[v] = 0.0;
+      b.x_upper[v] = 1.0;
       q.binary_indices.push_back(v);
       P.binaries.push_back(BinaryLabel{k, d});
       const std::string what =
           paper ? P.paper->mld.binary_names[static_cast<std::size_t>(d)]
                 : "box" + std::to_string(d / 6) + "_" + kFaceNames[static_cast<std::size_t>(d % 6)];
-      q.variable_names[static_cast<std::size_t>(v)] = "d" + std::to_string(k) + "_" + what;
+      b.names[static_cast<std::size_t>(v)] = "d" + std::to_string(k) + "_" + what;
     }
     for (int a = 0; a < nz; ++a) {
       const int v = index.Aux(s, a);
-      q.variable_names[static_cast<std::size_t>(v)] =
+      b.names[static_cast<std::size_t>(v)] =
           "z" + std::to_string(s) + "_" + P.paper->mld.auxiliary_names[static_cast<std::size_t>(a)];
     }
   }
-
   if (paper && nd > 0) {
     // δ_0 is a function of x0 alone (the propositions involve positions only), so
     // its rows pin it anyway; fixing it keeps it out of the branching.
     const MldEvaluation at_x0 = P.paper->builder.Evaluate(x0, Eigen::VectorXd::Zero(nu));
     for (int d = 0; d < nd; ++d) {
-      q.x_lower[index.Delta(0, d)] = at_x0.delta[d];
-      q.x_upper[index.Delta(0, d)] = at_x0.delta[d];
+      b.x_lower[index.Delta(0, d)] = at_x0.delta[d];
+      b.x_upper[index.Delta(0, d)] = at_x0.delta[d];
     }
   }
   if (P.trap_eliminated) {  // in_j = trapped = 0 at every step (NoPlanIsTrapped())
     std::vector<int> never = P.paper->inside_binaries;
     never.push_back(P.paper->trapped_binary);
     for (int k = 0; k < N; ++k) {
-      for (const int d : never) q.x_upper[index.Delta(k, d)] = 0.0;
+      for (const int d : never) b.x_upper[index.Delta(k, d)] = 0.0;
     }
   }
   // The MLD whose rows and dynamics the MIQP uses (paper only).
   const MldSystem* mld = nullptr;
   if (paper) mld = P.trap_eliminated ? &P.paper->never_trapped_mld : &P.paper->mld;
 
-  // Predictions x_k = S_k w + c_k. Without the MLD's δ and z in the dynamics
-  // (avoid), S_k is zero beyond the inputs U: the work below runs on its
-  // leading `cols` columns.
-  const int cols = paper ? n : N * nu;
-  P.state_maps.assign(static_cast<std::size_t>(N + 1), Eigen::MatrixXd::Zero(nx, n));
+  // Predictions x_k = S_k w + c_k.
+  P.state_maps.assign(static_cast<std::size_t>(N + 1), Eigen::MatrixXd::Zero(nx, b.cols));
   P.state_offsets.assign(static_cast<std::size_t>(N + 1), x0);
   for (int k = 0; k < N; ++k) {
     const Eigen::MatrixXd& S = P.state_maps[static_cast<std::size_t>(k)];
@@ -364,229 +725,59 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
       P.state_offsets[static_cast<std::size_t>(k + 1)] =
           mld->A * P.state_offsets[static_cast<std::size_t>(k)];
     } else {
-      next.leftCols(cols).noalias() = model.Ad * S.leftCols(cols);
+      next.noalias() = model.Ad * S;
       next.middleCols(index.Input(k, 0), nu) += model.Bd;
       P.state_offsets[static_cast<std::size_t>(k + 1)] =
           model.Ad * P.state_offsets[static_cast<std::size_t>(k)];
     }
   }
-  const auto S = [&](int k) {
-    return P.state_maps[static_cast<std::size_t>(k)].leftCols(cols);
-  };
-  const auto c = [&](int k) -> const Eigen::VectorXd& {
-    return P.state_offsets[static_cast<std::size_t>(k)];
-  };
 
-  // Cost J (file comment).
+  // Cost J (file comment), over the leading `cols` variables.
+  b.H = Eigen::MatrixXd::Zero(b.cols, b.cols);
+  b.f = Eigen::VectorXd::Zero(b.cols);
   const HybridMpcWeights& wt = spec.weights;
   const auto stage_target = [&](int k) -> const Eigen::VectorXd& {
     return spec.stage_references.empty() ? x_ref
                                          : spec.stage_references[static_cast<std::size_t>(k)];
   };
   for (int k = 0; k < N; ++k) {
-    AddSquared(S(k), c(k) - stage_target(k), wt.state, &q);
-    AddSquaredBlock(index.Input(k, 0), nu, Eigen::VectorXd::Zero(nu), wt.input, &q);
+    AddSquared(b.S(k), b.c(k) - stage_target(k), wt.state, &b);
+    AddSquaredBlock(index.Input(k, 0), nu, Eigen::VectorXd::Zero(nu), wt.input, &b);
     if (paper) {
-      if (nd > 0) AddSquaredBlock(index.Delta(k, 0), nd, P.delta_goal, wt.delta, &q);
-      if (nz > 0) AddSquaredBlock(index.Aux(k, 0), nz, P.aux_goal, wt.aux, &q);
+      if (nd > 0) AddSquaredBlock(index.Delta(k, 0), nd, P.delta_goal, wt.delta, &b);
+      if (nz > 0) AddSquaredBlock(index.Aux(k, 0), nz, P.aux_goal, wt.aux, &b);
       // Never trapped, z_k = Ad x_k + Bd u_k = x_{k+1}: the same term on x_{k+1}.
-      if (P.trap_eliminated) AddSquared(S(k + 1), c(k + 1) - P.aux_goal, wt.aux, &q);
+      if (P.trap_eliminated) AddSquared(b.S(k + 1), b.c(k + 1) - P.aux_goal, wt.aux, &b);
     }
   }
   if (spec.terminal == TerminalKind::kCost) {
-    AddSquared(S(N), c(N) - stage_target(N), wt.terminal, &q);
+    AddSquared(b.S(N), b.c(N) - stage_target(N), wt.terminal, &b);
   }
-  q.H = 0.5 * (q.H + q.H.transpose());  // exact symmetry for solvers and QPS
+  b.H = 0.5 * (b.H + b.H.transpose());  // exact symmetry for solvers and QPS
 
-  // Path points (path_safe): x_{k,i} = Φ(τ_i) x_k + Γ(τ_i) u_k, affine in w;
-  // i = 0 is x_k and i = q is x_{k+1}.
-  const int path_points = P.path_safe ? spec.path.points : 0;
-  std::vector<std::vector<Eigen::MatrixXd>> point_maps(static_cast<std::size_t>(N));
-  std::vector<std::vector<Eigen::VectorXd>> point_offsets(static_cast<std::size_t>(N));
-  for (int k = 0; k < N && P.path_safe; ++k) {
-    for (int i = 0; i <= path_points; ++i) {
-      if (i == 0 || i == path_points) {
-        point_maps[static_cast<std::size_t>(k)].emplace_back(S(k + (i == 0 ? 0 : 1)));
-        point_offsets[static_cast<std::size_t>(k)].push_back(c(k + (i == 0 ? 0 : 1)));
-        continue;
-      }
-      const Eigen::MatrixXd& Phi = spec.path.Phi[static_cast<std::size_t>(i - 1)];
-      Eigen::MatrixXd map = Phi * S(k);
-      map.middleCols(index.Input(k, 0), nu) += spec.path.Gamma[static_cast<std::size_t>(i - 1)];
-      point_maps[static_cast<std::size_t>(k)].push_back(std::move(map));
-      point_offsets[static_cast<std::size_t>(k)].push_back(Phi * c(k));
-    }
-  }
-  const auto point = [&](int k, int i, Eigen::MatrixXd* map, Eigen::VectorXd* offset) {
-    *map = point_maps[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
-    *offset = point_offsets[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
-  };
-  // The margins of sample k's points, and of the sample point x_k shared by
-  // samples k − 1 and k (the larger); zero without path points.
-  const Eigen::VectorXd no_margin = Eigen::VectorXd::Zero(nx);
-  const auto sample_margin = [&](int k) -> const Eigen::VectorXd& {
-    if (!P.path_safe) return no_margin;
-    if (k == 0 && spec.first_path_margins.state.size() > 0) return spec.first_path_margins.state;
-    return spec.path_margins.state;
-  };
-  const auto shared_margin = [&](int k) -> Eigen::VectorXd {
-    return k < N ? sample_margin(k - 1).cwiseMax(sample_margin(k)) : sample_margin(k - 1);
-  };
-
-  Rows rows;
-  // Workspace at p_1..p_N and, with path_safe, at the points between.
-  const char* axis_names[3] = {"x", "y", "z"};
-  const auto add_workspace = [&](const Eigen::MatrixXd& map, const Eigen::VectorXd& offset,
-                                 const Eigen::VectorXd& margin, const std::string& tag) {
-    for (int r = 0; r < 3; ++r) {
-      const int i = position[static_cast<std::size_t>(r)];
-      rows.Add(map.row(i).transpose(), spec.workspace.min_W[r] + margin[i] - offset[i],
-               spec.workspace.max_W[r] - margin[i] - offset[i], "ws" + tag + "_" + axis_names[r]);
-    }
-  };
-  // |x_s| ≤ L_s − margin at the same points.
-  const auto add_limits = [&](const Eigen::MatrixXd& map, const Eigen::VectorXd& offset,
-                              const Eigen::VectorXd& margin, const std::string& tag) {
-    for (int i = 0; i < spec.limits.bound.size(); ++i) {
-      if (!spec.limits.IsLimited(i)) continue;
-      const double L = spec.limits.bound[i] - margin[i];
-      rows.Add(map.row(i).transpose(), -L - offset[i], L - offset[i],
-               "lim" + tag + "_" + model.state_names[static_cast<std::size_t>(i)]);
-    }
-  };
-  Eigen::MatrixXd point_map;
-  Eigen::VectorXd offset;
-  for (int k = 1; k <= N; ++k) {
-    const Eigen::VectorXd margin = shared_margin(k);
-    add_workspace(S(k), c(k), margin, std::to_string(k));
-    add_limits(S(k), c(k), margin, std::to_string(k));
-  }
-  for (int k = 0; k < N; ++k) {
-    for (int i = 1; i < path_points; ++i) {
-      point(k, i, &point_map, &offset);
-      const std::string tag = std::to_string(k) + "." + std::to_string(i);
-      add_workspace(point_map, offset, sample_margin(k), tag);
-      add_limits(point_map, offset, sample_margin(k), tag);
-    }
-  }
-  if (spec.terminal == TerminalKind::kEquality) {
-    for (int i = 0; i < nx; ++i) {
-      const double rhs = spec.x_goal[i] - c(N)[i];
-      rows.Add(S(N).row(i).transpose(), rhs, rhs,
-               "goal_" + model.state_names[static_cast<std::size_t>(i)]);
-    }
-  }
   if (paper) {
-    for (int k = 0; k < N; ++k) {
-      for (int r = 0; r < mld->num_rows(); ++r) {
-        // E2 δ_k + E3 z_k − E1 u_k − E4 (S_k w + c_k) ≤ E5
-        Eigen::VectorXd a = -(mld->E4.row(r) * S(k)).transpose();
-        a.segment(index.Input(k, 0), nu) -= mld->E1.row(r).transpose();
-        if (nd > 0) a.segment(index.Delta(k, 0), nd) += mld->E2.row(r).transpose();
-        if (nz > 0) a.segment(index.Aux(k, 0), nz) += mld->E3.row(r).transpose();
-        const double upper = mld->E5[r] + mld->E4.row(r).dot(c(k));
-        // Without the trap, the rows of fixed binaries (all of step 0, in_j ≤ δ_{j,f}
-        // and the OR's) hold by the bounds; the seed's MLD keeps every row.
-        if (P.trap_eliminated && ImpliedByBounds(a, upper, q)) continue;
-        rows.Add(a, -kInfinity, upper,
-                 "k" + std::to_string(k) + "_" + mld->row_names[static_cast<std::size_t>(r)]);
-      }
-    }
-    if (spec.enforce_state_bounds) {
-      for (int k = 1; k < N; ++k) {
-        for (int i = 0; i < nx; ++i) {
-          double lo = spec.state_bounds.lower[i];
-          double up = spec.state_bounds.upper[i];
-          for (int r = 0; r < 3; ++r) {  // the workspace rows already imply these
-            if (position[static_cast<std::size_t>(r)] != i) continue;
-            if (lo <= spec.workspace.min_W[r]) lo = -kInfinity;
-            if (up >= spec.workspace.max_W[r]) up = kInfinity;
-          }
-          if (!std::isfinite(lo) && !std::isfinite(up)) continue;
-          rows.Add(S(k).row(i).transpose(), lo - c(k)[i], up - c(k)[i],
-                   "xb" + std::to_string(k) + "_" + model.state_names[static_cast<std::size_t>(i)]);
-        }
-      }
-    }
+    BuildPaper(&b);
   } else {
-    const Eigen::MatrixXd C = model.C;
-    for (int s = 0; s < N; ++s) {
-      const int k = s + index.first_delta_step;
-      for (int j = 0; j < J; ++j) {
-        const std::array<FaceHalfSpace, 6> faces =
-            BoxFaces(spec.obstacles[static_cast<std::size_t>(j)]);
-        DisjunctionGroup group;
-        group.box = j;
-        group.step = k;
-        std::vector<std::pair<int, double>> sum;  // Σ_f δ_{k,j,f}
-        const std::string tag = "k" + std::to_string(k) + "_box" + std::to_string(j);
-        for (int f = 0; f < 6; ++f) {
-          const FaceHalfSpace& face = faces[static_cast<std::size_t>(f)];
-          DisjunctionFace& out = group.faces[static_cast<std::size_t>(f)];
-          out.binary = index.Delta(k, 6 * j + f);
-          sum.emplace_back(out.binary, 1.0);
-          // The face moved out by the margin of its axis (path-safe), and
-          // M = max over the workspace of g·p − (h − margin) (g is ± a unit
-          // vector; every point the rows constrain lies in the workspace).
-          const int axis = face.g[0] != 0.0 ? 0 : (face.g[1] != 0.0 ? 1 : 2);
-          const double margin = sample_margin(k)[position[static_cast<std::size_t>(axis)]];
-          const double big_m =
-              (face.g[axis] > 0.0 ? spec.workspace.max_W[axis] : -spec.workspace.min_W[axis]) -
-              face.h + margin;
-          HMPC_DEMAND(big_m > 0.0);  // the box meets the workspace's interior
-          // The points of the group: p_k (point form), p_k and p_{k+1}
-          // (segment-safe), or the q + 1 points of sample k (path-safe).
-          const int num_points = P.path_safe ? path_points + 1 : (P.segment_safe ? 2 : 1);
-          for (int e = 0; e < num_points; ++e) {
-            if (P.path_safe) {
-              point(k, e, &point_map, &offset);
-            } else {
-              point_map = S(k + e);
-              offset = c(k + e);
-            }
-            HalfSpaceRow half;
-            half.g = (face.g.transpose() * C * point_map).transpose();
-            half.h = face.h - margin - face.g.dot(C * offset);
-            if (k == 0 && e == 0) {  // p_0 is a constant: no row, maybe impossible
-              // In the closed loop p_0 is where the previous plan put the vehicle,
-              // on its face within the QP's tolerance: count that as on the face,
-              // or the plan that rides a face could not be continued.
-              if (half.h < 0.0 && half.h >= -kCurrentPositionTolerance_m) half.h = 0.0;
-              out.impossible = half.h < 0.0;
-              if (out.impossible) q.x_upper[out.binary] = 0.0;
-            } else if (!out.impossible) {  // a binary fixed at 0 needs no row
-              const std::string where =
-                  P.path_safe ? std::to_string(k) + "." + std::to_string(e) : std::to_string(k + e);
-              out.big_m_rows.push_back(
-                  rows.Add(half.g, -kInfinity, half.h + big_m,
-                           tag + "_" + kFaceNames[static_cast<std::size_t>(f)] + "_p" + where,
-                           {{out.binary, big_m}}));
-            }
-            out.half_spaces.push_back(std::move(half));
-          }
-        }
-        group.at_least_one_row =
-            rows.Add(Eigen::VectorXd(), 1.0, kInfinity, tag + "_some_face", std::move(sum));
-        P.groups.push_back(std::move(group));
-      }
+    BuildAvoid(&b, with_miqp);
+    if (with_miqp) {
+      q.x_lower = b.x_lower;
+      q.x_upper = b.x_upper;
     }
   }
-
-  const int m = static_cast<int>(rows.a.size());
-  q.A = Eigen::MatrixXd::Zero(m, n);
-  q.lower.resize(m);
-  q.upper.resize(m);
-  for (int r = 0; r < m; ++r) {
-    const Eigen::VectorXd& leading = rows.a[static_cast<std::size_t>(r)];
-    q.A.row(r).head(leading.size()) = leading.transpose();
-    for (const auto& [column, value] : rows.extra[static_cast<std::size_t>(r)]) {
-      q.A(r, column) += value;
-    }
-    q.lower[r] = rows.lower[static_cast<std::size_t>(r)];
-    q.upper[r] = rows.upper[static_cast<std::size_t>(r)];
+  q.variable_names = std::move(b.names);
+  P.binary_indices = q.binary_indices;
+  P.binary_lower.resize(P.num_binaries());
+  P.binary_upper.resize(P.num_binaries());
+  for (int k = 0; k < P.num_binaries(); ++k) {
+    P.binary_lower[k] = b.x_lower[P.binary_indices[static_cast<std::size_t>(k)]];
+    P.binary_upper[k] = b.x_upper[P.binary_indices[static_cast<std::size_t>(k)]];
   }
-  q.row_names = std::move(rows.names);
-  CheckShapes(q);
+  if (!paper && !with_miqp) {
+    q = Miqp();  // the disjunctive form alone (the closed loop's avoid steps)
+  } else {
+    CheckShapes(q);
+  }
+  if (!paper) CheckShapes(P.disjunctive);
   return P;
 }
 
@@ -600,7 +791,7 @@ Eigen::VectorXi HintFromGuide(const HybridMpcProblem& problem,
     HMPC_THROW_UNLESS(p_guide[k].allFinite(), "p_guide[" + std::to_string(k) + "] is not finite");
   }
   const HybridMpcIndex& index = problem.index;
-  Eigen::VectorXi hint = Eigen::VectorXi::Constant(problem.miqp.num_binaries(), -1);
+  Eigen::VectorXi hint = Eigen::VectorXi::Constant(problem.num_binaries(), -1);
   const auto slot = [&](int variable) {
     return variable - index.delta_offset;
   };
@@ -659,7 +850,7 @@ Eigen::VectorXi HintFromGuide(const HybridMpcProblem& problem,
 Eigen::VectorXi ShiftBinaryAssignment(const HybridMpcProblem& problem,
                                       const Eigen::VectorXi& previous,
                                       const Eigen::VectorXi& guide_hint) {
-  const int nb = problem.miqp.num_binaries();
+  const int nb = problem.num_binaries();
   HMPC_THROW_UNLESS(previous.size() == nb && guide_hint.size() == nb,
                     "previous and guide_hint have " + std::to_string(previous.size()) + " and " +
                         std::to_string(guide_hint.size()) + " entries; expected " +
@@ -673,9 +864,8 @@ Eigen::VectorXi ShiftBinaryAssignment(const HybridMpcProblem& problem,
     if (label.step < last_step) {
       value = previous[index.Delta(label.step + 1, label.which) - index.delta_offset];
     }
-    const int variable = problem.miqp.binary_indices[static_cast<std::size_t>(b)];
-    if (value == 1 && problem.miqp.x_upper[variable] < 1.0) value = 0;
-    if (value == 0 && problem.miqp.x_lower[variable] > 0.0) value = 1;
+    if (value == 1 && problem.binary_upper[b] < 1.0) value = 0;
+    if (value == 0 && problem.binary_lower[b] > 0.0) value = 1;
     out[b] = value;
   }
   return out;

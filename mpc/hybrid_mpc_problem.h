@@ -74,6 +74,7 @@
 /// (state_bounds: ReachableStateBounds(), or enforce_state_bounds).
 
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -82,6 +83,7 @@
 
 #include "geometry/box.h"
 #include "mpc/flown_path.h"
+#include "mpc/miqp/disjunctive_qp.h"
 #include "mpc/miqp/miqp.h"
 #include "mpc/mld/obstacle_encoding.h"
 #include "mpc/model.h"
@@ -161,6 +163,13 @@ struct HybridMpcSpec {
   /// (the loop's first step: ComputePathMargins() with x_first = x0); empty
   /// `state` = use path_margins.
   PathMargins first_path_margins;
+  /// path_safe: |ṗ_a| ≤ path_speed_bound[a] holds along the flown path (the
+  /// velocity limits, when ṗ is those states: the R-50's u, v, w) [m/s]; +inf
+  /// where unknown. A box that sample k cannot reach from p_0 at that speed
+  /// (p_0 ± v (k + 1) Ts, grown by the face margins) gets no group at k: its
+  /// binaries are fixed at 0 and carry no rows (HybridMpcProblem::unreachable_groups).
+  Eigen::Vector3d path_speed_bound =
+      Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
 };
 
 /// @throws std::invalid_argument naming the first bad field (sizes, non-finite
@@ -205,8 +214,9 @@ struct DisjunctionFace {
   /// that order; path-safe: the rows on p_{k,0} = p_k, …, p_{k,q} = p_{k+1}.
   /// For k = 0 the first is constant (g = 0, h = h_f − g_f·p_0).
   std::vector<HalfSpaceRow> half_spaces;
-  /// Miqp rows that encode it: none for the constant p_0 row, none at all for
-  /// an impossible face (its binary is fixed at 0).
+  /// Miqp rows that encode it (their numbers also when the Miqp is not built):
+  /// none for the constant p_0 row, none at all for an impossible face (its
+  /// binary is fixed at 0).
   std::vector<int> big_m_rows;
   bool impossible = false;  ///< p_0 violates it (segment-safe, k = 0): binary fixed to 0.
 };
@@ -234,11 +244,21 @@ struct HybridMpcProblem {
   bool segment_safe = false;  ///< Groups on segments (k = 0..N−1): segment_safe or path_safe.
   bool path_safe = false;     ///< Faces hold at the q + 1 points of every sample.
   Eigen::VectorXd x0;
-  std::vector<BinaryLabel> binaries;  ///< One per Miqp binary, in binary_indices order.
-  /// x_k = state_maps[k] · w + state_offsets[k], k = 0..N.
+  std::vector<BinaryLabel> binaries;  ///< One per binary, in binary_indices order.
+  /// The binaries' indices in w (increasing) and bounds, whether or not `miqp`
+  /// is built (an impossible face, or a box out of reach, has upper bound 0).
+  std::vector<int> binary_indices;
+  Eigen::VectorXd binary_lower, binary_upper;
+  /// x_k = state_maps[k] · w.head(c) + state_offsets[k], k = 0..N, where c =
+  /// state_maps[k].cols() is the number of leading entries of w that move the
+  /// state (avoid: the inputs U; paper: all of w).
   std::vector<Eigen::MatrixXd> state_maps;
   std::vector<Eigen::VectorXd> state_offsets;
   std::vector<DisjunctionGroup> groups;  ///< Avoid only: ordered by step, then box.
+  /// Avoid only: the MIQP without binaries and big-M rows, as FaceBranchAndBound
+  /// takes it (disjunctive_qp.h); its groups are `groups` (same order).
+  DisjunctiveQp disjunctive;
+  int unreachable_groups = 0;  ///< (box, step) pairs left out (HybridMpcSpec::path_speed_bound).
   std::vector<geometry::Box> obstacles;  ///< As in the spec.
   /// Paper only: the MLD and its logic, with δ_f and z_f.
   std::optional<PaperObstacleModel> paper;
@@ -248,15 +268,22 @@ struct HybridMpcProblem {
   Eigen::VectorXd delta_goal;  ///< δ_f (paper), else empty.
   Eigen::VectorXd aux_goal;    ///< z_f (paper), else empty.
 
+  [[nodiscard]] int num_binaries() const { return static_cast<int>(binary_indices.size()); }
+
   /// The predicted x_k at w, k = 0..N.
   [[nodiscard]] Eigen::VectorXd PredictedState(int k, const Eigen::VectorXd& w) const;
 };
 
 /// Builds the condensed MIQP of one step from x0. Allocates; not for the inner loop.
+/// @param with_miqp avoid only: false leaves `miqp` empty (its dense big-M rows
+///        and the Hessian over all of w cost memory that grows with the square of
+///        boxes × N) and builds the disjunctive form alone, all that
+///        FaceBranchAndBound needs; true builds both (export, the generic solver).
 /// @throws std::invalid_argument from Validate(), for x0 of the wrong size or
 ///         non-finite, and (paper) x0 outside the state bounds.
 [[nodiscard]] HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec,
-                                                     const Eigen::VectorXd& x0);
+                                                     const Eigen::VectorXd& x0,
+                                                     bool with_miqp = true);
 
 /// A binary hint from guide positions p_0..p_N (horizon + 1 points, p_0 the
 /// current position), one entry per Miqp binary (binary_indices order):

@@ -101,6 +101,9 @@ void AddPathConstraints(const scenarios::Scenario& scenario, mpc::HybridMpcSpec*
   const int q = scenario.mpc.path_points;
   spec->path_safe = true;
   spec->path = flow.PointMaps(q);
+  // The velocity limits hold along the flown path (the margins make sure), and
+  // when the velocity states are ṗ they bound how far each sample can reach.
+  spec->path_speed_bound = MakeGuidePace(scenario).speed_limit_m_s;
   const std::array<int, 3> positions = mpc::PositionStates(spec->model.C);
   try {
     spec->path_margins = mpc::ComputePathMargins(
@@ -287,7 +290,7 @@ GuidePace MakeGuidePace(const scenarios::Scenario& scenario) {
       }
       selected = static_cast<int>(j);
     }
-    if (selected < 0) return GuidePace{{-1, -1, -1}, pace.speed_limit_m_s, pace.reference};
+    if (selected < 0) return GuidePace{{-1, -1, -1}, GuidePace().speed_limit_m_s, pace.reference};
     pace.velocity_states[static_cast<std::size_t>(axis)] = selected;
     if (scenario.limits.state.IsLimited(selected)) {
       pace.speed_limit_m_s[axis] = scenario.limits.state.bound[selected];

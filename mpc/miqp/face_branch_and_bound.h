@@ -1,19 +1,20 @@
 #pragma once
 
 /// @file
-/// FaceBranchAndBound: an exact branch and bound over face choices for the
-/// avoid encoding of hybrid_mpc_problem.h.
+/// FaceBranchAndBound: an exact branch and bound over face choices for a
+/// DisjunctiveQp (disjunctive_qp.h), the avoid MIQP of hybrid_mpc_problem.h
+/// without its big-M rows.
 ///
 /// The avoid MIQP asks, for every group (box j, step k), that at least one of
-/// the 6 faces hold: g_f·w ≤ h_f (point form; segment-safe: two rows, on p_k
-/// and p_{k+1}). Its big-M relaxation of a group whose faces are all free is
-/// nearly vacuous (δ = 1/6 on every face relaxes each row by 5/6 of a big-M
-/// that spans the workspace), so a generic branch and bound on the binaries
-/// explores huge trees. Here a node instead decides, for some groups, which
-/// face holds; its relaxation is the QP over the continuous variables only
-/// (the inputs U) with
-///   every row of the Miqp that involves no binary (input, workspace, terminal rows)
-///   + the half-spaces of the decided faces (no big-M, no binary),
+/// the 6 faces hold: rows a·y ≤ b over the inputs y (one per point the face
+/// covers: p_k, or p_k and p_{k+1} segment-safe, or the points of the flown
+/// path). Its big-M relaxation of a group whose faces are all free is nearly
+/// vacuous (δ = 1/6 on every face relaxes each row by 5/6 of a big-M that spans
+/// the workspace), so a generic branch and bound on the binaries explores huge
+/// trees. Here a node instead decides, for some groups, which face holds; its
+/// relaxation is the QP over y with
+///   the base rows and bounds (input, workspace, limit, terminal rows)
+///   + the rows of the decided faces (no big-M, no binary),
 /// which is as tight on the decided groups as the MIQP itself, and ignores the
 /// undecided ones. It is a relaxation: any feasible point of the node's subtree
 /// satisfies it, and the child's relaxation only adds rows.
@@ -23,28 +24,29 @@
 /// children are its possible faces: the hint's face first (hint_child_first;
 /// not when a full hint gave the incumbent), then by increasing violation at
 /// the relaxed solution (ties: lowest face).
-/// A face is skipped if its binary is fixed to 0 (DisjunctionFace::impossible)
-/// or if a row cannot hold anywhere within the variable bounds (interval test).
+/// A face is skipped if the problem marks it impossible or if a row cannot hold
+/// anywhere within the variable bounds (interval test).
 /// A node whose relaxed solution satisfies every disjunction gives an
 /// incumbent: its cost is the relaxation's, so its subtree is done.
 ///
 /// Everything else follows BranchAndBound: node selection, warm start from the
 /// parent's working set, pruning by the QP cutoff, limits, the hint (a full
 /// assignment, i.e. a face for every group, is tried first as the incumbent),
-/// info and result (x over all Miqp variables: the binaries set to 1 for one
-/// face that holds per group, 0 elsewhere). BnbSettings::integrality_tolerance
-/// and binary_regularization are not used: there are no binaries in the QPs.
+/// info and result (x over all of w: the binaries set to 1 for one face that
+/// holds per group, 0 elsewhere). BnbSettings::integrality_tolerance and
+/// binary_regularization are not used: there are no binaries in the QPs.
 ///
 /// Memory and threads as BranchAndBound: sized in the constructor, Solve()
 /// allocates nothing on a second solve of the same size (except best-bound
-/// growth); one instance per thread.
+/// growth); one instance per thread. The relaxation holds every face row over
+/// y; the QP solver skips the rows of undecided faces (both sides infinite).
 
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "mpc/hybrid_mpc_problem.h"
 #include "mpc/miqp/bnb_types.h"
+#include "mpc/miqp/disjunctive_qp.h"
 #include "mpc/miqp/internal/bnb_search.h"
 #include "mpc/qp/dense_qp.h"
 #include "mpc/qp/dense_qp_solver.h"
@@ -53,33 +55,36 @@ namespace hmpc::mpc {
 
 class FaceBranchAndBound {
  public:
-  /// Sizes for problems whose Miqp has at most these dimensions (the same
-  /// arguments as BranchAndBound's).
-  /// @throws std::invalid_argument if a size is negative, max_binaries >
-  ///         max_variables, or settings.Validate() fails.
-  FaceBranchAndBound(int max_variables, int max_constraints, int max_binaries,
-                     BnbSettings settings = {});
+  /// Sizes for problems with at most `max_continuous` continuous variables (y),
+  /// `max_rows` rows in the relaxation (base rows plus face rows; the big-M
+  /// Miqp of the same problem has at least as many, and at least as many
+  /// variables, so its sizes do too) and `max_binaries` binaries. Memory:
+  /// O(max_rows · max_continuous) for the QP, O(groups · max_continuous) for
+  /// the parents' working sets.
+  /// @throws std::invalid_argument if a size is negative or settings.Validate() fails.
+  FaceBranchAndBound(int max_continuous, int max_rows, int max_binaries, BnbSettings settings = {});
 
-  /// Solves problem.miqp using problem.groups; overwrites *result and returns
-  /// result->status. Bad values give kInvalidInput, never a throw.
-  /// @param hint nullopt, or one entry per Miqp binary in {-1, 0, 1}, as
-  ///        HintFromGuide() gives: a group's hinted face is its first face with
-  ///        hint 1 (not impossible); a group without one has no opinion.
+  /// Solves `problem`; overwrites *result and returns result->status. Bad
+  /// values give kInvalidInput, never a throw.
+  /// @param hint nullopt, or one entry per binary in {-1, 0, 1} (binary_indices
+  ///        order), as HintFromGuide() gives: a group's hinted face is its first
+  ///        face with hint 1 (not impossible); a group without one has no opinion.
   /// @param faces if not null, receives the chosen face (0..5) of every group
   ///        (order of problem.groups) when HasSolution(status), else -1s.
-  /// @throws std::invalid_argument if the problem is not the avoid formulation,
-  ///         a binary has a cost (H or f nonzero on it), a row with a binary is
-  ///         not one of the groups' encoding rows, a face half-space involves a
-  ///         binary, CheckShapes() fails, the problem exceeds the sizes, the hint
-  ///         is malformed, or result is null.
-  BnbStatus Solve(const HybridMpcProblem& problem, const BinaryHint& hint, BnbResult* result,
+  /// @throws std::invalid_argument if the problem is empty (num_variables = 0: no
+  ///         disjunctive form), CheckShapes() fails, the problem exceeds the
+  ///         sizes, the hint is malformed, or result is null.
+  BnbStatus Solve(const DisjunctiveQp& problem, const BinaryHint& hint, BnbResult* result,
                   Eigen::VectorXi* faces = nullptr);
 
   [[nodiscard]] const BnbSettings& settings() const { return settings_; }
   /// @throws std::invalid_argument if settings.Validate() fails (nothing changes then).
   void set_settings(const BnbSettings& settings);
 
-  [[nodiscard]] int max_variables() const { return max_variables_; }
+  [[nodiscard]] int max_variables() const {
+    return max_variables_;
+  }  ///< max_continuous + max_binaries
+  [[nodiscard]] int max_continuous() const { return max_continuous_; }
   [[nodiscard]] int max_constraints() const { return max_constraints_; }
   [[nodiscard]] int max_binaries() const { return max_binaries_; }
 
@@ -88,7 +93,6 @@ class FaceBranchAndBound {
     int first_row = 0;  // in qp_
     int num_rows = 0;
     bool possible = true;
-    bool forced = false;  // its binary has x_lower = 1: the face always holds
   };
 
   // Sets qp_.upper of the face rows for the path ending at `decision`.
@@ -96,16 +100,15 @@ class FaceBranchAndBound {
   // Largest violation of face f of group g at the relaxed x (−∞ if it has no row).
   [[nodiscard]] double FaceViolation(int group, int face, const Eigen::VectorXd& x) const;
   // Offers qp_result_.x as an incumbent (every group satisfied).
-  void OfferIncumbent(const HybridMpcProblem& problem, bool from_hint, BnbResult* result);
+  void OfferIncumbent(bool from_hint, BnbResult* result);
   // Branches the relaxed `node` (cost with the constant) on its first violated
   // group, or offers its point when every group holds.
-  internal::Expansion Expand(const HybridMpcProblem& problem, const internal::OpenNode& node,
-                             double cost, BnbResult* result);
+  internal::Expansion Expand(const internal::OpenNode& node, double cost, BnbResult* result);
   // Writes x, delta (and the faces) of the incumbent, or NaN / -1 without one.
-  void WriteSolution(const HybridMpcProblem& problem, BnbResult* result,
-                     Eigen::VectorXi* faces) const;
+  void WriteSolution(const DisjunctiveQp& problem, BnbResult* result, Eigen::VectorXi* faces) const;
 
   int max_variables_ = 0;
+  int max_continuous_ = 0;
   int max_constraints_ = 0;
   int max_binaries_ = 0;
   BnbSettings settings_;

@@ -146,7 +146,7 @@ TEST(ReferenceTest, GoalReferenceStepObjectiveIsDesignJTowardTheGoal) {
     mpc::FaceBranchAndBound solver(problem.miqp.num_variables(), problem.miqp.num_constraints(),
                                    problem.miqp.num_binaries(), settings.bnb);
     mpc::BnbResult result;
-    ASSERT_EQ(solver.Solve(problem, std::nullopt, &result), mpc::BnbStatus::kOptimal);
+    ASSERT_EQ(solver.Solve(problem.disjunctive, std::nullopt, &result), mpc::BnbStatus::kOptimal);
     std::vector<Eigen::VectorXd> u(spec.horizon, Eigen::VectorXd(spec.model.num_inputs()));
     for (int k = 0; k < spec.horizon; ++k) {
       for (int i = 0; i < spec.model.num_inputs(); ++i) {

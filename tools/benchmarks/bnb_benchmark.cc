@@ -58,7 +58,7 @@ void BM_Avoid(benchmark::State& state, bool face) {
   mpc::BnbResult result;
   for (auto _ : state) {
     if (face) {
-      faces.Solve(problem, std::nullopt, &result);
+      faces.Solve(problem.disjunctive, std::nullopt, &result);
     } else {
       generic.Solve(q, std::nullopt, &result);
     }

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -84,15 +85,17 @@ class OpenNodeSet {
 
 /// Working sets of relaxed parents, each shared by its open children
 /// (reference counted). Slots are recycled, so the pool only grows to the
-/// largest number of parents with open children.
+/// largest number of parents with open children. A slot keeps the active
+/// entries only (a working set has at most n of its m + n constraints active),
+/// so the pool costs O(slots · n), not O(slots · (m + n)); Get() spreads a slot
+/// back into a dense WorkingSet, O(m + n).
 class WorkingSetPool {
  public:
   void Reserve(int slots, int rows, int variables) {
     slots_.resize(static_cast<size_t>(slots));
-    for (Slot& slot : slots_) {
-      slot.set.rows.reserve(static_cast<size_t>(rows));
-      slot.set.bounds.reserve(static_cast<size_t>(variables));
-    }
+    for (Slot& slot : slots_) slot.active.reserve(static_cast<size_t>(variables));
+    dense_.rows.reserve(static_cast<size_t>(rows));
+    dense_.bounds.reserve(static_cast<size_t>(variables));
     Clear();
   }
   void Clear() {
@@ -100,7 +103,7 @@ class WorkingSetPool {
     for (int i = static_cast<int>(slots_.size()) - 1; i >= 0; --i) free_.push_back(i);
     for (Slot& slot : slots_) slot.references = 0;
   }
-  /// Stores a copy of `set` for `references` children; returns its slot.
+  /// Stores the active entries of `set` for `references` children; returns its slot.
   int Store(const WorkingSet& set, int references) {
     if (free_.empty()) {
       slots_.emplace_back();
@@ -108,13 +111,36 @@ class WorkingSetPool {
     }
     const int index = free_.back();
     free_.pop_back();
-    slots_[static_cast<size_t>(index)].set.rows = set.rows;
-    slots_[static_cast<size_t>(index)].set.bounds = set.bounds;
-    slots_[static_cast<size_t>(index)].references = references;
+    Slot& slot = slots_[static_cast<size_t>(index)];
+    slot.num_rows = static_cast<int>(set.rows.size());
+    slot.num_bounds = static_cast<int>(set.bounds.size());
+    slot.active.clear();
+    for (int i = 0; i < slot.num_rows; ++i) {
+      if (set.rows[static_cast<size_t>(i)] != ActiveSide::kInactive) {
+        slot.active.emplace_back(i, set.rows[static_cast<size_t>(i)]);
+      }
+    }
+    for (int j = 0; j < slot.num_bounds; ++j) {
+      if (set.bounds[static_cast<size_t>(j)] != ActiveSide::kInactive) {
+        slot.active.emplace_back(slot.num_rows + j, set.bounds[static_cast<size_t>(j)]);
+      }
+    }
+    slot.references = references;
     return index;
   }
-  [[nodiscard]] const WorkingSet& Get(int slot) const {
-    return slots_[static_cast<size_t>(slot)].set;
+  /// The stored working set, dense; valid until the next Get().
+  [[nodiscard]] const WorkingSet& Get(int slot_index) {
+    const Slot& slot = slots_[static_cast<size_t>(slot_index)];
+    dense_.rows.assign(static_cast<size_t>(slot.num_rows), ActiveSide::kInactive);
+    dense_.bounds.assign(static_cast<size_t>(slot.num_bounds), ActiveSide::kInactive);
+    for (const auto& [id, side] : slot.active) {
+      if (id < slot.num_rows) {
+        dense_.rows[static_cast<size_t>(id)] = side;
+      } else {
+        dense_.bounds[static_cast<size_t>(id - slot.num_rows)] = side;
+      }
+    }
+    return dense_;
   }
   /// One child is done with `slot` (-1 is ignored).
   void Release(int slot) {
@@ -125,11 +151,14 @@ class WorkingSetPool {
 
  private:
   struct Slot {
-    WorkingSet set;
+    std::vector<std::pair<int, ActiveSide>> active;  // (id: row, or m + bound), side
+    int num_rows = 0;
+    int num_bounds = 0;
     int references = 0;
   };
   std::vector<Slot> slots_;
   std::vector<int> free_;
+  WorkingSet dense_;
 };
 
 /// True iff |H_ij − H_ji| ≤ 1e-9 · max(1, max |H_ij|) everywhere. No allocation.

@@ -43,13 +43,13 @@ TEST(FaceBranchAndBoundAllocationTest, SecondSolveDoesNotAllocate) {
   FaceBranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries());
   BnbResult result;
   Eigen::VectorXi faces;
-  ASSERT_EQ(dut.Solve(problem, std::nullopt, &result, &faces), BnbStatus::kOptimal);
+  ASSERT_EQ(dut.Solve(problem.disjunctive, std::nullopt, &result, &faces), BnbStatus::kOptimal);
   ASSERT_GT(result.info.nodes_explored, 1);
   const Eigen::VectorXi hint = result.delta;
-  ASSERT_EQ(dut.Solve(problem, hint, &result, &faces), BnbStatus::kOptimal);
+  ASSERT_EQ(dut.Solve(problem.disjunctive, hint, &result, &faces), BnbStatus::kOptimal);
   const long before = test::AllocationCount();
-  EXPECT_EQ(dut.Solve(problem, std::nullopt, &result, &faces), BnbStatus::kOptimal);
-  EXPECT_EQ(dut.Solve(problem, hint, &result, &faces), BnbStatus::kOptimal);
+  EXPECT_EQ(dut.Solve(problem.disjunctive, std::nullopt, &result, &faces), BnbStatus::kOptimal);
+  EXPECT_EQ(dut.Solve(problem.disjunctive, hint, &result, &faces), BnbStatus::kOptimal);
   EXPECT_EQ(test::AllocationCount() - before, 0);
 }
 

@@ -8,7 +8,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "mpc/flown_path.h"
 #include "mpc/miqp/branch_and_bound.h"
+#include "mpc/model.h"
+#include "mpc/state_limits.h"
 #include "tests/mpc/miqp/r50_instances.h"
 #include "tests/test_utilities/brute_force_miqp.h"
 
@@ -89,7 +92,7 @@ Solved SolveBoth(const HybridMpcProblem& problem, int max_nodes = 100'000) {
   FaceBranchAndBound face(q.num_variables(), q.num_constraints(), q.num_binaries(), settings);
   Solved out;
   generic.Solve(q, std::nullopt, &out.generic);
-  face.Solve(problem, std::nullopt, &out.face, &out.faces);
+  face.Solve(problem.disjunctive, std::nullopt, &out.face, &out.faces);
   return out;
 }
 
@@ -206,11 +209,12 @@ TEST(FaceBranchAndBoundTest, BigMRootRelaxationIsNearlyVacuous) {
   FaceBranchAndBound face_root(q.num_variables(), q.num_constraints(), q.num_binaries(), root_only);
   BnbResult generic_root, face_root_result;
   EXPECT_EQ(generic.Solve(q, std::nullopt, &generic_root), BnbStatus::kLimitNoSolution);
-  EXPECT_EQ(face_root.Solve(problem, std::nullopt, &face_root_result), BnbStatus::kLimitNoSolution);
+  EXPECT_EQ(face_root.Solve(problem.disjunctive, std::nullopt, &face_root_result),
+            BnbStatus::kLimitNoSolution);
 
   FaceBranchAndBound face(q.num_variables(), q.num_constraints(), q.num_binaries());
   BnbResult optimum;
-  ASSERT_EQ(face.Solve(problem, std::nullopt, &optimum), BnbStatus::kOptimal);
+  ASSERT_EQ(face.Solve(problem.disjunctive, std::nullopt, &optimum), BnbStatus::kOptimal);
 
   EXPECT_NEAR(face_root_result.info.lower_bound, free_cost, Relative(free_cost));
   EXPECT_LE(generic_root.info.lower_bound, free_cost + Relative(free_cost));
@@ -238,19 +242,19 @@ TEST(FaceBranchAndBoundTest, HintChangesTheWorkNeverTheAnswer) {
       const Miqp& q = problem.miqp;
       FaceBranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries());
       BnbResult cold, warm, guided, flipped_result;
-      ASSERT_EQ(dut.Solve(problem, std::nullopt, &cold), BnbStatus::kOptimal);
-      ASSERT_EQ(dut.Solve(problem, cold.delta, &warm), BnbStatus::kOptimal);
+      ASSERT_EQ(dut.Solve(problem.disjunctive, std::nullopt, &cold), BnbStatus::kOptimal);
+      ASSERT_EQ(dut.Solve(problem.disjunctive, cold.delta, &warm), BnbStatus::kOptimal);
       EXPECT_TRUE(warm.info.hint_feasible);
       EXPECT_LE(warm.info.nodes_explored, cold.info.nodes_explored);
       EXPECT_NEAR(warm.info.upper_bound, cold.info.upper_bound, Relative(cold.info.upper_bound));
 
       const Eigen::VectorXi guide = HintFromGuide(problem, r50::FreePath(r50::BaseSpec(options)));
-      ASSERT_EQ(dut.Solve(problem, guide, &guided), BnbStatus::kOptimal);
+      ASSERT_EQ(dut.Solve(problem.disjunctive, guide, &guided), BnbStatus::kOptimal);
       EXPECT_NEAR(guided.info.upper_bound, cold.info.upper_bound, Relative(cold.info.upper_bound));
 
       Eigen::VectorXi flipped = cold.delta;
       for (Eigen::Index k = 0; k < flipped.size(); ++k) flipped[k] = 1 - flipped[k];
-      ASSERT_EQ(dut.Solve(problem, flipped, &flipped_result), BnbStatus::kOptimal);
+      ASSERT_EQ(dut.Solve(problem.disjunctive, flipped, &flipped_result), BnbStatus::kOptimal);
       EXPECT_NEAR(flipped_result.info.upper_bound, cold.info.upper_bound,
                   Relative(cold.info.upper_bound));
     }
@@ -265,19 +269,19 @@ TEST(FaceBranchAndBoundTest, NodeLimitOneNeverClaimsOptimal) {
   const Miqp& q = problem.miqp;
   FaceBranchAndBound full(q.num_variables(), q.num_constraints(), q.num_binaries());
   BnbResult optimum;
-  ASSERT_EQ(full.Solve(problem, std::nullopt, &optimum), BnbStatus::kOptimal);
+  ASSERT_EQ(full.Solve(problem.disjunctive, std::nullopt, &optimum), BnbStatus::kOptimal);
   ASSERT_GT(optimum.info.nodes_explored, 1);
 
   BnbSettings settings;
   settings.max_nodes = 1;
   FaceBranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries(), settings);
   BnbResult result;
-  EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kLimitNoSolution);
+  EXPECT_EQ(dut.Solve(problem.disjunctive, std::nullopt, &result), BnbStatus::kLimitNoSolution);
   EXPECT_EQ(result.info.gap, kInfinity);
   EXPECT_LE(result.info.lower_bound, optimum.info.upper_bound);
   // Even the optimal full hint gives an incumbent but no proof: the root's
   // bound (the obstacle-free cost) is far below it.
-  ASSERT_EQ(dut.Solve(problem, optimum.delta, &result), BnbStatus::kFeasible);
+  ASSERT_EQ(dut.Solve(problem.disjunctive, optimum.delta, &result), BnbStatus::kFeasible);
   EXPECT_TRUE(result.info.hint_feasible);
   EXPECT_NEAR(result.info.gap,
               (result.info.upper_bound - result.info.lower_bound) /
@@ -306,7 +310,7 @@ TEST(FaceBranchAndBoundTest, FeasibleGuideHintGivesIncumbentBeforeBranching) {
       const Miqp& q = problem.miqp;
       FaceBranchAndBound full(q.num_variables(), q.num_constraints(), q.num_binaries());
       BnbResult cold;
-      ASSERT_EQ(full.Solve(problem, std::nullopt, &cold), BnbStatus::kOptimal);
+      ASSERT_EQ(full.Solve(problem.disjunctive, std::nullopt, &cold), BnbStatus::kOptimal);
       ASSERT_GT(cold.info.nodes_explored, 1);  // the instance needs branching
       std::vector<Eigen::Vector3d> guide;
       for (int k = 0; k <= options.horizon; ++k) {
@@ -320,7 +324,7 @@ TEST(FaceBranchAndBoundTest, FeasibleGuideHintGivesIncumbentBeforeBranching) {
       FaceBranchAndBound root_only(q.num_variables(), q.num_constraints(), q.num_binaries(),
                                    settings);
       BnbResult at_root;
-      const BnbStatus status = root_only.Solve(problem, hint, &at_root);
+      const BnbStatus status = root_only.Solve(problem.disjunctive, hint, &at_root);
       ASSERT_TRUE(HasSolution(status)) << at_root.info.message;
       EXPECT_TRUE(at_root.info.hint_feasible);
       EXPECT_TRUE(at_root.info.incumbent_from_hint);
@@ -329,7 +333,7 @@ TEST(FaceBranchAndBoundTest, FeasibleGuideHintGivesIncumbentBeforeBranching) {
       ExpectValidPoint(problem, at_root);
 
       BnbResult warm;
-      ASSERT_EQ(full.Solve(problem, hint, &warm), BnbStatus::kOptimal);
+      ASSERT_EQ(full.Solve(problem.disjunctive, hint, &warm), BnbStatus::kOptimal);
       EXPECT_LE(warm.info.nodes_explored, cold.info.nodes_explored);
     }
   }
@@ -348,6 +352,73 @@ TEST(FaceBranchAndBoundTest, ReportsInfeasible) {
   EXPECT_EQ(solved.face.info.lower_bound, kInfinity);
 }
 
+// Path-safe R-50 steps among pillars scattered over a 100 m square: with the
+// velocity limits holding along the flown path, a pillar out of reach of
+// sample k (p_0 ± v (k + 1) Ts) needs no group at k. Leaving those groups out
+// must not change the answer: the same optimum, and the pruned solution keeps
+// every pillar of the full problem out (some face of every group holds).
+TEST(FaceBranchAndBoundTest, GroupsOutOfReachCanBeLeftOut) {
+  const LinearModel model = BuiltinModel("r50");
+  const SampleFlow flow(model.A, model.B, 1.0);
+  HybridMpcSpec spec;
+  spec.model = Discretize(model, 1.0);
+  spec.x_goal = Eigen::VectorXd::Zero(14);
+  spec.x_goal.head(3) = Eigen::Vector3d(90, 90, 15);
+  spec.u_lower = Eigen::VectorXd::Constant(4, -1);
+  spec.u_upper = Eigen::VectorXd::Constant(4, 1);
+  spec.workspace = geometry::Box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(100, 100, 30)};
+  spec.horizon = 6;
+  spec.limits = MakeStateLimits(model.state_names, model.default_limits);
+  spec.path_safe = true;
+  spec.path = flow.PointMaps(6);
+  const Eigen::VectorXd upper = Eigen::VectorXd::Ones(4);
+  spec.path_margins = ComputePathMargins(flow, 6, -upper, upper, spec.limits, {0, 1, 2});
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(14);
+  x0.head(3) = Eigen::Vector3d(10, 10, 15);
+  x0[3] = 4.0;  // flying along x at 4 m/s
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> where(12.0, 95.0);
+  int pruned_somewhere = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    SCOPED_TRACE(testing::Message() << "trial " << trial);
+    spec.obstacles.clear();
+    while (spec.obstacles.size() < 12) {
+      const Eigen::Vector3d c(where(rng), where(rng), 15);
+      const geometry::Box box{c - Eigen::Vector3d(2, 2, 20), c + Eigen::Vector3d(2, 2, 20)};
+      if (box.Inflated(3.0).ContainsStrictly(x0.head<3>())) continue;
+      spec.obstacles.push_back(box);
+    }
+    HybridMpcSpec reach = spec;
+    reach.path_speed_bound = Eigen::Vector3d(5, 5, 3);
+    const HybridMpcProblem full = BuildHybridMpcProblem(spec, x0, false);
+    const HybridMpcProblem pruned = BuildHybridMpcProblem(reach, x0, false);
+    EXPECT_EQ(full.unreachable_groups, 0);
+    EXPECT_EQ(static_cast<int>(full.groups.size()),
+              static_cast<int>(pruned.groups.size()) + pruned.unreachable_groups);
+    pruned_somewhere += pruned.unreachable_groups;
+    FaceBranchAndBound dut(
+        full.disjunctive.num_continuous(),
+        full.disjunctive.base.num_constraints() + full.disjunctive.num_face_rows(),
+        full.disjunctive.num_binaries());
+    BnbResult a, b;
+    ASSERT_EQ(dut.Solve(full.disjunctive, std::nullopt, &a), BnbStatus::kOptimal);
+    ASSERT_EQ(dut.Solve(pruned.disjunctive, std::nullopt, &b), BnbStatus::kOptimal);
+    EXPECT_NEAR(a.info.upper_bound, b.info.upper_bound, Relative(a.info.upper_bound));
+    for (const DisjunctionGroup& group : full.groups) {
+      bool some_face = false;
+      for (const DisjunctionFace& face : group.faces) {
+        bool holds = !face.impossible;
+        for (const HalfSpaceRow& half : face.half_spaces) {
+          holds = holds && half.Value(b.x) <= half.h + kFeasibilityTolerance;
+        }
+        some_face = some_face || holds;
+      }
+      EXPECT_TRUE(some_face) << "box " << group.box << " step " << group.step;
+    }
+  }
+  EXPECT_GT(pruned_somewhere, 6 * 12);  // most (box, step) pairs are out of reach
+}
+
 TEST(FaceBranchAndBoundTest, ContractViolationsThrow) {
   r50::InstanceOptions options;
   options.horizon = 2;
@@ -359,25 +430,39 @@ TEST(FaceBranchAndBoundTest, ContractViolationsThrow) {
   BnbResult result;
   EXPECT_THAT(
       [&] {
-        dut.Solve(paper, std::nullopt, &result);
+        dut.Solve(paper.disjunctive, std::nullopt, &result);
       },
-      ThrowsMessage<std::invalid_argument>(HasSubstr("avoid formulation")));
+      ThrowsMessage<std::invalid_argument>(HasSubstr("disjunctive form")));
 
   options.formulation = Formulation::kAvoid;
   HybridMpcProblem avoid = r50::MakeProblem(options);
   EXPECT_THAT(
       [&] {
-        dut.Solve(avoid, std::nullopt, nullptr);
+        dut.Solve(avoid.disjunctive, std::nullopt, nullptr);
       },
       ThrowsMessage<std::invalid_argument>(HasSubstr("result is null")));
-  avoid.miqp.f[avoid.miqp.binary_indices[0]] = 1.0;
   FaceBranchAndBound sized(avoid.miqp.num_variables(), avoid.miqp.num_constraints(),
                            avoid.miqp.num_binaries());
+  DisjunctiveQp short_rows = avoid.disjunctive;
+  short_rows.face_big_m.resize(0);
   EXPECT_THAT(
       [&] {
-        sized.Solve(avoid, std::nullopt, &result);
+        sized.Solve(short_rows, std::nullopt, &result);
       },
-      ThrowsMessage<std::invalid_argument>(HasSubstr("has a cost")));
+      ThrowsMessage<std::invalid_argument>(HasSubstr("face_big_m")));
+  DisjunctiveQp overlapping = avoid.disjunctive;
+  overlapping.binary_indices[0] = overlapping.continuous[0];
+  EXPECT_THAT(
+      [&] {
+        sized.Solve(overlapping, std::nullopt, &result);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("used twice")));
+  FaceBranchAndBound tiny(4, 1, 0);
+  EXPECT_THAT(
+      [&] {
+        tiny.Solve(avoid.disjunctive, std::nullopt, &result);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("FaceBranchAndBound")));
 }
 
 // The paper formulation (the seed's PWA trap as MLD) is the generic branch and
