@@ -101,7 +101,6 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
                     "FaceBranchAndBound needs the disjunctive form of the avoid formulation "
                     "(the paper formulation has none; use BranchAndBound on its Miqp)");
   CheckShapes(problem);
-  const int n = problem.num_variables;
   const int nb = problem.num_binaries();
   const int nc = problem.num_continuous();
   const int num_base_rows = problem.base.num_constraints();
