@@ -94,6 +94,26 @@ target_compile_definitions(integration_scenario_suite_test PRIVATE
   HMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(integration_scenario_suite_test PROPERTIES TIMEOUT 900 LABELS scenario
                      DISCOVERY_TIMEOUT 60)
+add_executable(integration_generated_scenes_test integration/generated_scenes_test.cc)
+target_link_libraries(integration_generated_scenes_test PRIVATE hmpc_query GTest::gmock_main
+                      hmpc::test_utilities hmpc::warnings)
+target_compile_definitions(integration_generated_scenes_test PRIVATE
+  HMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(integration_generated_scenes_test PROPERTIES TIMEOUT 900 LABELS scenario
+                     DISCOVERY_TIMEOUT 60)
+# The generated scenes are the generator's output (it is deterministic).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME generated_scenes_are_reproducible
+           COMMAND "${Python3_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/tools/generate_scenes.py"
+                   "${CMAKE_CURRENT_BINARY_DIR}/generated")
+  add_test(NAME generated_scenes_match_the_files
+           COMMAND diff -r "${CMAKE_CURRENT_BINARY_DIR}/generated"
+                   "${PROJECT_SOURCE_DIR}/scenarios/generated")
+  set_tests_properties(generated_scenes_match_the_files PROPERTIES
+                       DEPENDS generated_scenes_are_reproducible LABELS unit)
+  set_tests_properties(generated_scenes_are_reproducible PROPERTIES LABELS unit)
+endif()
 add_executable(integration_reference_and_segment_safety_test
                integration/reference_and_segment_safety_test.cc)
 target_link_libraries(integration_reference_and_segment_safety_test PRIVATE hmpc_query

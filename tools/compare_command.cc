@@ -218,12 +218,14 @@ int RunCompare(const CompareOptions& options) {
                                  {"min_segment_clearance", Finite(check.min_segment_clearance)},
                                  {"min_path_clearance", Finite(flown.min_path_clearance)},
                                  {"limit_violations", flown.limit_violations},
+                                 {"max_chord_deviation", flown.max_chord_deviation},
                                  {"max_flown", MaxFlownJson(scenario, flown)}}},
                                {"totals",
                                 {{"nodes", loop.total_nodes},
                                  {"qp_solves", loop.total_qp_solves},
                                  {"solve_time_ms", 1e3 * loop.total_solve_time_s},
-                                 {"setup_ms", 1e3 * loop.total_setup_time_s}}}});
+                                 {"setup_ms", 1e3 * loop.total_setup_time_s},
+                                 {"closed_loop_cost", Finite(ClosedLoopCost(scenario, loop))}}}});
   }
   const json result = {{"scenario", scenario.name},
                        {"objectives_agree", disagreement.empty()},

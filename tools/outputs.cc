@@ -160,13 +160,15 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                             {"path_outside_workspace", flown.path_outside_workspace},
                             {"min_path_clearance", Number(flown.min_path_clearance)},
                             {"limit_violations", flown.limit_violations},
+                            {"max_chord_deviation", flown.max_chord_deviation},
                             {"max_flown", MaxFlownJson(scenario, flown)}};
   result["totals"] = {{"steps", loop.steps.size()},
                       {"nodes", loop.total_nodes},
                       {"qp_solves", loop.total_qp_solves},
                       {"qp_iterations", loop.total_qp_iterations},
                       {"solve_time_ms", 1e3 * loop.total_solve_time_s},
-                      {"setup_ms", 1e3 * loop.total_setup_time_s}};
+                      {"setup_ms", 1e3 * loop.total_setup_time_s},
+                      {"closed_loop_cost", Number(ClosedLoopCost(scenario, loop))}};
   return result;
 }
 

@@ -419,6 +419,16 @@ LoopOutcome RunLoop(const scenarios::Scenario& scenario,
   return outcome;
 }
 
+double ClosedLoopCost(const scenarios::Scenario& scenario, const mpc::ClosedLoopResult& loop) {
+  double cost = 0.0;
+  for (const mpc::StepReport& step : loop.steps) {
+    if (step.input.size() == 0) continue;
+    cost += scenario.mpc.weights.state * (step.state - scenario.goal.state).squaredNorm() +
+            scenario.mpc.weights.input * step.input.squaredNorm();
+  }
+  return cost;
+}
+
 FlownPathCheck CheckFlownPath(const scenarios::Scenario& scenario,
                               const mpc::ClosedLoopResult& loop) {
   FlownPathCheck out;
@@ -489,8 +499,14 @@ FlownPathCheck CheckFlownPath(const scenarios::Scenario& scenario,
     }
     out.limit_violations += violated.empty() ? 0 : 1;
     out.step_violations.push_back(std::move(violated));
-    for (int i = 1; i < 64 && has_velocity; ++i) {
-      out.max_speed = std::max(out.max_speed, speed(states.At(scenario.sample_time_s * i / 64)));
+    const Eigen::Vector3d a = scenario.model.C * x;
+    const Eigen::Vector3d b = scenario.model.C * loop.states[k + 1];
+    for (int i = 1; i < 64; ++i) {
+      const Eigen::VectorXd& at = states.At(scenario.sample_time_s * i / 64);
+      if (has_velocity) out.max_speed = std::max(out.max_speed, speed(at));
+      const Eigen::Vector3d chord = a + (b - a) * (i / 64.0);
+      out.max_chord_deviation =
+          std::max(out.max_chord_deviation, (scenario.model.C * at - chord).norm());
     }
   }
   return out;

@@ -150,6 +150,9 @@ struct FlownPathCheck {
   /// The largest |(u, v, w)| at the samples and at 64 points per sample [m/s]
   /// (0 if the model has no states named u, v, w).
   double max_speed = 0.0;
+  /// The largest distance of the flown curve from the chord between its two
+  /// samples, at 64 points per sample [m]: what chord-only constraints miss.
+  double max_chord_deviation = 0.0;
 };
 
 /// Everything one closed loop produced, checked.
@@ -177,6 +180,12 @@ struct LoopOutcome {
 /// then have no opinion, so the warm start is partial).
 [[nodiscard]] planning::GuidePath UsableGuide(const scenarios::Scenario& scenario,
                                               const planning::GuidePath& guide);
+
+/// The closed loop's cost: Σ over the executed steps k of w_state ‖x_k − x_goal‖²
+/// + w_input ‖u_k‖², toward the goal whatever the cost's reference (so that
+/// runs with different references compare).
+[[nodiscard]] double ClosedLoopCost(const scenarios::Scenario& scenario,
+                                    const mpc::ClosedLoopResult& loop);
 
 /// Checks the flown path of `loop` (FlownPathCheck).
 [[nodiscard]] FlownPathCheck CheckFlownPath(const scenarios::Scenario& scenario,
