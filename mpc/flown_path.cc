@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
 #include <sstream>
 #include <string>
 
@@ -260,22 +259,28 @@ Eigen::VectorXd SampleFlow::SecondDerivativeBound(const Eigen::VectorXd& x,
   return bound;
 }
 
-SampleMaximum MaximumOverSample(const SampleFlow& flow, const Eigen::VectorXd& x,
-                                const Eigen::VectorXd& u, int s, double tolerance) {
+std::vector<SampleMaximum> MaximaOverSample(const SampleFlow& flow, const Eigen::VectorXd& x,
+                                            const Eigen::VectorXd& u,
+                                            const std::vector<int>& states,
+                                            const std::vector<double>& tolerances) {
   HMPC_THROW_UNLESS(x.size() == flow.num_states() && u.size() == flow.num_inputs(),
                     "x and u must have nx and nu entries");
-  HMPC_THROW_UNLESS(0 <= s && s < flow.num_states(),
-                    "state " + std::to_string(s) + " is out of range");
-  HMPC_THROW_UNLESS(std::isfinite(tolerance) && tolerance > 0.0,
-                    "tolerance = " + Number(tolerance) + "; must be > 0");
+  HMPC_THROW_UNLESS(states.size() == tolerances.size(),
+                    "states and tolerances must have as many entries");
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    HMPC_THROW_UNLESS(0 <= states[k] && states[k] < flow.num_states(),
+                      "state " + std::to_string(states[k]) + " is out of range");
+    HMPC_THROW_UNLESS(std::isfinite(tolerances[k]) && tolerances[k] > 0.0,
+                      "tolerance = " + Number(tolerances[k]) + "; must be > 0");
+  }
+  const std::size_t count = states.size();
+  // One piece, with (2) of the file comment for every state at once.
   struct Piece {
-    double bound;
     double a, width;
     Eigen::VectorXd xa, xb;
-    bool operator<(const Piece& other) const { return bound < other.bound; }
+    std::vector<double> bound;  // per state
   };
-  // Φ, Γ of a piece width, by depth (width Ts / 64 / 2^depth).
-  std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXd>> step;
+  std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXd>> step;  // Φ, Γ by depth
   const auto step_of = [&](int depth) -> const std::pair<Eigen::MatrixXd, Eigen::MatrixXd>& {
     while (static_cast<int>(step.size()) <= depth) {
       Eigen::MatrixXd Phi, Gamma;
@@ -285,51 +290,74 @@ SampleMaximum MaximumOverSample(const SampleFlow& flow, const Eigen::VectorXd& x
     }
     return step[static_cast<size_t>(depth)];
   };
-  SampleMaximum best;
-  best.value = std::abs(x[s]);
+  std::vector<SampleMaximum> best(count);
+  for (std::size_t k = 0; k < count; ++k) best[k].value = std::abs(x[states[k]]);
   const auto attain = [&](const Eigen::VectorXd& state, double tau) {
-    if (std::abs(state[s]) > best.value) {
-      best.value = std::abs(state[s]);
-      best.tau = tau;
+    for (std::size_t k = 0; k < count; ++k) {
+      if (std::abs(state[states[k]]) > best[k].value) {
+        best[k].value = std::abs(state[states[k]]);
+        best[k].tau = tau;
+      }
     }
   };
   const auto make = [&](double a, double width, Eigen::VectorXd xa, Eigen::VectorXd xb) {
-    const double curvature = flow.SecondDerivativeBound(xa, u, width)[s];
-    const double bound =
-        std::max(std::abs(xa[s]), std::abs(xb[s])) + width * width / 8.0 * curvature;
-    return Piece{bound, a, width, std::move(xa), std::move(xb)};
+    const Eigen::VectorXd curvature = flow.SecondDerivativeBound(xa, u, width);
+    Piece piece{a, width, std::move(xa), std::move(xb), std::vector<double>(count)};
+    for (std::size_t k = 0; k < count; ++k) {
+      const int s = states[k];
+      piece.bound[k] = std::max(std::abs(piece.xa[s]), std::abs(piece.xb[s])) +
+                       width * width / 8.0 * curvature[s];
+    }
+    return piece;
   };
-  std::priority_queue<Piece> open;
+  // A piece is open while some state's bound on it is beyond that state's
+  // attained maximum by more than its tolerance.
+  const auto open = [&](const Piece& piece) {
+    for (std::size_t k = 0; k < count; ++k) {
+      if (piece.bound[k] > best[k].value + tolerances[k]) return true;
+    }
+    return false;
+  };
+  std::vector<Piece> pending;
   Eigen::VectorXd xa = x;
   const double width = flow.Ts() / kFirstPieces;
   for (int i = 0; i < kFirstPieces; ++i) {
     const auto& [Phi, Gamma] = step_of(0);
     Eigen::VectorXd xb = Phi * xa + Gamma * u;
     attain(xb, (i + 1) * width);
-    open.push(make(i * width, width, xa, xb));
+    pending.push_back(make(i * width, width, xa, xb));
     xa = std::move(xb);
   }
-  double proven = best.value;
-  while (!open.empty()) {
-    const Piece piece = open.top();
-    if (piece.bound <= best.value + tolerance) {
-      proven = std::max(proven, piece.bound);
-      break;
-    }
-    open.pop();
-    if (piece.width / 2.0 < kShortestPiece_s) {
-      proven = std::max(proven, piece.bound);
+  std::vector<double> proven(count);
+  for (std::size_t k = 0; k < count; ++k) proven[k] = best[k].value;
+  // Split the open pieces until none is left (depth-first; the attained maxima
+  // only grow, so a piece closed once stays closed).
+  while (!pending.empty()) {
+    Piece piece = std::move(pending.back());
+    pending.pop_back();
+    if (!open(piece) || piece.width / 2.0 < kShortestPiece_s) {
+      for (std::size_t k = 0; k < count; ++k) proven[k] = std::max(proven[k], piece.bound[k]);
       continue;
     }
     const int depth = static_cast<int>(std::lround(std::log2(width / piece.width))) + 1;
     const auto& [Phi, Gamma] = step_of(depth);
     Eigen::VectorXd middle = Phi * piece.xa + Gamma * u;
     attain(middle, piece.a + piece.width / 2.0);
-    open.push(make(piece.a, piece.width / 2.0, piece.xa, middle));
-    open.push(make(piece.a + piece.width / 2.0, piece.width / 2.0, middle, piece.xb));
+    pending.push_back(make(piece.a, piece.width / 2.0, piece.xa, middle));
+    pending.push_back(make(piece.a + piece.width / 2.0, piece.width / 2.0, std::move(middle),
+                           std::move(piece.xb)));
   }
-  best.bound = std::max(proven, best.value);
+  for (std::size_t k = 0; k < count; ++k) {
+    // A piece closed early may have been closed against a smaller attained
+    // value; its bound still holds, and is within the tolerance of the final one.
+    best[k].bound = std::max(proven[k], best[k].value);
+  }
   return best;
+}
+
+SampleMaximum MaximumOverSample(const SampleFlow& flow, const Eigen::VectorXd& x,
+                                const Eigen::VectorXd& u, int s, double tolerance) {
+  return MaximaOverSample(flow, x, u, {s}, {tolerance}).front();
 }
 
 PathMargins ComputePathMargins(const SampleFlow& flow, int points, const Eigen::VectorXd& u_lower,

@@ -137,6 +137,16 @@ struct SampleMaximum {
 [[nodiscard]] SampleMaximum MaximumOverSample(const SampleFlow& flow, const Eigen::VectorXd& x,
                                               const Eigen::VectorXd& u, int s, double tolerance);
 
+/// MaximumOverSample() for several states at once, sharing the pieces and the
+/// bounds of ẍ (a piece is split while any state still needs it): one entry
+/// per entry of `states`, each within its own tolerance.
+/// @throws std::invalid_argument as MaximumOverSample(), or if the two lists differ in length.
+[[nodiscard]] std::vector<SampleMaximum> MaximaOverSample(const SampleFlow& flow,
+                                                          const Eigen::VectorXd& x,
+                                                          const Eigen::VectorXd& u,
+                                                          const std::vector<int>& states,
+                                                          const std::vector<double>& tolerances);
+
 /// Margins of the path-safe MIQP, per state (file comment, "Margins").
 struct PathMargins {
   /// nx entries in the states' units: m_s for every state with a limit and

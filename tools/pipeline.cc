@@ -336,7 +336,11 @@ mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide, const mpc::
 
     // The arc lengths s_0..s_{N+1} of the samples (s_{N+1} gives the last velocity).
     std::vector<double> s(static_cast<std::size_t>(horizon + 2), here.s_m);
-    double uniform = (length - here.s_m) / horizon;
+    // Without a speed limit: the rest of the guide over N (terminal equality),
+    // or the whole guide over N, no faster than the nominal step (terminal
+    // cost): a spacing that does not shrink with the rest, so the samples and
+    // the progress reference keep running ahead of the vehicle to the end.
+    double uniform = (terminal_cost ? length : length - here.s_m) / horizon;
     if (terminal_cost && next != segment && w[next] != w[segment]) {
       uniform = std::min(uniform,
                          NominalStepLength(model, u_lower, u_upper, w[next] - w[segment], horizon));
@@ -487,13 +491,18 @@ FlownPathCheck CheckFlownPath(const scenarios::Scenario& scenario,
     out.path_outside_workspace += check.leaves_workspace ? 1 : 0;
     out.step_depth.push_back(std::max(0.0, -check.min_signed_distance));
     std::vector<std::string> violated;
+    std::vector<double> tolerances;
     for (const int s : reported) {
       const double scale = limits.IsLimited(s) ? limits.bound[s] : std::abs(x[s]);
-      const mpc::SampleMaximum maximum =
-          mpc::MaximumOverSample(flow, x, u, s, kMaximumTolerance * (1.0 + scale));
-      out.max_abs_state[s] = std::max(out.max_abs_state[s], maximum.value);
+      tolerances.push_back(kMaximumTolerance * (1.0 + scale));
+    }
+    const std::vector<mpc::SampleMaximum> maxima =
+        mpc::MaximaOverSample(flow, x, u, reported, tolerances);
+    for (std::size_t r = 0; r < reported.size(); ++r) {
+      const int s = reported[r];
+      out.max_abs_state[s] = std::max(out.max_abs_state[s], maxima[r].value);
       if (limits.IsLimited(s) &&
-          maximum.value > limits.bound[s] + kLimitTolerance * (1.0 + limits.bound[s])) {
+          maxima[r].value > limits.bound[s] + kLimitTolerance * (1.0 + limits.bound[s])) {
         violated.push_back(names[static_cast<std::size_t>(s)]);
       }
     }

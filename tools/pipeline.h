@@ -97,7 +97,7 @@ struct GuidePace {
 ///
 ///   step_k = (L − s_0) / N                                 terminal equality;
 ///   step_k = Ts · v(d_k)                                   terminal cost, with a speed limit;
-///   step_k = min((L − s_0) / N, NominalStepLength(d, N))   terminal cost, without one;
+///   step_k = min(L / N, NominalStepLength(d, N))           terminal cost, without one;
 ///
 /// d_k the guide's direction at s_k (d the direction of the segment holding
 /// s_0) and v(d) = min_a L_a / |d_a| the fastest the velocity limits L allow
@@ -106,7 +106,9 @@ struct GuidePace {
 /// terminal cost the samples move at the pace the limits allow, or without
 /// limits no faster than v_nom = NominalStepLength/Ts, the fastest the model
 /// gets along the guide from hover in N steps (for the R-50 with ±1 inputs
-/// ≥ 399 m per step, so the rest-over-N rule decides).
+/// ≥ 399 m per step, so L / N decides: a spacing that does not shrink as the
+/// vehicle nears the end, where the rest over N would let the references
+/// close in on it step by step, geometrically).
 ///
 /// References. kGuideVertex: the farthest guide vertex after s_0 in line of
 /// sight of p (the segment from p to it is free in `world`), else the end of

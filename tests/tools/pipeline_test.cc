@@ -182,7 +182,7 @@ TEST(NominalStepLengthTest, RejectsBadArguments) {
 
 // Straight guide (0, 10, 50) → (100, 10, 50), L = 100, N = 4, integrator.
 //   terminal cost, ±1 inputs: step = min(100/4, 1) = 1 → x = 1, 2, 3, 4.
-//   terminal cost, 2 m before the end: step = min(2/4, 1) = 0.5 → 98.5 … 100.
+//   terminal cost, 2 m before the end: the same step, clamped → 99, 100, 100, 100.
 //   terminal equality: step = 100/4 = 25 whatever the model → 25, 50, 75, 100.
 //   terminal cost, u_x ∈ [−0.5, 2]: along +x step = min(25, 2) = 2; on the
 //   reversed guide (along −x) step = min(25, 0.5) = 0.5.
@@ -197,7 +197,7 @@ TEST(MakeGuideSamplerTest, SpacingIsTheNominalSpeedCappedByTheRestOfTheGuide) {
                     {start, V(1, 10, 50), V(2, 10, 50), V(3, 10, 50), V(4, 10, 50)});
     const V near_end(98, 10, 50);
     ExpectPositions(dut(At(near_end), 1, 4).positions,
-                    {near_end, V(98.5, 10, 50), V(99, 10, 50), V(99.5, 10, 50), V(100, 10, 50)});
+                    {near_end, V(99, 10, 50), V(100, 10, 50), V(100, 10, 50), V(100, 10, 50)});
   }
   {
     SCOPED_TRACE("terminal equality");
@@ -219,6 +219,35 @@ TEST(MakeGuideSamplerTest, SpacingIsTheNominalSpeedCappedByTheRestOfTheGuide) {
     ExpectPositions(backward(At(end), 0, 4).positions,
                     {end, V(99.5, 10, 50), V(99, 10, 50), V(98.5, 10, 50), V(98, 10, 50)});
   }
+}
+
+// With a speed limit the samples move at the fastest pace it allows along the
+// guide: on the straight guide above, |ṗ_x| ≤ 2.5 m/s at Ts = 1 s gives 2.5 m per
+// step whatever the inputs allow. The progress reference is the goal state at
+// those samples (k = 0 too, at the guide point nearest the vehicle): with no
+// velocity states, positions only.
+TEST(MakeGuideSamplerTest, WithASpeedLimitTheSamplesMoveAtItsPace) {
+  const planning::GuidePath guide = MakeGuide({V(0, 10, 50), V(100, 10, 50)});
+  mpc::HybridMpcSpec spec = MakeIntegratorSpec(mpc::TerminalKind::kCost);
+  spec.x_goal = Eigen::VectorXd(V(100, 10, 50));
+  GuidePace pace;
+  pace.speed_limit_m_s = V(2.5, 2.5, 2.5);
+  pace.reference = mpc::CostReference::kGuideProgress;
+  const mpc::GuideSampler dut = MakeGuideSampler(guide, spec, MakePillarWorld(), pace);
+  const V start(10, 10, 50);
+  const mpc::GuideSamples samples = dut(At(start), 0, 4);
+  ExpectPositions(samples.positions,
+                  {start, V(12.5, 10, 50), V(15, 10, 50), V(17.5, 10, 50), V(20, 10, 50)});
+  ASSERT_EQ(samples.stage_references.size(), 5u);
+  for (int k = 0; k <= 4; ++k) {
+    EXPECT_LT((samples.stage_references[k] - V(10 + 2.5 * k, 10, 50)).norm(), 1e-9) << k;
+  }
+  // Diagonally, the slowest axis decides: d = (1, 1, 0)/√2 with limits (2.5, 1, ·)
+  // gives v = 1·√2 m/s along the guide, 1 m per step on each axis.
+  const planning::GuidePath diagonal = MakeGuide({V(0, 0, 50), V(100, 100, 50)});
+  pace.speed_limit_m_s = V(2.5, 1.0, 2.5);
+  const mpc::GuideSampler slow = MakeGuideSampler(diagonal, spec, MakePillarWorld(), pace);
+  ExpectPositions(slow(At(V(0, 0, 50)), 0, 2).positions, {V(0, 0, 50), V(1, 1, 50), V(2, 2, 50)});
 }
 
 // --- (3) The reference --------------------------------------------------------
