@@ -23,7 +23,9 @@ class StepSolver {
  public:
   explicit StepSolver(const BnbSettings& settings) : settings_(settings) {}
 
-  BnbStatus Solve(const HybridMpcProblem& problem, const BinaryHint& hint, BnbResult* result) {
+  /// @param initial_point the previous plan's inputs shifted by one sample, or null.
+  BnbStatus Solve(const HybridMpcProblem& problem, const BinaryHint& hint, BnbResult* result,
+                  const Eigen::VectorXd* initial_point = nullptr) {
     if (problem.formulation == Formulation::kAvoid) {
       const DisjunctiveQp& d = problem.disjunctive;
       const int rows = d.base.num_constraints() + d.num_face_rows();
@@ -32,7 +34,7 @@ class StepSolver {
         face_ = std::make_unique<FaceBranchAndBound>(d.num_continuous(), rows, d.num_binaries(),
                                                      settings_);
       }
-      return face_->Solve(d, hint, result);
+      return face_->Solve(d, hint, result, nullptr, initial_point);
     }
     const Miqp& miqp = problem.miqp;
     if (!generic_ || !Fits(generic_->max_variables(), generic_->max_constraints(),
@@ -266,7 +268,19 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
       if (bnb_result.status == BnbStatus::kOptimal) hint = bnb_result.delta;
     }
 
-    solver.Solve(problem, hint, &bnb_result);
+    // The previous plan, one sample on (its last input repeated), as the first
+    // relaxation's starting point: only the QP's work changes.
+    Eigen::VectorXd shifted;
+    const int nu = model.num_inputs();
+    const StepReport* last = result.steps.empty() ? nullptr : &result.steps.back();
+    if (last != nullptr && last->plan_inputs.size() >= nu) {
+      const int carried = static_cast<int>(last->plan_inputs.size()) / nu - 1;
+      shifted.resize(horizon * nu);
+      for (int j = 0; j < horizon; ++j) {
+        shifted.segment(j * nu, nu) = last->plan_inputs.segment(std::min(j + 1, carried) * nu, nu);
+      }
+    }
+    solver.Solve(problem, hint, &bnb_result, shifted.size() > 0 ? &shifted : nullptr);
 
     StepReport step;
     step.k = k;
@@ -292,6 +306,7 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
       for (int j = 0; j <= horizon; ++j) {
         step.predicted_positions.push_back(model.C * problem.PredictedState(j, bnb_result.x));
       }
+      step.plan_inputs = bnb_result.x.head(horizon * model.num_inputs());
     }
     result.steps.push_back(step);
     if (on_step) on_step(result.steps.back());

@@ -126,7 +126,8 @@ struct StepReport {
   bool hint_given = false;                 ///< A warm start was passed to the solver.
   bool incumbent_from_warm_start = false;  ///< The optimum is the warm start's point.
   std::vector<Eigen::Vector3d> predicted_positions;  ///< p_0..p_N of the returned plan.
-  Eigen::VectorXi delta;  ///< The returned binaries (for the shift warm start).
+  Eigen::VectorXd plan_inputs;  ///< u_0..u_{N−1} of the returned plan (N·nu; empty without one).
+  Eigen::VectorXi delta;        ///< The returned binaries (for the shift warm start).
 };
 
 /// The whole loop.

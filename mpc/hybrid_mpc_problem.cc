@@ -236,6 +236,7 @@ struct Build {
   Eigen::MatrixXd H;                 // cols × cols (paper: n × n)
   Eigen::VectorXd f;                 // cols
   double constant = 0.0;
+  bool with_miqp = true;  // the Miqp, its names and the groups' half-spaces too
 
   [[nodiscard]] auto S(int k) const {
     return P.state_maps[static_cast<std::size_t>(k)].leftCols(cols);
@@ -322,7 +323,7 @@ void AddBaseRows(const Build& b, const PathPoints& points, Rows* rows) {
       const int i = b.position[static_cast<std::size_t>(r)];
       rows->Add(map.row(i).transpose(), b.spec.workspace.min_W[r] + margin[i] - offset[i],
                 b.spec.workspace.max_W[r] - margin[i] - offset[i],
-                "ws" + tag + "_" + axis_names[r]);
+                b.with_miqp ? "ws" + tag + "_" + axis_names[r] : std::string());
     }
   };
   const auto add_limits = [&](const Eigen::MatrixXd& map, const Eigen::VectorXd& offset,
@@ -331,7 +332,9 @@ void AddBaseRows(const Build& b, const PathPoints& points, Rows* rows) {
       if (!b.spec.limits.IsLimited(i)) continue;
       const double L = b.spec.limits.bound[i] - margin[i];
       rows->Add(map.row(i).transpose(), -L - offset[i], L - offset[i],
-                "lim" + tag + "_" + b.spec.model.state_names[static_cast<std::size_t>(i)]);
+                b.with_miqp
+                    ? "lim" + tag + "_" + b.spec.model.state_names[static_cast<std::size_t>(i)]
+                    : std::string());
     }
   };
   for (int k = 1; k <= b.N; ++k) {
@@ -406,8 +409,6 @@ void BuildAvoid(Build* bp, bool with_miqp) {
   std::vector<std::string> face_names;
   int miqp_row = num_base;
   const int J = static_cast<int>(spec.obstacles.size());
-  Eigen::MatrixXd point_map;
-  Eigen::VectorXd offset;
   for (int s = 0; s < b.N; ++s) {
     const int k = s + P.index.first_delta_step;
     const Eigen::VectorXd& margins = SampleMargin(b, none, k);
@@ -442,17 +443,19 @@ void BuildAvoid(Build* bp, bool with_miqp) {
         // The points of the group: p_k (point form), p_k and p_{k+1}
         // (segment-safe), or the q + 1 points of sample k (path-safe).
         const int num_points = P.path_safe ? q + 1 : (P.segment_safe ? 2 : 1);
+        // g = ±e_axis and C selects the position states: g·p is ± one state.
+        const int state = b.position[static_cast<std::size_t>(axis)];
+        const double sign = face.g[axis];
         for (int e = 0; e < num_points; ++e) {
-          if (P.path_safe) {
-            point_map = points.map[static_cast<std::size_t>(k)][static_cast<std::size_t>(e)];
-            offset = points.offset[static_cast<std::size_t>(k)][static_cast<std::size_t>(e)];
-          } else {
-            point_map = b.S(k + e);
-            offset = b.c(k + e);
-          }
           HalfSpaceRow half;
-          half.g = (face.g.transpose() * b.spec.model.C * point_map).transpose();
-          half.h = face.h - margin - face.g.dot(b.spec.model.C * offset);
+          if (P.path_safe) {
+            const std::size_t ks = static_cast<std::size_t>(k), es = static_cast<std::size_t>(e);
+            half.g = sign * points.map[ks][es].row(state).transpose();
+            half.h = face.h - margin - sign * points.offset[ks][es][state];
+          } else {
+            half.g = sign * b.S(k + e).row(state).transpose();
+            half.h = face.h - margin - sign * b.c(k + e)[state];
+          }
           if (k == 0 && e == 0) {  // p_0 is a constant: no row, maybe impossible
             // In the closed loop p_0 is where the previous plan put the vehicle,
             // on its face within the QP's tolerance: count that as on the face,
@@ -465,18 +468,20 @@ void BuildAvoid(Build* bp, bool with_miqp) {
             face_rows.push_back(half.g);
             face_upper.push_back(half.h);
             face_big_m.push_back(big_m);
-            const std::string where =
-                P.path_safe ? std::to_string(k) + "." + std::to_string(e) : std::to_string(k + e);
-            face_names.push_back(tag + "_" + kFaceNames[static_cast<std::size_t>(f)] + "_p" +
-                                 where);
+            if (with_miqp) {
+              const std::string where =
+                  P.path_safe ? std::to_string(k) + "." + std::to_string(e) : std::to_string(k + e);
+              face_names.push_back(tag + "_" + kFaceNames[static_cast<std::size_t>(f)] + "_p" +
+                                   where);
+            }
           }
-          out.half_spaces.push_back(std::move(half));
+          if (with_miqp) out.half_spaces.push_back(std::move(half));
         }
         row_set.possible = !out.impossible;
         row_set.num_rows = static_cast<int>(face_rows.size()) - row_set.first_row;
       }
       group.at_least_one_row = miqp_row++;
-      face_names.push_back(tag + "_some_face");  // its Miqp row, after its faces'
+      if (with_miqp) face_names.push_back(tag + "_some_face");  // its Miqp row, after its faces'
       P.groups.push_back(std::move(group));
       d.groups.push_back(compact);
     }
@@ -658,7 +663,8 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
 
   // Without the MLD's δ and z in the dynamics (avoid), the state maps are zero
   // beyond the inputs U: the work below runs on their leading `cols` columns.
-  Build b{spec, x0, P, nx, nu, N, n, paper ? n : N * nu, position, {}, {}, {}, {}, {}, 0.0};
+  Build b{spec,     x0, P,  nx, nu, N,  n,   paper ? n : N * nu,
+          position, {}, {}, {}, {}, {}, 0.0, with_miqp || paper};
   b.x_lower = Eigen::VectorXd::Constant(n, -kInfinity);
   b.x_upper = Eigen::VectorXd::Constant(n, kInfinity);
   b.names.resize(static_cast<std::size_t>(n));

@@ -212,7 +212,9 @@ struct DisjunctionFace {
   int binary = -1;  ///< Index of the face binary in w.
   /// Point form: the row on p_k. Segment-safe: the rows on p_k and p_{k+1}, in
   /// that order; path-safe: the rows on p_{k,0} = p_k, …, p_{k,q} = p_{k+1}.
-  /// For k = 0 the first is constant (g = 0, h = h_f − g_f·p_0).
+  /// For k = 0 the first is constant (g = 0, h = h_f − g_f·p_0). Filled when
+  /// the Miqp is built (BuildHybridMpcProblem's with_miqp); the disjunctive
+  /// form holds the same rows either way.
   std::vector<HalfSpaceRow> half_spaces;
   /// Miqp rows that encode it (their numbers also when the Miqp is not built):
   /// none for the constant p_0 row, none at all for an impossible face (its

@@ -49,6 +49,8 @@ BnbSearch::BnbSearch(int max_variables, int max_rows, int open_capacity, int poo
     : settings_(settings), qp_solver_(max_variables, max_rows, settings.qp) {
   open_.Reserve(open_capacity);
   warm_pool_.Reserve(pool_capacity, max_rows, max_variables);
+  initial_.rows.reserve(static_cast<size_t>(max_rows));
+  initial_.bounds.reserve(static_cast<size_t>(max_variables));
   decisions_.reserve(static_cast<size_t>(decision_capacity));
 }
 
@@ -77,6 +79,7 @@ void BnbSearch::Begin(double constant, BnbResult* result) {
   warm_pool_.Clear();
   order_ = 0;
   root_slot_ = -1;
+  has_initial_ = false;
   constant_ = constant;
 }
 

@@ -36,6 +36,8 @@ FaceBranchAndBound::FaceBranchAndBound(int max_continuous, int max_rows, int max
   incumbent_faces_.reserve(static_cast<size_t>(max_binaries));
   face_upper_.resize(max_rows);
   incumbent_x_.resize(max_continuous);
+  initial_.rows.reserve(static_cast<size_t>(max_rows));
+  initial_.bounds.reserve(static_cast<size_t>(max_continuous));
 }
 
 void FaceBranchAndBound::set_settings(const BnbSettings& settings) {
@@ -95,7 +97,8 @@ void FaceBranchAndBound::OfferIncumbent(bool from_hint, BnbResult* result) {
 }
 
 BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHint& hint,
-                                    BnbResult* result, Eigen::VectorXi* faces) {
+                                    BnbResult* result, Eigen::VectorXi* faces,
+                                    const Eigen::VectorXd* initial_point) {
   HMPC_THROW_UNLESS(result != nullptr, "FaceBranchAndBound::Solve: result is null");
   HMPC_THROW_UNLESS(problem.num_variables > 0,
                     "FaceBranchAndBound needs the disjunctive form of the avoid formulation "
@@ -204,6 +207,36 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
       }
       full_hint = full_hint && hint_face_[static_cast<size_t>(g)] >= 0;
     }
+  }
+
+  if (initial_point != nullptr && initial_point->size() == nc && initial_point->allFinite()) {
+    // The base rows and bounds that the point meets with equality; the solver
+    // drops the members that do not fit (dependent, wrong-sign multipliers).
+    const double tight = settings_.qp.primal_tolerance;
+    initial_.rows.assign(static_cast<size_t>(rows), ActiveSide::kInactive);
+    initial_.bounds.assign(static_cast<size_t>(nc), ActiveSide::kInactive);
+    int active = 0;
+    for (int r = 0; r < num_base_rows && active < nc; ++r) {
+      const double value = qp_.A.row(r).dot(*initial_point);
+      if (std::abs(value - qp_.upper[r]) <= tight * (1.0 + std::abs(qp_.upper[r]))) {
+        initial_.rows[static_cast<size_t>(r)] = ActiveSide::kUpper;
+        ++active;
+      } else if (std::abs(value - qp_.lower[r]) <= tight * (1.0 + std::abs(qp_.lower[r]))) {
+        initial_.rows[static_cast<size_t>(r)] = ActiveSide::kLower;
+        ++active;
+      }
+    }
+    for (int a = 0; a < nc && active < nc; ++a) {
+      const double v = (*initial_point)[a];
+      if (std::abs(v - qp_.x_upper[a]) <= tight * (1.0 + std::abs(qp_.x_upper[a]))) {
+        initial_.bounds[static_cast<size_t>(a)] = ActiveSide::kUpper;
+        ++active;
+      } else if (std::abs(v - qp_.x_lower[a]) <= tight * (1.0 + std::abs(qp_.x_lower[a]))) {
+        initial_.bounds[static_cast<size_t>(a)] = ActiveSide::kLower;
+        ++active;
+      }
+    }
+    search_.SetInitialWorkingSet(initial_);
   }
 
   if (full_hint) {

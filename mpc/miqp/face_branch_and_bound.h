@@ -71,11 +71,17 @@ class FaceBranchAndBound {
   ///        face with hint 1 (not impossible); a group without one has no opinion.
   /// @param faces if not null, receives the chosen face (0..5) of every group
   ///        (order of problem.groups) when HasSolution(status), else -1s.
+  /// @param initial_point if not null, a point y over the continuous variables
+  ///        near the expected solution (the closed loop's previous plan, shifted
+  ///        by one sample): the rows and bounds it meets with equality (within
+  ///        the QP's tolerance) start the first relaxation as its working set.
+  ///        It changes the QP iterations, never the answer; ignored if its
+  ///        size is not the number of continuous variables.
   /// @throws std::invalid_argument if the problem is empty (num_variables = 0: no
   ///         disjunctive form), CheckShapes() fails, the problem exceeds the
   ///         sizes, the hint is malformed, or result is null.
   BnbStatus Solve(const DisjunctiveQp& problem, const BinaryHint& hint, BnbResult* result,
-                  Eigen::VectorXi* faces = nullptr);
+                  Eigen::VectorXi* faces = nullptr, const Eigen::VectorXd* initial_point = nullptr);
 
   [[nodiscard]] const BnbSettings& settings() const { return settings_; }
   /// @throws std::invalid_argument if settings.Validate() fails (nothing changes then).
@@ -123,11 +129,7 @@ class FaceBranchAndBound {
   Eigen::VectorXd face_upper_;    // h of every face row, by qp_ row
   Eigen::VectorXd incumbent_x_;   // over the continuous variables
   std::vector<int> incumbent_faces_;
-  std::vector<bool> named_rows_;      // per Miqp row: one of the groups' encoding rows
-  std::vector<bool> row_has_binary_;  // per Miqp row
-  std::vector<int> base_rows_;        // the Miqp rows without a binary, in order
-  Eigen::VectorXd w_;                 // scratch over all Miqp variables
-  Eigen::VectorXd hw_;
+  WorkingSet initial_;  // from Solve()'s initial_point
   int num_base_rows_ = 0;
 };
 

@@ -83,6 +83,15 @@ class BnbSearch {
   void AcceptIncumbent(double cost, bool from_hint, BnbResult* result);
   [[nodiscard]] bool has_incumbent() const { return has_incumbent_; }
 
+  /// A working set to start the first relaxation from (the hint's, else the
+  /// root's) instead of a cold start; cleared by Begin(). Only the work changes.
+  /// @pre Begin() was called for this Solve().
+  void SetInitialWorkingSet(const WorkingSet& set) {
+    initial_.rows = set.rows;
+    initial_.bounds = set.bounds;
+    has_initial_ = true;
+  }
+
   /// Relaxes the QP of a full hint (the owner has fixed it in `qp`), cold. A
   /// feasible one goes to `offer` (which calls AcceptIncumbent) and its working
   /// set warm-starts the root. Returns the status to end with, if the hint's QP
@@ -124,6 +133,8 @@ class BnbSearch {
   DenseQpSolver qp_solver_;
   QpResult qp_result_;
   WorkingSet cold_start_;
+  WorkingSet initial_;  // SetInitialWorkingSet()
+  bool has_initial_ = false;
   std::vector<Decision> decisions_;
   OpenNodeSet open_;
   WorkingSetPool warm_pool_;
@@ -142,7 +153,7 @@ class BnbSearch {
 template <typename Offer>
 std::optional<BnbStatus> BnbSearch::TryHint(const DenseQp& qp, Offer&& offer, BnbResult* result) {
   cold_start_.Clear();
-  switch (Relax(qp, cold_start_, result)) {
+  switch (Relax(qp, has_initial_ ? initial_ : cold_start_, result)) {
     case Relaxation::kSolved:
       result->info.hint_feasible = true;
       offer();
@@ -166,6 +177,7 @@ template <typename ApplyPath, typename Expand>
 BnbStatus BnbSearch::Run(const DenseQp& qp, ApplyPath&& apply_path, Expand&& expand,
                          BnbResult* result) {
   BnbInfo& info = result->info;
+  if (root_slot_ < 0 && has_initial_) root_slot_ = warm_pool_.Store(initial_, 1);
   open_.Push({-1, 0, root_slot_, -kInfinity, order_++});
   root_slot_ = -1;
   const char* limit = nullptr;

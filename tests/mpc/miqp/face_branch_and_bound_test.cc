@@ -390,7 +390,7 @@ TEST(FaceBranchAndBoundTest, GroupsOutOfReachCanBeLeftOut) {
     }
     HybridMpcSpec reach = spec;
     reach.path_speed_bound = Eigen::Vector3d(5, 5, 3);
-    const HybridMpcProblem full = BuildHybridMpcProblem(spec, x0, false);
+    const HybridMpcProblem full = BuildHybridMpcProblem(spec, x0);  // with the half-spaces
     const HybridMpcProblem pruned = BuildHybridMpcProblem(reach, x0, false);
     EXPECT_EQ(full.unreachable_groups, 0);
     EXPECT_EQ(static_cast<int>(full.groups.size()),
