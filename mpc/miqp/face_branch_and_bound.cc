@@ -239,7 +239,10 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
     search_.SetInitialWorkingSet(initial_);
   }
 
-  if (full_hint) {
+  // With no groups the hint decides nothing: its QP is the root's, solved once
+  // by the search below and counted as the hint's when it is feasible.
+  root_is_hint_ = full_hint && num_groups == 0;
+  if (full_hint && !root_is_hint_) {
     int last = -1;
     for (int g = 0; g < num_groups; ++g) {
       last = search_.AddDecision({last, g, hint_face_[static_cast<size_t>(g)]});
@@ -293,7 +296,9 @@ internal::Expansion FaceBranchAndBound::Expand(const internal::OpenNode& node, d
     }
   }
   if (branch < 0) {
-    OfferIncumbent(/*from_hint=*/false, result);
+    const bool from_hint = root_is_hint_ && node.depth == 0;
+    if (from_hint) result->info.hint_feasible = true;
+    OfferIncumbent(from_hint, result);
     return internal::Expansion::kNext;
   }
 

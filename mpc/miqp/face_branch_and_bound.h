@@ -131,6 +131,7 @@ class FaceBranchAndBound {
   std::vector<int> incumbent_faces_;
   WorkingSet initial_;  // from Solve()'s initial_point
   int num_base_rows_ = 0;
+  bool root_is_hint_ = false;  // a full hint over no groups: the root's QP is the hint's
 };
 
 }  // namespace hmpc::mpc

@@ -14,7 +14,7 @@ cmake --build "$work/build" >/dev/null
 # The consumer plans the seed's query through the installed library; it exits 0 only when the
 # goal is reached, and must report zero collisions.
 "$work/build/consumer" "$source_dir/scenarios/paper_box.yaml" | tee "$work/consumer.txt"
-grep -q "^paper_box: reached in [0-9]* steps, .* 0 sample and 0 segment collisions$" \
+grep -q "^paper_box: reached in [0-9]* steps, .* 0 sample, 0 segment and 0 flown-path collisions, 0 limit violations$" \
   "$work/consumer.txt"
 test -x "$work/prefix/bin/hmpc"
 "$work/prefix/bin/hmpc" model --json >/dev/null

@@ -339,6 +339,29 @@ TEST(FaceBranchAndBoundTest, FeasibleGuideHintGivesIncumbentBeforeBranching) {
   }
 }
 
+// Without groups (no box, or every box out of reach) the hint decides nothing:
+// its QP is the root's, solved once, and it counts as the hint's.
+TEST(FaceBranchAndBoundTest, HintWithoutGroupsCostsNoExtraQp) {
+  r50::InstanceOptions options;
+  options.num_boxes = 0;
+  options.horizon = 5;
+  const HybridMpcProblem problem = r50::MakeProblem(options);
+  ASSERT_TRUE(problem.disjunctive.groups.empty());
+  const Miqp& q = problem.miqp;
+  FaceBranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries());
+  BnbResult cold, warm;
+  ASSERT_EQ(dut.Solve(problem.disjunctive, std::nullopt, &cold), BnbStatus::kOptimal);
+  const Eigen::VectorXi hint = Eigen::VectorXi::Zero(problem.disjunctive.num_binaries());
+  ASSERT_EQ(dut.Solve(problem.disjunctive, hint, &warm), BnbStatus::kOptimal);
+  EXPECT_EQ(cold.info.qp_solves, 1);
+  EXPECT_EQ(warm.info.qp_solves, 1);
+  EXPECT_FALSE(cold.info.hint_feasible);
+  EXPECT_TRUE(warm.info.hint_feasible);
+  EXPECT_TRUE(warm.info.incumbent_from_hint);
+  EXPECT_NEAR(warm.info.upper_bound, cold.info.upper_bound, Relative(cold.info.upper_bound));
+  ExpectValidPoint(problem, warm);
+}
+
 TEST(FaceBranchAndBoundTest, ReportsInfeasible) {
   // Terminal equality in 2 steps: the goal is out of reach, with or without boxes.
   r50::InstanceOptions options;
