@@ -20,10 +20,9 @@ int main(int argc, char** argv) {
         scenario, world, guide, hmpc::tools::ToStrategy(scenario.solver.warm_start));
     std::cout << scenario.name << ": " << hmpc::mpc::ToString(outcome.loop.status) << " in "
               << outcome.loop.steps.size() << " steps, " << outcome.loop.total_nodes << " nodes, "
-              << outcome.check.sample_collisions << " sample, "
-              << outcome.check.segment_collisions << " segment and " << outcome.flown.path_collisions
-              << " flown-path collisions, " << outcome.flown.limit_violations
-              << " limit violations\n";
+              << outcome.check.sample_collisions << " sample, " << outcome.check.segment_collisions
+              << " segment and " << outcome.flown.path_collisions << " flown-path collisions, "
+              << outcome.flown.limit_violations << " limit violations\n";
     for (const hmpc::mpc::StepReport& step : outcome.loop.steps) {
       std::cout << "  step " << step.k << ": " << hmpc::mpc::ToString(step.status) << ", objective "
                 << step.objective << ", u0 = " << step.input.transpose() << "\n";

@@ -22,8 +22,8 @@ namespace {
 
 std::vector<std::string> GeneratedFiles() {
   std::vector<std::string> names;
-  for (const auto& entry : std::filesystem::directory_iterator(std::string(HMPC_SOURCE_DIR) +
-                                                               "/scenarios/generated")) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(HMPC_SOURCE_DIR) + "/scenarios/generated")) {
     if (entry.path().extension() == ".yaml") names.push_back(entry.path().stem().string());
   }
   std::sort(names.begin(), names.end());
