@@ -184,6 +184,7 @@ int RunCompare(const CompareOptions& options) {
                        {"solve_time_ms", 1e3 * step.info.solve_time_s},
                        {"setup_ms", 1e3 * step.setup_time_s},
                        {"hint_feasible", step.info.hint_feasible},
+                       {"hint_skipped", step.info.hint_skipped},
                        {"path_depth",
                         k < flown.step_depth.size() ? json(flown.step_depth[k]) : json(nullptr)}});
     }

@@ -68,7 +68,10 @@ std::string BnbInfo::BriefReport() const {
       << qp_iterations << ", pruned " << nodes_pruned_by_bound << ", infeasible "
       << nodes_infeasible << ", incumbents " << incumbent_updates << ", depth " << max_depth
       << ", upper " << upper_bound << ", lower " << lower_bound << ", gap " << gap << ", hint "
-      << (hint_feasible ? "feasible" : "not used") << ", time " << solve_time_s * 1e3 << " ms";
+      << (hint_feasible  ? "feasible"
+          : hint_skipped ? "not needed"
+                         : "not used")
+      << ", time " << solve_time_s * 1e3 << " ms";
   if (!message.empty()) out << ", " << message;
   return out.str();
 }

@@ -101,6 +101,9 @@ struct BnbInfo {
   bool hint_feasible = false;        ///< A full hint was given and its QP was feasible: it gave
                                      ///< the first incumbent.
   bool incumbent_from_hint = false;  ///< The final incumbent is the hint's point.
+  bool hint_skipped = false;         ///< A full hint was given and not needed: the root's
+                                     ///< relaxation was already integer feasible
+                                     ///< (FaceBranchAndBound tries the hint after the root).
   double upper_bound = kInfinity;    ///< Cost of the incumbent; +∞ without one.
   double lower_bound = -kInfinity;   ///< Proven lower bound on the optimal cost.
   double gap = kInfinity;            ///< (upper − lower) / max(1, |upper|); see the file comment.

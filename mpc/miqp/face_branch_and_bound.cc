@@ -38,6 +38,8 @@ FaceBranchAndBound::FaceBranchAndBound(int max_continuous, int max_rows, int max
   incumbent_x_.resize(max_continuous);
   initial_.rows.reserve(static_cast<size_t>(max_rows));
   initial_.bounds.reserve(static_cast<size_t>(max_continuous));
+  root_working_set_.rows.reserve(static_cast<size_t>(max_rows));
+  root_working_set_.bounds.reserve(static_cast<size_t>(max_continuous));
 }
 
 void FaceBranchAndBound::set_settings(const BnbSettings& settings) {
@@ -239,27 +241,7 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
     search_.SetInitialWorkingSet(initial_);
   }
 
-  // With no groups the hint decides nothing: its QP is the root's, solved once
-  // by the search below and counted as the hint's when it is feasible.
-  root_is_hint_ = full_hint && num_groups == 0;
-  if (full_hint && !root_is_hint_) {
-    int last = -1;
-    for (int g = 0; g < num_groups; ++g) {
-      last = search_.AddDecision({last, g, hint_face_[static_cast<size_t>(g)]});
-    }
-    ApplyPath(last);
-    const std::optional<BnbStatus> stop = search_.TryHint(
-        qp_,
-        [&] {
-          OfferIncumbent(/*from_hint=*/true, result);
-        },
-        result);
-    if (stop) {
-      WriteSolution(problem, result, faces);
-      return *stop;
-    }
-    search_.ClearDecisions();
-  }
+  full_hint_ = full_hint;
 
   search_.Run(
       qp_,
@@ -296,10 +278,16 @@ internal::Expansion FaceBranchAndBound::Expand(const internal::OpenNode& node, d
     }
   }
   if (branch < 0) {
-    const bool from_hint = root_is_hint_ && node.depth == 0;
-    if (from_hint) result->info.hint_feasible = true;
-    OfferIncumbent(from_hint, result);
+    if (node.depth == 0 && full_hint_) result->info.hint_skipped = true;
+    OfferIncumbent(/*from_hint=*/false, result);
     return internal::Expansion::kNext;
+  }
+  const WorkingSet* children_start = &search_.qp_result().working_set;
+  if (node.depth == 0 && full_hint_) {
+    root_working_set_ = search_.qp_result().working_set;
+    children_start = &root_working_set_;
+    const internal::Expansion hinted = TryHint(result);
+    if (hinted != internal::Expansion::kNext) return hinted;
   }
 
   // Children: possible faces, the hint's first (unless the hint gave the
@@ -329,9 +317,31 @@ internal::Expansion FaceBranchAndBound::Expand(const internal::OpenNode& node, d
     }
     children[static_cast<size_t>(d)] = face;
   }
-  search_.PushChildren(node, cost, branch, children.data(), num_children,
-                       search_.qp_result().working_set);
+  search_.PushChildren(node, cost, branch, children.data(), num_children, *children_start);
   return internal::Expansion::kNext;
+}
+
+internal::Expansion FaceBranchAndBound::TryHint(BnbResult* result) {
+  int last = -1;
+  for (size_t g = 0; g < hint_face_.size(); ++g) {
+    last = search_.AddDecision({last, static_cast<int>(g), hint_face_[g]});
+  }
+  ApplyPath(last);
+  switch (search_.Relax(qp_, root_working_set_, result)) {
+    case internal::Relaxation::kSolved:
+      result->info.hint_feasible = true;
+      OfferIncumbent(/*from_hint=*/true, result);
+      return internal::Expansion::kNext;
+    case internal::Relaxation::kPruned:  // no incumbent yet, so no cutoff: not reached
+    case internal::Relaxation::kInfeasible:
+      return internal::Expansion::kNext;
+    case internal::Relaxation::kTimeLimit:
+      result->info.message = "time limit reached in the hint's QP";
+      return internal::Expansion::kTimeLimit;
+    case internal::Relaxation::kFailed:
+      return internal::Expansion::kFailed;
+  }
+  return internal::Expansion::kFailed;
 }
 
 void FaceBranchAndBound::WriteSolution(const DisjunctiveQp& problem, BnbResult* result,

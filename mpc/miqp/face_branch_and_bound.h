@@ -29,12 +29,18 @@
 /// A node whose relaxed solution satisfies every disjunction gives an
 /// incumbent: its cost is the relaxation's, so its subtree is done.
 ///
+/// The hint: a full one (a face for every group) is tried as the incumbent
+/// once the root's relaxation turns out to need branching, warm-started from
+/// the root's working set, before the root's children are explored; when the
+/// root's relaxed point already satisfies every disjunction the hint is not
+/// needed and not solved (BnbInfo::hint_skipped), so a hint never costs a QP
+/// on a problem that a single relaxation settles.
+///
 /// Everything else follows BranchAndBound: node selection, warm start from the
-/// parent's working set, pruning by the QP cutoff, limits, the hint (a full
-/// assignment, i.e. a face for every group, is tried first as the incumbent),
-/// info and result (x over all of w: the binaries set to 1 for one face that
-/// holds per group, 0 elsewhere). BnbSettings::integrality_tolerance and
-/// binary_regularization are not used: there are no binaries in the QPs.
+/// parent's working set, pruning by the QP cutoff, limits, info and result (x
+/// over all of w: the binaries set to 1 for one face that holds per group, 0
+/// elsewhere). BnbSettings::integrality_tolerance and binary_regularization are
+/// not used: there are no binaries in the QPs.
 ///
 /// Memory and threads as BranchAndBound: sized in the constructor, Solve()
 /// allocates nothing on a second solve of the same size (except best-bound
@@ -107,8 +113,11 @@ class FaceBranchAndBound {
   [[nodiscard]] double FaceViolation(int group, int face, const Eigen::VectorXd& x) const;
   // Offers qp_result_.x as an incumbent (every group satisfied).
   void OfferIncumbent(bool from_hint, BnbResult* result);
+  // Relaxes the full hint's QP from root_working_set_ and offers its point.
+  internal::Expansion TryHint(BnbResult* result);
   // Branches the relaxed `node` (cost with the constant) on its first violated
-  // group, or offers its point when every group holds.
+  // group, or offers its point when every group holds; at the root, tries the
+  // full hint first.
   internal::Expansion Expand(const internal::OpenNode& node, double cost, BnbResult* result);
   // Writes x, delta (and the faces) of the incumbent, or NaN / -1 without one.
   void WriteSolution(const DisjunctiveQp& problem, BnbResult* result, Eigen::VectorXi* faces) const;
@@ -131,7 +140,8 @@ class FaceBranchAndBound {
   std::vector<int> incumbent_faces_;
   WorkingSet initial_;  // from Solve()'s initial_point
   int num_base_rows_ = 0;
-  bool root_is_hint_ = false;  // a full hint over no groups: the root's QP is the hint's
+  bool full_hint_ = false;       // the hint names a face for every group
+  WorkingSet root_working_set_;  // the root's, kept across the hint's QP for its children
 };
 
 }  // namespace hmpc::mpc

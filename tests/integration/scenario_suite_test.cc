@@ -149,8 +149,9 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
   }
 
   // The bound the README quotes: each step's own optimum as the hint (the oracle's
-  // cold solve is not counted) is always feasible, keeps the optimum and, as any
-  // feasible hint here, adds no nodes.
+  // cold solve is not counted) is feasible or not needed (the root's relaxation
+  // settles the step), keeps the optimum and, as any feasible hint here, adds no
+  // nodes.
   const LoopOutcome oracle = RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kOptimal);
   for (std::size_t k = 0; k < std::min(cold.loop.steps.size(), oracle.loop.steps.size()); ++k) {
     SCOPED_TRACE(testing::Message() << "optimal hint, step " << k);
@@ -159,7 +160,7 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
     if (!SameState(c.state, o.state)) break;
     EXPECT_EQ(c.status, o.status);
     if (!std::isfinite(c.objective)) continue;
-    EXPECT_TRUE(o.info.hint_feasible);
+    EXPECT_TRUE(o.info.hint_feasible || o.info.hint_skipped);
     EXPECT_NEAR(o.objective, c.objective,
                 kObjectiveTolerance * std::max(1.0, std::abs(c.objective)));
     EXPECT_LE(o.info.nodes_explored, c.info.nodes_explored);

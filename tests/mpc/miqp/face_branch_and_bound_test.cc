@@ -339,9 +339,9 @@ TEST(FaceBranchAndBoundTest, FeasibleGuideHintGivesIncumbentBeforeBranching) {
   }
 }
 
-// Without groups (no box, or every box out of reach) the hint decides nothing:
-// its QP is the root's, solved once, and it counts as the hint's.
-TEST(FaceBranchAndBoundTest, HintWithoutGroupsCostsNoExtraQp) {
+// A hint is tried only when the root needs branching: without groups (no box,
+// or every box out of reach) the root settles the problem in one QP.
+TEST(FaceBranchAndBoundTest, HintIsNotSolvedWhenTheRootSettlesTheProblem) {
   r50::InstanceOptions options;
   options.num_boxes = 0;
   options.horizon = 5;
@@ -355,9 +355,9 @@ TEST(FaceBranchAndBoundTest, HintWithoutGroupsCostsNoExtraQp) {
   ASSERT_EQ(dut.Solve(problem.disjunctive, hint, &warm), BnbStatus::kOptimal);
   EXPECT_EQ(cold.info.qp_solves, 1);
   EXPECT_EQ(warm.info.qp_solves, 1);
-  EXPECT_FALSE(cold.info.hint_feasible);
-  EXPECT_TRUE(warm.info.hint_feasible);
-  EXPECT_TRUE(warm.info.incumbent_from_hint);
+  EXPECT_FALSE(cold.info.hint_skipped);
+  EXPECT_TRUE(warm.info.hint_skipped);
+  EXPECT_FALSE(warm.info.hint_feasible);
   EXPECT_NEAR(warm.info.upper_bound, cold.info.upper_bound, Relative(cold.info.upper_bound));
   ExpectValidPoint(problem, warm);
 }
