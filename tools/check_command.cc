@@ -1,6 +1,7 @@
 // `hmpc check FILE.yaml [overrides]`: validates a scenario file, applies the
-// command-line overrides of its mpc, planner and solver keys, and prints the
-// effective settings (the "config" object of a result file) as JSON.
+// command-line overrides of its mpc, planner and solver keys, checks what the
+// MIQP needs of it (MakeSpec: the flown path's margins, the fixed points), and
+// prints the effective settings (the "config" object of a result file) as JSON.
 
 #include <iostream>
 #include <memory>
@@ -10,6 +11,7 @@
 
 #include "scenarios/load_scenario.h"
 #include "tools/commands.h"
+#include "tools/pipeline.h"
 #include "tools/scenario_overrides.h"
 
 namespace hmpc::tools {
@@ -33,6 +35,7 @@ void RegisterCheckCommand(CLI::App& app, CommandRun* run) {
       try {
         scenarios::Scenario scenario = scenarios::LoadScenario(options->file);
         scenarios::ApplyOverrides(&scenario, options->overrides.Given());
+        (void)MakeSpec(scenario);  // the margins and fixed points, as `hmpc plan` would
         std::cout << scenarios::ToJson(scenario) << "\n";
         return kExitOk;
       } catch (const scenarios::ScenarioError& e) {

@@ -137,6 +137,70 @@ void AddPathConstraints(const scenarios::Scenario& scenario, mpc::HybridMpcSpec*
   }
 }
 
+// The MIQP fixes two points: x_0, on the first sample's face rows whenever
+// the avoid formulation constrains segments or the flown path, and x_N = x_goal
+// under a terminal equality. A fixed point on no face of a box grown by the
+// solver margin (and, with path_safe, by the margins of the sample's points)
+// makes every plan infeasible: reject it as a scenario error, naming the point,
+// the box and how far out it must move.
+void CheckFixedPoints(const scenarios::Scenario& scenario, const mpc::HybridMpcSpec& spec) {
+  const std::array<int, 3> positions = mpc::PositionStates(spec.model.C);
+  const auto position_margin = [&](const mpc::PathMargins& margins) {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    if (!spec.path_safe || margins.state.size() == 0) return m;
+    for (int a = 0; a < 3; ++a) m[a] = margins.state[positions[static_cast<std::size_t>(a)]];
+    return m;
+  };
+  const bool avoid = spec.formulation == mpc::Formulation::kAvoid;
+  // The paper formulation's "outside" needs a face passed by its epsilon.
+  const double strict = avoid ? 0.0 : spec.epsilon;
+  struct Fixed {
+    const char* which;
+    const scenarios::Endpoint* endpoint;
+    Eigen::Vector3d margin;
+  };
+  std::vector<Fixed> fixed;
+  if (avoid && (spec.segment_safe || spec.path_safe)) {
+    fixed.push_back(
+        {"start", &scenario.start,
+         position_margin(spec.first_path_margins.state.size() > 0 ? spec.first_path_margins
+                                                                  : spec.path_margins)});
+  }
+  if (spec.terminal == mpc::TerminalKind::kEquality) {
+    fixed.push_back({"goal", &scenario.goal, position_margin(spec.path_margins)});
+  }
+  for (const Fixed& point : fixed) {
+    const Eigen::Vector3d& p = point.endpoint->p_W;
+    for (std::size_t j = 0; j < spec.obstacles.size(); ++j) {
+      const geometry::Box& box = spec.obstacles[j];
+      // How far p must move out along each face's normal for that face to hold.
+      double least = std::numeric_limits<double>::infinity();
+      for (int a = 0; a < 3; ++a) {
+        least = std::min(least, p[a] - (box.min_W[a] - point.margin[a] - strict));
+        least = std::min(least, (box.max_W[a] + point.margin[a] + strict) - p[a]);
+      }
+      if (least <= 0.0) continue;  // some face holds
+      std::ostringstream rule;
+      rule << "position [" << p.x() << ", " << p.y() << ", " << p.z() << "] lies within the "
+           << "solver margin of " << kSolverMargin_m << " m";
+      if (point.margin.maxCoeff() > 0.0) {
+        rule << " and the flown-path margins [" << point.margin.x() << ", " << point.margin.y()
+             << ", " << point.margin.z() << "] m (mpc.path_safe)";
+      }
+      rule << " of obstacles[" << j << "] \"" << scenario.obstacles[j].name
+           << "\" inflated by mpc.clearance = " << scenario.mpc.clearance_m
+           << ", where no plan can "
+           << (std::string(point.which) == "start" ? "start (its first sample's faces)"
+                                                   : "end (the terminal equality)")
+           << ": move it " << least << " m further out, or lower mpc.clearance";
+      throw KeyError(
+          scenario,
+          std::string(point.which) + "." + std::string(scenarios::ToString(point.endpoint->form)),
+          rule.str());
+    }
+  }
+}
+
 }  // namespace
 
 std::shared_ptr<const geometry::CollisionWorld> MakeWorld(const scenarios::Scenario& scenario) {
@@ -188,6 +252,7 @@ mpc::HybridMpcSpec MakeSpec(const scenarios::Scenario& scenario) {
     spec.segment_safe = scenario.mpc.segment_safe;
   }
   if (scenario.mpc.path_safe) AddPathConstraints(scenario, &spec);
+  CheckFixedPoints(scenario, spec);
   return spec;
 }
 

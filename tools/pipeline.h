@@ -32,7 +32,12 @@ namespace hmpc::tools {
 /// R-50 at q = 6).
 /// @throws scenarios::ScenarioError naming mpc.path_safe or the limits when the
 ///         flown path's margins cannot be bounded or reach a limit (more path
-///         points or more limits are needed).
+///         points or more limits are needed), and naming start or goal when a
+///         point the MIQP fixes (the start, whose first sample is constrained in
+///         the avoid formulation with segment_safe or path_safe; the goal under a
+///         terminal equality) lies on no face of a box grown by the solver margin
+///         of 0.1 mm and, with path_safe, the margins of the path points: every
+///         plan would be infeasible.
 [[nodiscard]] mpc::HybridMpcSpec MakeSpec(const scenarios::Scenario& scenario);
 
 /// The closed loop's settings from the scenario's mpc and solver sections.

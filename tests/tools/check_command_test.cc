@@ -53,6 +53,26 @@ TEST(CheckCommandTest, RejectsABadFileWithTheLocatedMessage) {
   std::filesystem::remove(path);
 }
 
+// What only the MIQP's set-up finds is found by check too: a start on no face
+// of a box grown by the solver margin and the flown-path margins.
+TEST(CheckCommandTest, RejectsAStartInsideTheMarginsOfABox) {
+  const std::filesystem::path path =
+      std::filesystem::path(testing::TempDir()) / "hmpc_check_command_test_margin.yaml";
+  std::ofstream(path) << "name: beside\nmodel: r50\nsample_time: 1.0\n"
+                         "input: {lower: [-1, -1, -1, -1], upper: [1, 1, 1, 1]}\n"
+                         "workspace: {min: [0, 0, 0], max: [100, 100, 100]}\n"
+                         "obstacles:\n  - {name: block, min: [40, 40, 40], max: [60, 60, 60]}\n"
+                         "start: {position: [38.999, 50, 50]}\n"
+                         "goal: {position: [10, 10, 10]}\n"
+                         "mpc: {horizon: 4, clearance: 1.0}\n";
+  const test::CommandOutput run = test::RunCommand(kHmpc + " check " + path.string());
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_EQ(run.out, "");
+  EXPECT_THAT(run.err, HasSubstr(path.string() + ":8: start.position: position [38.999, 50, 50]"));
+  EXPECT_THAT(run.err, HasSubstr("obstacles[0] \"block\""));
+  std::filesystem::remove(path);
+}
+
 TEST(CheckCommandTest, RejectsABadOverrideAndAMissingFile) {
   test::CommandOutput run = test::RunCommand(kHmpc + " check " + kPaperBox + " --horizon 0");
   EXPECT_EQ(run.exit_status, 2);

@@ -19,6 +19,7 @@
 #include "geometry/path_checks.h"
 #include "mpc/closed_loop.h"
 #include "mpc/hybrid_mpc_problem.h"
+#include "mpc/miqp/face_branch_and_bound.h"
 #include "planning/guide_path.h"
 #include "scenarios/load_scenario.h"
 #include "scenarios/scenario.h"
@@ -28,6 +29,7 @@ namespace {
 
 using geometry::Box;
 using geometry::CollisionWorld;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 using V = Eigen::Vector3d;
@@ -340,6 +342,82 @@ TEST(RunLoopTest, VerificationMeasuresTheRawBoxes) {
   EXPECT_GE(check.min_segment_clearance, clearance - 1e-6);
   EXPECT_LE(check.min_segment_clearance, clearance + 1e-3);
   EXPECT_TRUE(geometry::IsPathCollisionFree(outcome.executed, raw));
+}
+
+// A start on no face of the box grown by the solver margin (and, path-safe,
+// the first sample's margins) is rejected with the box, the point and the
+// distance to move; a little farther out it is accepted. The rejected point
+// is a real infeasibility: the step's MIQP from there has no solution.
+TEST(MakeSpecTest, RejectsAFixedPointInsideTheSolverMargin) {
+  const std::string start_goal = "start: {position: [X, 50, 50]}\ngoal: {position: [10, 10, 10]}\n";
+  const auto with_x = [&](double offset, const std::string& more) {
+    std::string text = start_goal;
+    text.replace(text.find('X'), 1, std::to_string(39.0 - offset));
+    return scenarios::LoadScenarioFromString(
+        "name: beside\nmodel: r50\nsample_time: 1.0\n"
+        "input: {lower: [-1, -1, -1, -1], upper: [1, 1, 1, 1]}\n"
+        "workspace: {min: [0, 0, 0], max: [100, 100, 100]}\n"
+        "obstacles:\n  - {name: block, min: [40, 40, 40], max: [60, 60, 60]}\n" +
+            text + more,
+        "beside.yaml", ".");
+  };
+  const std::string chords = "mpc: {horizon: 4, clearance: 1.0, path_safe: false}\n";
+  const std::string flown = "mpc: {horizon: 4, clearance: 1.0}\n";
+  // 0.05 mm outside the inflated box: the loader accepts it (touching is allowed).
+  for (const std::string& mpc_section : {chords, flown}) {
+    const scenarios::Scenario inside = with_x(5e-5, mpc_section);
+    EXPECT_THAT(
+        [&] {
+          (void)MakeSpec(inside);
+        },
+        ThrowsMessage<scenarios::ScenarioError>(
+            AllOf(HasSubstr("start.position"), HasSubstr("obstacles[0] \"block\""),
+                  HasSubstr("solver margin of 0.0001 m"), HasSubstr("further out"))));
+  }
+  // With path_safe the first sample's margins come on top: 1 mm out is not enough.
+  EXPECT_THAT(
+      [&] {
+        (void)MakeSpec(with_x(1e-3, flown));
+      },
+      ThrowsMessage<scenarios::ScenarioError>(HasSubstr("flown-path margins")));
+  EXPECT_NO_THROW((void)MakeSpec(with_x(1e-3, chords)));
+  EXPECT_NO_THROW((void)MakeSpec(with_x(0.1, flown)));
+
+  // The accepted chord-only spec, started from the rejected point instead.
+  const scenarios::Scenario near = with_x(1e-3, chords);
+  const mpc::HybridMpcSpec spec = MakeSpec(near);
+  for (const auto& [offset, solvable] : {std::pair{1e-3, true}, std::pair{5e-5, false}}) {
+    Eigen::VectorXd x0 = near.start.state;
+    x0[0] = 39.0 - offset;
+    const mpc::HybridMpcProblem problem = mpc::BuildHybridMpcProblem(spec, x0, false);
+    const mpc::DisjunctiveQp& d = problem.disjunctive;
+    mpc::FaceBranchAndBound bnb(d.num_continuous(), d.base.num_constraints() + d.num_face_rows(),
+                                d.num_binaries());
+    mpc::BnbResult result;
+    const mpc::BnbStatus status = bnb.Solve(d, std::nullopt, &result);
+    EXPECT_EQ(status == mpc::BnbStatus::kOptimal, solvable) << mpc::ToString(status);
+    if (!solvable) {
+      EXPECT_EQ(status, mpc::BnbStatus::kInfeasible);
+    }
+  }
+
+  // The goal under a terminal equality, likewise.
+  const std::string goal_text =
+      "start: {position: [10, 10, 10]}\ngoal: {position: [38.99995, 50, 50]}\n"
+      "mpc: {horizon: 4, clearance: 1.0, terminal: equality, path_safe: false}\n";
+  const scenarios::Scenario goal = scenarios::LoadScenarioFromString(
+      "name: beside\nmodel: r50\nsample_time: 1.0\n"
+      "input: {lower: [-30, -30, -30, -30], upper: [30, 30, 30, 30]}\nlimits: none\n"
+      "workspace: {min: [0, 0, 0], max: [100, 100, 100]}\n"
+      "obstacles:\n  - {name: block, min: [40, 40, 40], max: [60, 60, 60]}\n" +
+          goal_text,
+      "beside.yaml", ".");
+  EXPECT_THAT(
+      [&] {
+        (void)MakeSpec(goal);
+      },
+      ThrowsMessage<scenarios::ScenarioError>(
+          AllOf(HasSubstr("goal.position"), HasSubstr("terminal equality"))));
 }
 
 }  // namespace
