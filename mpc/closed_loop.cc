@@ -128,6 +128,8 @@ std::string_view ToString(ClosedLoopStatus status) {
       return "limit";
     case ClosedLoopStatus::kError:
       return "error";
+    case ClosedLoopStatus::kStalled:
+      return "stalled";
   }
   return "unknown ClosedLoopStatus";
 }
@@ -145,6 +147,18 @@ std::optional<std::string> ClosedLoopSettings::Validate() const {
   if (!(goal_tolerance_m > 0.0 && std::isfinite(goal_tolerance_m))) {
     out << "ClosedLoopSettings::goal_tolerance_m = " << goal_tolerance_m
         << "; must be finite and > 0";
+    return out.str();
+  }
+  if (!(stall_steps >= 0)) {
+    out << "ClosedLoopSettings::stall_steps = " << stall_steps << "; must be >= 0";
+    return out.str();
+  }
+  if (!(stall_gain_m > 0.0 && std::isfinite(stall_gain_m))) {
+    out << "ClosedLoopSettings::stall_gain_m = " << stall_gain_m << "; must be finite and > 0";
+    return out.str();
+  }
+  if (!(corridor_m > 0.0)) {
+    out << "ClosedLoopSettings::corridor_m = " << corridor_m << "; must be > 0 (+inf: never)";
     return out.str();
   }
   if (std::optional<std::string> error = bnb.Validate()) return error;
@@ -205,7 +219,8 @@ HybridMpcSpec StepSpec(const HybridMpcSpec& spec, const ClosedLoopSettings& sett
 
 ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd& x_start,
                                const ClosedLoopSettings& settings, const GuideSampler& guide,
-                               const std::function<void(const StepReport&)>& on_step) {
+                               const std::function<void(const StepReport&)>& on_step,
+                               const GuideReplanner& replan) {
   if (std::optional<std::string> error = settings.Validate()) {
     throw std::invalid_argument(*error);
   }
@@ -223,6 +238,10 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
   result.states.push_back(x_start);
   StepSolver solver(settings.bnb);
   BnbResult bnb_result;
+  // Stall watch: progress along the guide and distance to the goal at every
+  // step since the last replanning (or the start).
+  std::vector<double> progress, distances;
+  bool replanned_since_gain = false;  // a replanning that no gain has followed yet
 
   for (int k = 0;; ++k) {
     const Eigen::VectorXd& x = result.states.back();
@@ -253,8 +272,53 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
       break;
     }
     GuideSamples samples;
-    if (needs_guide) samples = guide(x, k, horizon);
+    if (needs_guide || (settings.stall_steps > 0 && guide)) samples = guide(x, k, horizon);
     const auto setup_start = std::chrono::steady_clock::now();
+
+    // A stall (no gain along the guide nor toward the goal over stall_steps
+    // steps) or a vehicle out of the guide's corridor: plan the guide again.
+    bool replanned = false;
+    progress.push_back(samples.progress_m);
+    distances.push_back(distance);
+    const auto gained = [&](std::size_t from) {
+      const bool along = !std::isnan(progress[from]) && !std::isnan(progress.back()) &&
+                         progress.back() - progress[from] >= settings.stall_gain_m;
+      return along || distances[from] - distance >= settings.stall_gain_m;
+    };
+    if (replanned_since_gain && gained(0)) replanned_since_gain = false;
+    const bool stalled =
+        settings.stall_steps > 0 && static_cast<int>(progress.size()) > settings.stall_steps &&
+        !gained(progress.size() - 1 - static_cast<std::size_t>(settings.stall_steps));
+    const bool off_corridor = settings.reference == CostReference::kGuideProgress &&
+                              samples.off_guide_m > settings.corridor_m;
+    if (stalled || off_corridor) {
+      if (stalled && (replanned_since_gain || !replan)) {
+        result.status = ClosedLoopStatus::kStalled;
+        std::ostringstream message;
+        message << "stalled at step " << k << ", " << distance << " m from the goal: less than "
+                << settings.stall_gain_m << " m gained in " << settings.stall_steps << " steps"
+                << (replan ? ", and planning the guide again did not help"
+                           : " (no replanning available)");
+        result.message = message.str();
+        break;
+      }
+      if (replan && replan(x, k)) {
+        replanned = true;
+        replanned_since_gain = true;
+        ++result.replans;
+        samples = guide(x, k, horizon);
+        progress.assign(1, samples.progress_m);
+        distances.assign(1, distance);
+      } else if (stalled) {
+        result.status = ClosedLoopStatus::kStalled;
+        std::ostringstream message;
+        message << "stalled at step " << k << ", " << distance << " m from the goal: less than "
+                << settings.stall_gain_m << " m gained in " << settings.stall_steps
+                << " steps, and no new guide was found from there";
+        result.message = message.str();
+        break;
+      }
+    }
     const HybridMpcSpec step_spec = StepSpec(spec, settings, samples, x, k);
     // The avoid steps need the disjunctive form only (FaceBranchAndBound).
     const HybridMpcProblem problem =
@@ -288,6 +352,8 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
     step.status = bnb_result.status;
     step.info = bnb_result.info;
     step.setup_time_s = setup_s;
+    step.replanned = replanned;
+    step.off_guide_m = samples.off_guide_m;
     step.hint_given = hint.has_value();
     step.incumbent_from_warm_start = bnb_result.info.incumbent_from_hint;
     result.total_nodes += step.info.nodes_explored;

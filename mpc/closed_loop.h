@@ -16,6 +16,7 @@
 /// nothing of OMPL or FCL.
 
 #include <functional>
+#include <limits>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -65,12 +66,22 @@ struct GuideSamples {
                                                         ///< for kGuideVertex [m].
   /// x_ref,0..x_ref,N for kGuideProgress (N + 1 states); empty otherwise.
   std::vector<Eigen::VectorXd> stage_references;
+  /// The vehicle's progress along the guide (the arc length of p_0) and its
+  /// distance from the guide [m]; NaN if the sampler does not know them. The
+  /// loop's stall and corridor checks read them (ClosedLoopSettings).
+  double progress_m = std::numeric_limits<double>::quiet_NaN();
+  double off_guide_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The guide's samples for step k from state x over `horizon` steps (the
 /// step's horizon, see ClosedLoopSettings::shrink_horizon). Used for the warm
 /// start and, with a guide reference, for the cost's target.
 using GuideSampler = std::function<GuideSamples(const Eigen::VectorXd& x, int k, int horizon)>;
+
+/// Plans the guide again from state x before step k and hands it to the
+/// loop's GuideSampler; returns false if no new guide was found (the sampler
+/// then keeps the old one).
+using GuideReplanner = std::function<bool(const Eigen::VectorXd& x, int k)>;
 
 /// Knobs of the closed loop.
 struct ClosedLoopSettings {
@@ -94,6 +105,17 @@ struct ClosedLoopSettings {
   /// u = 1 m/s and θ ≠ 0); measured on paper_box it settles 21 m from the goal.
   /// Ignored with a terminal cost.
   bool shrink_horizon = true;
+  /// Stall: over the last stall_steps steps the vehicle gained less than
+  /// stall_gain_m both along the guide (GuideSamples::progress_m, when the
+  /// sampler knows it) and toward the goal. A stall asks the GuideReplanner for
+  /// a new guide; a stall with no gain since the last replanning, or with no
+  /// replanner or no new guide, ends the loop as kStalled. 0 turns it off.
+  int stall_steps = 5;
+  double stall_gain_m = 1.0;  ///< > 0 [m].
+  /// With kGuideProgress, a vehicle farther than this from the guide
+  /// (GuideSamples::off_guide_m) has left its corridor: the guide is planned
+  /// again as for a stall (no status change if that fails) [m]; +inf: never.
+  double corridor_m = std::numeric_limits<double>::infinity();
   BnbSettings bnb;  ///< Per step: node and time limits, gap.
 
   /// std::nullopt if every field is in range; otherwise a message naming the first bad one.
@@ -108,6 +130,7 @@ enum class ClosedLoopStatus {
   kInfeasible,  ///< A step's MIQP was proven infeasible; the loop stopped there.
   kLimit,       ///< A step hit its node or time limit without any feasible point.
   kError,       ///< A step's relaxation failed or its data were invalid; see message.
+  kStalled,     ///< Progress stopped and replanning the guide did not cure it (stall_steps).
 };
 
 [[nodiscard]] std::string_view ToString(ClosedLoopStatus status);
@@ -125,6 +148,9 @@ struct StepReport {
   double objective = kInfinity;            ///< J at the returned solution (= info.upper_bound).
   bool hint_given = false;                 ///< A warm start was passed to the solver.
   bool incumbent_from_warm_start = false;  ///< The optimum is the warm start's point.
+  bool replanned = false;  ///< The guide was planned again before this step (a stall or
+                           ///< the corridor); its time is in setup_time_s.
+  double off_guide_m = std::numeric_limits<double>::quiet_NaN();  ///< GuideSamples' [m].
   std::vector<Eigen::Vector3d> predicted_positions;  ///< p_0..p_N of the returned plan.
   Eigen::VectorXd plan_inputs;  ///< u_0..u_{N−1} of the returned plan (N·nu; empty without one).
   Eigen::VectorXi delta;        ///< The returned binaries (for the shift warm start).
@@ -141,6 +167,7 @@ struct ClosedLoopResult {
   long long total_qp_iterations = 0;
   double total_solve_time_s = 0.0;
   double total_setup_time_s = 0.0;
+  int replans = 0;  ///< Steps with StepReport::replanned.
 };
 
 /// The horizon of step k: spec.horizon, or spec.horizon − k with a terminal
@@ -162,10 +189,13 @@ struct ClosedLoopResult {
 /// @param guide may be empty only with WarmStartStrategy::kNone and
 ///        CostReference::kGoal.
 /// @param on_step, if set, is called after every step (for progress output).
+/// @param replan, if set, plans a new guide for `guide` on a stall or when the
+///        vehicle leaves the corridor (ClosedLoopSettings::stall_steps).
 /// @throws std::invalid_argument for invalid settings or spec (Validate()), an
 ///         x_start of the wrong size, or a missing guide.
 [[nodiscard]] ClosedLoopResult RunClosedLoop(
     const HybridMpcSpec& spec, const Eigen::VectorXd& x_start, const ClosedLoopSettings& settings,
-    const GuideSampler& guide, const std::function<void(const StepReport&)>& on_step = {});
+    const GuideSampler& guide, const std::function<void(const StepReport&)>& on_step = {},
+    const GuideReplanner& replan = {});
 
 }  // namespace hmpc::mpc

@@ -45,6 +45,15 @@ Eigen::Vector3d ArcLengthPath::PointAt(double s_m) const {
 }
 
 PathProjection ArcLengthPath::Project(const Eigen::Vector3d& p_W, double min_s_m) const {
+  return Nearest(p_W, min_s_m, /*first_minimum=*/false);
+}
+
+PathProjection ArcLengthPath::ProjectAhead(const Eigen::Vector3d& p_W, double min_s_m) const {
+  return Nearest(p_W, min_s_m, /*first_minimum=*/true);
+}
+
+PathProjection ArcLengthPath::Nearest(const Eigen::Vector3d& p_W, double min_s_m,
+                                      bool first_minimum) const {
   HMPC_THROW_UNLESS(p_W.allFinite(), "p_W is not finite");
   HMPC_THROW_UNLESS(!std::isnan(min_s_m), "min_s_m = " + Format(min_s_m));
   const double s_floor = std::clamp(min_s_m, 0.0, length_m());
@@ -71,6 +80,8 @@ PathProjection ArcLengthPath::Project(const Eigen::Vector3d& p_W, double min_s_m
       best.p_W = candidate;
       best.distance_m = distance;
       best.segment = static_cast<int>(i);
+    } else if (first_minimum && distance > best.distance_m) {
+      break;  // past the first local minimum
     }
   }
   return best;

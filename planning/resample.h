@@ -50,6 +50,15 @@ class ArcLengthPath {
   /// @throws std::invalid_argument if p_W is not finite or min_s_m is NaN.
   [[nodiscard]] PathProjection Project(const Eigen::Vector3d& p_W, double min_s_m = 0.0) const;
 
+  /// The first local minimum of the distance to p_W along the path from
+  /// min_s_m on: the segments are visited in order from the one holding
+  /// min_s_m (each from min_s_m on), and the walk stops at the first segment
+  /// whose nearest point is farther than the best one so far. Unlike
+  /// Project(), a later stretch of the path that passes closer (the way back
+  /// on the far side of a wall) is not taken. Ties go to the smaller arc length.
+  /// @throws std::invalid_argument as Project().
+  [[nodiscard]] PathProjection ProjectAhead(const Eigen::Vector3d& p_W, double min_s_m = 0.0) const;
+
   /// The horizon + 1 points p(s0_m + k step_m), k = 0..horizon, into *p_W
   /// (resized; its capacity is reused).
   /// @throws std::invalid_argument if s0_m is NaN, step_m is not finite and ≥ 0,
@@ -59,6 +68,10 @@ class ArcLengthPath {
   [[nodiscard]] std::vector<Eigen::Vector3d> Sample(double s0_m, double step_m, int horizon) const;
 
  private:
+  // Project() (the nearest over the whole rest) or ProjectAhead() (the first minimum).
+  [[nodiscard]] PathProjection Nearest(const Eigen::Vector3d& p_W, double min_s_m,
+                                       bool first_minimum) const;
+
   std::vector<Eigen::Vector3d> waypoints_;
   std::vector<double> s_;  // s_[i]: arc length at waypoints_[i]; nondecreasing
 };

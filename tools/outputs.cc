@@ -118,6 +118,15 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                      {"time_ms", 1e3 * guide.time_s},
                      {"length", guide.length_m},
                      {"waypoints", Points(guide.waypoints)}};
+  json replans = json::array();
+  for (const auto& [k, fresh] : outcome.replanned_guides) {
+    replans.push_back({{"before_step", k},
+                       {"status", std::string(planning::ToString(fresh.status))},
+                       {"time_ms", 1e3 * fresh.time_s},
+                       {"length", fresh.length_m},
+                       {"waypoints", Points(fresh.waypoints)}});
+  }
+  result["guide"]["replanned"] = std::move(replans);
   json steps = json::array();
   const FlownPathCheck& flown = outcome.flown;
   for (std::size_t i = 0; i < loop.steps.size(); ++i) {
@@ -137,6 +146,8 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                      {"setup_ms", 1e3 * step.setup_time_s},
                      {"warm_start", std::string(mpc::ToString(warm_start))},
                      {"incumbent_from_warm_start", step.incumbent_from_warm_start},
+                     {"replanned", step.replanned},
+                     {"off_guide_m", Number(step.off_guide_m)},
                      {"predicted_positions", Points(step.predicted_positions)},
                      {"path_depth", flew ? json(flown.step_depth[i]) : json(nullptr)},
                      {"limit_violations", flew ? Names(flown.step_violations[i]) : json::array()}});
@@ -168,6 +179,7 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                       {"qp_iterations", loop.total_qp_iterations},
                       {"solve_time_ms", 1e3 * loop.total_solve_time_s},
                       {"setup_ms", 1e3 * loop.total_setup_time_s},
+                      {"replans", loop.replans},
                       {"closed_loop_cost", Number(ClosedLoopCost(scenario, loop))}};
   return result;
 }

@@ -23,6 +23,11 @@
 namespace hmpc::tools {
 namespace {
 
+// A guide sample whose arc length ahead of the vehicle's progress exceeds this
+// many times the straight distance to it lies past a bend sharper than about
+// 97° (√2 at a right angle); hidden from the vehicle, it is behind a wall.
+constexpr double kHairpinRatio = 1.5;
+
 // The MIQP keeps the vehicle outside boxes grown by this much beyond the
 // clearance, so that its constraint tolerance (1e-6) can never show up as a
 // penetration of the true boxes in the independent check.
@@ -364,22 +369,38 @@ GuidePace MakeGuidePace(const scenarios::Scenario& scenario) {
   return pace;
 }
 
-mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide, const mpc::HybridMpcSpec& spec,
-                                   std::shared_ptr<const geometry::CollisionWorld> world,
-                                   const GuidePace& pace) {
+GuideFollower MakeGuideFollower(const planning::GuidePath& guide, const mpc::HybridMpcSpec& spec,
+                                std::shared_ptr<const geometry::CollisionWorld> world,
+                                const GuidePace& pace) {
   HMPC_THROW_UNLESS(world != nullptr, "world must not be null");
-  auto path = std::make_shared<const planning::ArcLengthPath>(guide.waypoints);
-  auto progress_m = std::make_shared<double>(0.0);
+  // The guide followed and the progress along it, shared by the sampler and
+  // replace (which swaps the guide and restarts the progress at its start).
+  struct Followed {
+    std::shared_ptr<const planning::ArcLengthPath> path;
+    double progress_m = 0.0;
+  };
+  auto followed = std::make_shared<Followed>();
+  followed->path = std::make_shared<const planning::ArcLengthPath>(guide.waypoints);
   const bool terminal_cost = spec.terminal == mpc::TerminalKind::kCost;
-  return [path, progress_m, model = spec.model, x_goal = spec.x_goal, u_lower = spec.u_lower,
-          u_upper = spec.u_upper, terminal_cost, world,
-          pace](const Eigen::VectorXd& x, int /*k*/, int horizon) {
+  GuideFollower follower;
+  follower.replace = [followed](const planning::GuidePath& fresh) {
+    followed->path = std::make_shared<const planning::ArcLengthPath>(fresh.waypoints);
+    followed->progress_m = 0.0;
+  };
+  follower.sample = [followed, model = spec.model, x_goal = spec.x_goal, u_lower = spec.u_lower,
+                     u_upper = spec.u_upper, terminal_cost, world,
+                     pace](const Eigen::VectorXd& x, int /*k*/, int horizon) {
+    const std::shared_ptr<const planning::ArcLengthPath> path = followed->path;
     const Eigen::Vector3d p = model.C * x;
     // Progress comes from where the vehicle is, not from k: a vehicle held up
     // by an obstacle keeps its samples, and one that overtakes the clock's
     // schedule is not sent back.
-    const planning::PathProjection here = path->Project(p, *progress_m);
-    *progress_m = here.s_m;
+    // The nearest point ahead, unless a box stands between it and the vehicle
+    // (a guide that comes back on the far side of a wall): then the nearest
+    // point reached by walking on from the last progress.
+    planning::PathProjection here = path->Project(p, followed->progress_m);
+    if (!world->IsSegmentFree(p, here.p_W)) here = path->ProjectAhead(p, followed->progress_m);
+    followed->progress_m = here.s_m;
     const std::vector<Eigen::Vector3d>& w = path->waypoints();
     const std::size_t segment = static_cast<std::size_t>(here.segment);
     const std::size_t next = std::min<std::size_t>(segment + 1, w.size() - 1);
@@ -418,7 +439,21 @@ mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide, const mpc::
       }
       s[static_cast<std::size_t>(k + 1)] = std::min(length, s[static_cast<std::size_t>(k)] + step);
     }
+    // A sample on the far side of a wall is not one to fly toward: past a
+    // hairpin of the guide (round the end of a wall) the arc length to a
+    // sample is much longer than the straight way to it, and that way is
+    // blocked. From the first such sample on, the samples stay at the one
+    // before it, so that the cost pulls round the bend, not into the wall.
+    for (std::size_t k = 1; k < s.size(); ++k) {
+      const Eigen::Vector3d at = path->PointAt(s[k]);
+      const double straight = (at - p).norm() + here.distance_m;
+      if (s[k] - here.s_m <= kHairpinRatio * straight || world->IsSegmentFree(p, at)) continue;
+      for (std::size_t j = k; j < s.size(); ++j) s[j] = s[k - 1];
+      break;
+    }
     mpc::GuideSamples samples;
+    samples.progress_m = here.s_m;
+    samples.off_guide_m = here.distance_m;
     for (int k = 0; k <= horizon; ++k) {
       samples.positions.push_back(path->PointAt(s[static_cast<std::size_t>(k)]));
     }
@@ -453,6 +488,13 @@ mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide, const mpc::
     }
     return samples;
   };
+  return follower;
+}
+
+mpc::GuideSampler MakeGuideSampler(const planning::GuidePath& guide, const mpc::HybridMpcSpec& spec,
+                                   std::shared_ptr<const geometry::CollisionWorld> world,
+                                   const GuidePace& pace) {
+  return MakeGuideFollower(guide, spec, std::move(world), pace).sample;
 }
 
 planning::GuidePath UsableGuide(const scenarios::Scenario& scenario,
@@ -473,10 +515,21 @@ LoopOutcome RunLoop(const scenarios::Scenario& scenario,
   const mpc::HybridMpcSpec spec = MakeSpec(scenario);
   const mpc::ClosedLoopSettings settings = MakeLoopSettings(scenario, warm_start);
   LoopOutcome outcome;
-  outcome.loop = mpc::RunClosedLoop(
-      spec, scenario.start.state, settings,
-      MakeGuideSampler(UsableGuide(scenario, guide), spec, world, MakeGuidePace(scenario)),
-      on_step);
+  const GuideFollower follower =
+      MakeGuideFollower(UsableGuide(scenario, guide), spec, world, MakeGuidePace(scenario));
+  // Replanning: the same planner and seed, from where the vehicle is.
+  const mpc::GuideReplanner replan = [&](const Eigen::VectorXd& x, int k) {
+    scenarios::Scenario from_here = scenario;
+    from_here.start.state = x;
+    from_here.start.p_W = spec.model.C * x;
+    planning::GuidePath fresh = PlanGuide(from_here, world);
+    if (!planning::HasSolution(fresh.status)) return false;
+    follower.replace(fresh);
+    outcome.replanned_guides.push_back({k, std::move(fresh)});
+    return true;
+  };
+  outcome.loop =
+      mpc::RunClosedLoop(spec, scenario.start.state, settings, follower.sample, on_step, replan);
   for (const Eigen::VectorXd& x : outcome.loop.states) {
     outcome.executed.push_back(spec.model.C * x);
   }

@@ -10,6 +10,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -94,8 +95,11 @@ struct GuidePace {
 /// Progress: the guide is a polyline of arc length L (planning/resample.h). At
 /// every call, s_0 is the arc length of the guide point nearest the vehicle's
 /// position p = C x among those not behind the previous call's s_0 (the first
-/// call starts at 0), so progress follows the vehicle, never goes back, and
-/// does not depend on the step index k.
+/// call starts at 0), or, when a box of `world` stands between p and that
+/// point (the guide comes back on the far side of a wall), the first local
+/// minimum of the distance walking on from the previous s_0
+/// (ArcLengthPath::ProjectAhead()). So progress follows the vehicle, never goes
+/// back, never jumps through a wall, and does not depend on the step index k.
 ///
 /// Samples: p_0 = p, and p_k = guide(s_k), k = 1..N (N = the step's horizon),
 /// clamped at the guide's end, with s_{k+1} = s_k + step_k and
@@ -132,6 +136,21 @@ struct GuidePace {
 [[nodiscard]] mpc::GuideSampler MakeGuideSampler(
     const planning::GuidePath& guide, const mpc::HybridMpcSpec& spec,
     std::shared_ptr<const geometry::CollisionWorld> world, const GuidePace& pace = {});
+
+/// A guide sampler (MakeGuideSampler()) and the means to hand it a new guide.
+struct GuideFollower {
+  mpc::GuideSampler sample;
+  /// From now on `sample` follows `guide` (waypoints not empty), its progress
+  /// restarted at the guide's start: the closed loop's replanning.
+  std::function<void(const planning::GuidePath& guide)> replace;
+};
+
+/// As MakeGuideSampler(), with replace. Both callables share the guide and the
+/// progress: one follower per closed loop, not thread-safe.
+[[nodiscard]] GuideFollower MakeGuideFollower(const planning::GuidePath& guide,
+                                              const mpc::HybridMpcSpec& spec,
+                                              std::shared_ptr<const geometry::CollisionWorld> world,
+                                              const GuidePace& pace = {});
 
 /// The flown path of an executed trajectory: the held-input curve of the
 /// continuous model over every executed sample (mpc/flown_path.h), checked
@@ -173,6 +192,9 @@ struct LoopOutcome {
   /// The flown path between the samples, against the same boxes, the workspace
   /// and the scenario's state limits.
   FlownPathCheck flown;
+  /// The guides planned again during the loop (a stall or the corridor, see
+  /// mpc::ClosedLoopSettings::stall_steps), each with the step it was planned before.
+  std::vector<std::pair<int, planning::GuidePath>> replanned_guides;
 
   /// No collision at the samples, on the segments or along the flown path, no
   /// sample or flown point outside the workspace, and no limit exceeded.

@@ -46,6 +46,12 @@ void PrintSummary(const scenarios::Scenario& scenario, const planning::GuidePath
         "guide: no collision-free path to the goal within the planner's time limit (the goal may "
         "be enclosed); the MPC ran with the straight start-goal segment as its warm start\n");
   }
+  for (const auto& [k, fresh] : outcome.replanned_guides) {
+    std::printf(
+        "guide: planned again before step %d (no progress, or off the guide): %zu "
+        "waypoints, %.1f m\n",
+        k, fresh.waypoints.size(), fresh.length_m);
+  }
   std::printf(
       "mpc: %zu steps; nodes %lld (per step median %.0f, max %.0f); QP solves %lld (median %.0f, "
       "max %.0f); solve time %.2f ms (per step median %.3f ms, max %.3f ms)\n",

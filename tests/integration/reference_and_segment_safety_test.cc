@@ -1,9 +1,13 @@
 // Properties of the closed loop that the scenario suite alone does not show,
 // each on a suite file with an override:
 //  * mpc.reference: on behind_u_wall the cost toward the goal alone stalls in
-//    front of the U (a local minimum of the horizon-8 problem), the cost toward
-//    the guide's visible vertex flies round it, and the default (points moving
-//    along the guide) flies round it sooner;
+//    front of the U (a local minimum of the horizon-8 problem), the loop says
+//    so (`stalled`) before max_steps, and the default (points moving along the
+//    guide) flies round it;
+//  * replanning: a guide that leads into trap_cup (the straight segment, as when
+//    the planner finds nothing) stalls the loop, which plans the guide again
+//    from where it is and then reaches the target; without a replanner the
+//    same loop ends `stalled`;
 //  * mpc.segment_safe: on box, constraints on the samples alone keep every
 //    sample out of the block while a segment between two samples cuts through
 //    it, and the verification reports it; segment-safe constraints do not;
@@ -22,6 +26,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "geometry/path_checks.h"
@@ -33,6 +38,8 @@
 
 namespace hmpc::tools {
 namespace {
+
+using ::testing::HasSubstr;
 
 // J sums squares of numbers up to ~1e2 over 9 stages; compare relative to max(1, |J|).
 constexpr double kObjectiveTolerance = 1e-6;
@@ -75,48 +82,90 @@ double DirectJ(const mpc::HybridMpcSpec& spec, const Eigen::VectorXd& x0,
 // and whose opening faces away from it. Toward the goal, every stage cost pulls
 // through the back wall; going round means first moving away from the goal
 // (some 25 m sideways, then past x = 81), which a horizon of 8 does not see pay
-// off, so the loop settles against the wall at x = 39, 21 m from the target,
-// until max_steps = 60 runs out. Toward the guide (its farthest vertex in
-// sight) the cost pulls round each corner the guide goes round, and the loop
-// reaches the target.
-TEST(ReferenceTest, GoalReferenceStallsBehindTheUWallAndGuideReferenceReachesTheTarget) {
+// off, so the loop settles against the wall at x = 39, 21 m from the target.
+// The loop sees the stall (no gain along the guide nor toward the goal over 5
+// steps), plans the guide again, which cannot help a cost that ignores it, and
+// ends `stalled` long before max_steps = 60. The default reference, points
+// moving along the guide, leads round the U and reaches the target, safely and
+// without replanning.
+TEST(ReferenceTest, GoalReferenceStallsBehindTheUWallAndTheProgressReferenceReachesTheTarget) {
   scenarios::Scenario goal_scenario = LoadSuiteFile("behind_u_wall");
   scenarios::ApplyOverride(&goal_scenario, "reference", "goal");
-  scenarios::Scenario guide_scenario = LoadSuiteFile("behind_u_wall");
-  scenarios::ApplyOverride(&guide_scenario, "reference", "guide");
+  const scenarios::Scenario progress_scenario = LoadSuiteFile("behind_u_wall");
+  ASSERT_EQ(progress_scenario.mpc.reference, scenarios::Reference::kProgress);
   const auto world = MakeWorld(goal_scenario);
   const planning::GuidePath guide = PlanGuide(goal_scenario, world);
   ASSERT_TRUE(planning::HasSolution(guide.status)) << guide.message;
   const mpc::WarmStartStrategy strategy = ToStrategy(goal_scenario.solver.warm_start);
 
   const LoopOutcome to_goal = RunLoop(goal_scenario, world, guide, strategy);
-  const LoopOutcome to_guide = RunLoop(guide_scenario, world, guide, strategy);
-
-  // Stalled: every step solved, max_steps used up, far from the target.
-  EXPECT_EQ(to_goal.loop.status, mpc::ClosedLoopStatus::kNotReached) << to_goal.loop.message;
-  EXPECT_EQ(static_cast<int>(to_goal.loop.steps.size()), goal_scenario.mpc.max_steps);
+  EXPECT_EQ(to_goal.loop.status, mpc::ClosedLoopStatus::kStalled) << to_goal.loop.message;
+  EXPECT_THAT(to_goal.loop.message, HasSubstr("planning the guide again did not help"));
+  EXPECT_LT(static_cast<int>(to_goal.loop.steps.size()), goal_scenario.mpc.max_steps / 2);
+  EXPECT_EQ(to_goal.loop.replans, 1);
+  EXPECT_EQ(to_goal.replanned_guides.size(), 1u);
   EXPECT_GT(DistanceToGoal(goal_scenario, to_goal), 10.0);
-  EXPECT_TRUE(to_goal.check.IsCollisionFree());
+  EXPECT_TRUE(to_goal.IsSafe());
 
-  EXPECT_EQ(to_guide.loop.status, mpc::ClosedLoopStatus::kReached) << to_guide.loop.message;
-  EXPECT_LE(DistanceToGoal(guide_scenario, to_guide), guide_scenario.goal_tolerance_m);
-  EXPECT_EQ(to_guide.check.sample_collisions, 0);
-  EXPECT_EQ(to_guide.check.segment_collisions, 0);
-  EXPECT_TRUE(to_guide.check.IsCollisionFree());
-  EXPECT_TRUE(geometry::IsPathCollisionFree(to_guide.executed, InflatedBoxes(guide_scenario)));
-
-  // The default, points moving along the guide at the pace the limits allow:
-  // it reaches as well, without braking at every vertex, so sooner.
-  const scenarios::Scenario progress_scenario = LoadSuiteFile("behind_u_wall");
-  ASSERT_EQ(progress_scenario.mpc.reference, scenarios::Reference::kProgress);
   const LoopOutcome to_progress = RunLoop(progress_scenario, world, guide, strategy);
   EXPECT_EQ(to_progress.loop.status, mpc::ClosedLoopStatus::kReached) << to_progress.loop.message;
+  EXPECT_LE(DistanceToGoal(progress_scenario, to_progress), progress_scenario.goal_tolerance_m);
   EXPECT_TRUE(to_progress.IsSafe());
-  EXPECT_LT(to_progress.loop.steps.size(), to_guide.loop.steps.size());
+  EXPECT_EQ(to_progress.loop.replans, 0);
+  EXPECT_TRUE(
+      geometry::IsPathCollisionFree(to_progress.executed, InflatedBoxes(progress_scenario)));
 
   RecordProperty("goal_final_distance_m", std::to_string(DistanceToGoal(goal_scenario, to_goal)));
-  RecordProperty("guide_steps", std::to_string(to_guide.loop.steps.size()));
+  RecordProperty("goal_steps", std::to_string(to_goal.loop.steps.size()));
   RecordProperty("progress_steps", std::to_string(to_progress.loop.steps.size()));
+}
+
+// The straight start-goal segment as the guide (what UsableGuide() falls back
+// to when the planner finds no path) leads the progress reference into the
+// cup's bottom wall. The loop stalls there, plans the guide again from the
+// vehicle's position (the same planner and seed), and the new guide leads
+// round the cup to the target. The step after the replanning says so, and
+// the flight stays safe throughout.
+TEST(ReplanningTest, AStallOnAGuideIntoTheCupIsCuredByPlanningTheGuideAgain) {
+  const scenarios::Scenario scenario = LoadSuiteFile("trap_cup");
+  const auto world = MakeWorld(scenario);
+  planning::GuidePath straight;
+  straight.status = planning::GuideStatus::kFound;
+  straight.waypoints = {scenario.start.p_W, scenario.goal.p_W};
+  const mpc::WarmStartStrategy strategy = ToStrategy(scenario.solver.warm_start);
+
+  const LoopOutcome outcome = RunLoop(scenario, world, straight, strategy);
+  EXPECT_EQ(outcome.loop.status, mpc::ClosedLoopStatus::kReached) << outcome.loop.message;
+  EXPECT_TRUE(outcome.IsSafe());
+  ASSERT_GE(outcome.loop.replans, 1);
+  ASSERT_EQ(static_cast<int>(outcome.replanned_guides.size()), outcome.loop.replans);
+  const int first = outcome.replanned_guides.front().first;
+  EXPECT_GT(first, scenario.mpc.max_steps / 10);  // after a stall, not at once
+  for (const mpc::StepReport& step : outcome.loop.steps) {
+    const bool listed = std::any_of(outcome.replanned_guides.begin(),
+                                    outcome.replanned_guides.end(), [&](const auto& replanned) {
+                                      return replanned.first == step.k;
+                                    });
+    EXPECT_EQ(step.replanned, listed) << "step " << step.k;
+  }
+  // The new guide starts where the vehicle was and is collision-free.
+  const planning::GuidePath& fresh = outcome.replanned_guides.front().second;
+  EXPECT_LT((fresh.waypoints.front() - outcome.executed[static_cast<std::size_t>(first)]).norm(),
+            1e-9);
+  for (std::size_t i = 0; i + 1 < fresh.waypoints.size(); ++i) {
+    EXPECT_TRUE(world->IsSegmentFree(fresh.waypoints[i], fresh.waypoints[i + 1])) << i;
+  }
+
+  // The same loop without a replanner ends stalled, long before max_steps.
+  const mpc::HybridMpcSpec spec = MakeSpec(scenario);
+  const mpc::ClosedLoopResult alone =
+      mpc::RunClosedLoop(spec, scenario.start.state, MakeLoopSettings(scenario, strategy),
+                         MakeGuideSampler(straight, spec, world, MakeGuidePace(scenario)));
+  EXPECT_EQ(alone.status, mpc::ClosedLoopStatus::kStalled) << alone.message;
+  EXPECT_THAT(alone.message, HasSubstr("no replanning available"));
+  EXPECT_LT(static_cast<int>(alone.steps.size()), scenario.mpc.max_steps / 2);
+  RecordProperty("first_replan_step", std::to_string(first));
+  RecordProperty("steps", std::to_string(outcome.loop.steps.size()));
 }
 
 // With reference goal, x_f of every step is the goal state, and the objective a

@@ -98,6 +98,29 @@ TEST(ArcLengthPathTest, ProjectWithMinimumArcLengthKeepsProgressMonotone) {
   EXPECT_NEAR(dut.Project({0, 0, 0}, 100.0).s_m, 21.0, kTolerance);  // clamped to L
 }
 
+TEST(ArcLengthPathTest, ProjectAheadStopsAtTheFirstLocalMinimum) {
+  // A hairpin: out along y = 0, back along y = 1 (as round the end of a thin
+  // wall between the legs). Length 10 + 1 + 10 = 21.
+  const ArcLengthPath dut({{0, 0, 0}, {10, 0, 0}, {10, 1, 0}, {0, 1, 0}});
+  // Nearer the return leg (0.2 m) than the outbound one (0.8 m).
+  const Eigen::Vector3d p(4, 0.8, 0);
+  EXPECT_NEAR(dut.Project(p, 1.0).s_m, 11.0 + 6.0, kTolerance);
+  // Walking on from s = 1, the outbound leg's nearest point is the first minimum.
+  const PathProjection ahead = dut.ProjectAhead(p, 1.0);
+  EXPECT_NEAR(ahead.s_m, 4.0, kTolerance);
+  EXPECT_NEAR(ahead.distance_m, 0.8, kTolerance);
+  EXPECT_EQ(ahead.segment, 0);
+  // Past the outbound leg's nearest point the walk goes on to the next minimum:
+  // from s = 9, the leg's rest gets farther, so the floor itself (9, 0, 0) is it.
+  EXPECT_NEAR(dut.ProjectAhead(p, 9.0).s_m, 9.0, kTolerance);
+  // Where distances only fall along the path, ProjectAhead is Project.
+  const ArcLengthPath straight(kL);
+  for (const Eigen::Vector3d& q : {Eigen::Vector3d(3, 2, 0), Eigen::Vector3d(12, 7, 1)}) {
+    EXPECT_NEAR(straight.ProjectAhead(q).s_m, straight.Project(q).s_m, kTolerance);
+  }
+  EXPECT_THROW((void)dut.ProjectAhead({std::nan(""), 0, 0}), std::invalid_argument);
+}
+
 TEST(ResampleGuideTest, SamplesOnTheTimeGridClampedAtTheEnd) {
   // Current position 1 m beside the start: s_0 = 0. Steps of 4 m, horizon 6:
   // s = 0, 4, 8, 12, 16, 20, 24 -> the last two at the end of the L.

@@ -113,6 +113,31 @@ TEST(MakeGuideSamplerTest, ProgressFollowsTheVehicleNotTheStepIndex) {
                   {start, V(47.5, 10, 50), V(65, 10, 50), V(82.5, 10, 50), V(100, 10, 50)});
 }
 
+// A guide up the west side of a thin wall (x in [9, 11], y in [0, 50]), round
+// its end and back down the east side. The integrator with inputs of ±20 and
+// horizon 8 spaces the samples L/N = 110/8 = 13.75 m apart. From (7, 40):
+// s = 40, 53.75 (on the top, (8.75, 52)), 67.5 (east side, (13, 42.5)), ...
+// The east-side samples are hidden behind the wall, and their arc length
+// (27.5 m and more) is over 1.5 times the straight distance (6.9 m): they stay
+// at the last sample before them. Without the wall they are kept.
+TEST(MakeGuideSamplerTest, SamplesBehindAHairpinOfTheGuideStayAtTheBend) {
+  const planning::GuidePath guide =
+      MakeGuide({V(7, 0, 50), V(7, 52, 50), V(13, 52, 50), V(13, 0, 50)});
+  const mpc::HybridMpcSpec spec =
+      MakeIntegratorSpec(mpc::TerminalKind::kCost, V(-20, -20, -20), V(20, 20, 20));
+  const auto walled = std::make_shared<const CollisionWorld>(
+      std::vector<Box>{Box{V(9, 0, 0), V(11, 50, 100)}}, kWorkspace);
+  const auto open = std::make_shared<const CollisionWorld>(std::vector<Box>{}, kWorkspace);
+  const V here(7, 40, 50);
+  const V bend(8.75, 52, 50);
+  std::vector<V> expected(9, bend);
+  expected[0] = here;
+  ExpectPositions(MakeGuideSampler(guide, spec, walled)(At(here), 3, 8).positions, expected);
+  const std::vector<V> unwalled = MakeGuideSampler(guide, spec, open)(At(here), 3, 8).positions;
+  ASSERT_EQ(unwalled.size(), 9u);
+  EXPECT_NEAR((unwalled[2] - V(13, 42.5, 50)).norm(), 0.0, kTolerance);
+}
+
 // --- (2) The spacing rule -----------------------------------------------------
 
 // Integrator, inputs ±1: D_N(±e_x) = N · 1, so v_nom·Ts = 1 m per step.
