@@ -28,6 +28,11 @@ namespace {
 // 97° (√2 at a right angle); hidden from the vehicle, it is behind a wall.
 constexpr double kHairpinRatio = 1.5;
 
+// With the progress reference, a vehicle farther than this from its guide has
+// left it, and the guide is planned again: over four times the farthest any
+// suite, trap or generated scene strays from its guide (3.6 m, wall_window).
+constexpr double kCorridor_m = 15.0;
+
 // The MIQP keeps the vehicle outside boxes grown by this much beyond the
 // clearance, so that its constraint tolerance (1e-6) can never show up as a
 // penetration of the true boxes in the independent check.
@@ -268,6 +273,7 @@ mpc::ClosedLoopSettings MakeLoopSettings(const scenarios::Scenario& scenario,
   settings.goal_tolerance_m = scenario.goal_tolerance_m;
   settings.warm_start = warm_start;
   settings.reference = MakeGuidePace(scenario).reference;
+  settings.corridor_m = kCorridor_m;
   settings.bnb.max_nodes = static_cast<int>(
       std::min<std::int64_t>(scenario.solver.node_limit, std::numeric_limits<int>::max()));
   settings.bnb.time_limit_s = scenario.solver.time_limit_s;

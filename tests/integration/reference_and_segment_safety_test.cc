@@ -168,6 +168,26 @@ TEST(ReplanningTest, AStallOnAGuideIntoTheCupIsCuredByPlanningTheGuideAgain) {
   RecordProperty("steps", std::to_string(outcome.loop.steps.size()));
 }
 
+// A guide 30 m to the side of the vehicle (as a stale guide would be) is out
+// of the progress reference's corridor from the first step: the loop plans
+// the guide again at once, from the start, and flies the new one.
+TEST(ReplanningTest, AVehicleOutsideTheGuidesCorridorPlansTheGuideAgain) {
+  const scenarios::Scenario scenario = LoadSuiteFile("box");
+  const auto world = MakeWorld(scenario);
+  planning::GuidePath aside;
+  aside.status = planning::GuideStatus::kFound;
+  const Eigen::Vector3d offset(0, 0, 25);
+  aside.waypoints = {scenario.start.p_W + offset, scenario.goal.p_W + offset};
+  const LoopOutcome outcome =
+      RunLoop(scenario, world, aside, ToStrategy(scenario.solver.warm_start));
+  EXPECT_EQ(outcome.loop.status, mpc::ClosedLoopStatus::kReached) << outcome.loop.message;
+  EXPECT_TRUE(outcome.IsSafe());
+  ASSERT_EQ(outcome.loop.replans, 1);
+  EXPECT_EQ(outcome.replanned_guides.front().first, 0);
+  EXPECT_TRUE(outcome.loop.steps.front().replanned);
+  EXPECT_LT(outcome.loop.steps.front().off_guide_m, 1e-9);  // on the new guide
+}
+
 // With reference goal, x_f of every step is the goal state, and the objective a
 // step reports is J of DESIGN.md toward it: the step's MIQP is rebuilt from the
 // reported state and solved again (cold), and J is recomputed by simulating its
