@@ -130,6 +130,8 @@ std::string_view ToString(ClosedLoopStatus status) {
       return "error";
     case ClosedLoopStatus::kStalled:
       return "stalled";
+    case ClosedLoopStatus::kNoSolution:
+      return "no_solution";
   }
   return "unknown ClosedLoopStatus";
 }
@@ -374,10 +376,25 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
       }
       step.plan_inputs = bnb_result.x.head(horizon * model.num_inputs());
     }
+    // No solution: fly the previous plan one sample on, if one is left and it
+    // starts where the vehicle is (it does: the loop applies the plans exactly).
+    if (!has_solution && settings.fallback && last != nullptr &&
+        last->plan_inputs.size() >= 2 * nu &&
+        last->predicted_positions.size() ==
+            static_cast<std::size_t>(last->plan_inputs.size() / nu + 1) &&
+        (model.C * x - last->predicted_positions[1]).norm() <=
+            1e-6 * (1.0 + last->predicted_positions[1].norm())) {
+      step.fallback = true;
+      step.input = last->plan_inputs.segment(nu, nu);
+      step.plan_inputs = last->plan_inputs.tail(last->plan_inputs.size() - nu);
+      step.predicted_positions.assign(last->predicted_positions.begin() + 1,
+                                      last->predicted_positions.end());
+      ++result.fallbacks;
+    }
     result.steps.push_back(step);
     if (on_step) on_step(result.steps.back());
 
-    if (!has_solution) {
+    if (!has_solution && !step.fallback) {
       std::ostringstream message;
       message << "step " << k << ": branch and bound ended " << ToString(bnb_result.status);
       if (!bnb_result.info.message.empty()) message << " (" << bnb_result.info.message << ")";
@@ -387,7 +404,8 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
           result.status = ClosedLoopStatus::kInfeasible;
           break;
         case BnbStatus::kLimitNoSolution:
-          result.status = ClosedLoopStatus::kLimit;
+          result.status =
+              settings.fallback ? ClosedLoopStatus::kNoSolution : ClosedLoopStatus::kLimit;
           break;
         case BnbStatus::kNotSolved:
         case BnbStatus::kOptimal:

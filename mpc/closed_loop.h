@@ -116,6 +116,13 @@ struct ClosedLoopSettings {
   /// (GuideSamples::off_guide_m) has left its corridor: the guide is planned
   /// again as for a stall (no status change if that fails) [m]; +inf: never.
   double corridor_m = std::numeric_limits<double>::infinity();
+  /// A step without a solution (a limit before any incumbent, a failed or an
+  /// infeasible MIQP) flies the previous step's plan one sample on, which the
+  /// previous MIQP constrained exactly as this one would (the model has no
+  /// disturbance, so the state is that plan's next one); the loop ends only
+  /// when no plan is left (kNoSolution, or kInfeasible / kError as the step
+  /// ended). False: the loop ends at the first such step (kLimit for a limit).
+  bool fallback = true;
   BnbSettings bnb;  ///< Per step: node and time limits, gap.
 
   /// std::nullopt if every field is in range; otherwise a message naming the first bad one.
@@ -128,9 +135,12 @@ enum class ClosedLoopStatus {
   kReached,     ///< |p − p_goal| ≤ tolerance at the last state.
   kNotReached,  ///< max_steps ran out first.
   kInfeasible,  ///< A step's MIQP was proven infeasible; the loop stopped there.
-  kLimit,       ///< A step hit its node or time limit without any feasible point.
+  kLimit,       ///< A step hit its node or time limit without any feasible point (with
+                ///< fallback off; see kNoSolution).
   kError,       ///< A step's relaxation failed or its data were invalid; see message.
   kStalled,     ///< Progress stopped and replanning the guide did not cure it (stall_steps).
+  kNoSolution,  ///< A step ended at a limit without a feasible point, or failed, and no
+                ///< previous plan was left to fall back on (ClosedLoopSettings::fallback).
 };
 
 [[nodiscard]] std::string_view ToString(ClosedLoopStatus status);
@@ -148,6 +158,8 @@ struct StepReport {
   double objective = kInfinity;            ///< J at the returned solution (= info.upper_bound).
   bool hint_given = false;                 ///< A warm start was passed to the solver.
   bool incumbent_from_warm_start = false;  ///< The optimum is the warm start's point.
+  bool fallback = false;                   ///< No solution: u_0 is the previous plan's next input
+                          ///< (ClosedLoopSettings::fallback); status says how the step ended.
   bool replanned = false;  ///< The guide was planned again before this step (a stall or
                            ///< the corridor); its time is in setup_time_s.
   double off_guide_m = std::numeric_limits<double>::quiet_NaN();  ///< GuideSamples' [m].
@@ -167,7 +179,8 @@ struct ClosedLoopResult {
   long long total_qp_iterations = 0;
   double total_solve_time_s = 0.0;
   double total_setup_time_s = 0.0;
-  int replans = 0;  ///< Steps with StepReport::replanned.
+  int replans = 0;    ///< Steps with StepReport::replanned.
+  int fallbacks = 0;  ///< Steps with StepReport::fallback.
 };
 
 /// The horizon of step k: spec.horizon, or spec.horizon − k with a terminal

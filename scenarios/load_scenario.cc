@@ -375,11 +375,14 @@ const std::vector<Setting>& Settings() {
        }},
       {"mpc.reference", "reference",
        "progress | goal | guide: what the cost pulls toward (points moving along the guide, "
-       "the goal, the farthest guide vertex in sight); default progress",
+       "the goal, the farthest guide vertex in sight); default progress (goal with the paper "
+       "formulation)",
        [](const RawValue& v, Scenario* s) {
-         return ReadEnum(v, ParseReference,
-                         {Reference::kProgress, Reference::kGoal, Reference::kGuide},
-                         &s->mpc.reference);
+         const Rule broken = ReadEnum(v, ParseReference,
+                                      {Reference::kProgress, Reference::kGoal, Reference::kGuide},
+                                      &s->mpc.reference);
+         if (!broken) s->mpc.reference_given = true;
+         return broken;
        }},
       {"mpc.max_steps", "max-steps", "closed-loop steps before giving up, integer >= 1; default 50",
        [](const RawValue& v, Scenario* s) {
@@ -546,8 +549,13 @@ std::optional<Problem> CheckCrossRules(const Scenario& scenario) {
 }
 
 // The effective segment_safe and path_safe: avoid-only, true by default
-// (path_safe also needs a continuous model).
+// (path_safe also needs a continuous model); and the effective reference:
+// progress by default, goal (the seed's J) with the paper formulation.
 void ResolveSegmentSafe(MpcConfig* mpc, bool continuous_model) {
+  if (!mpc->reference_given) {
+    mpc->reference =
+        mpc->formulation == Formulation::kPaper ? Reference::kGoal : Reference::kProgress;
+  }
   if (mpc->formulation == Formulation::kPaper) {
     mpc->segment_safe = false;
   } else if (!mpc->segment_safe_given) {

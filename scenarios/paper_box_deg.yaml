@@ -34,7 +34,6 @@ mpc:
   weights: {state: 1, input: 1, delta: 1, aux: 1, terminal: 1}
   segment_safe: false   # the seed constrains the samples only (PAPER_NOTES.md, item 3)
   clearance: 0.0
-  reference: goal
   max_steps: 50
 planner:
   algorithm: rrtconnect

@@ -126,8 +126,11 @@ struct MpcConfig {
   bool segment_safe = true;
   bool segment_safe_given = false;  ///< true iff the file or an override set segment_safe.
   double clearance_m = 0.0;         ///< Every box is inflated by this on every side [m]; >= 0.
+  /// Effective value: the given one, else kGoal with kPaper (the seed's J) and
+  /// kProgress with kAvoid.
   Reference reference = Reference::kProgress;
-  int max_steps = 50;  ///< Closed-loop steps before the query gives up; >= 1.
+  bool reference_given = false;  ///< true iff the file or an override set reference.
+  int max_steps = 50;            ///< Closed-loop steps before the query gives up; >= 1.
   /// The flown path between samples (the held-input curve of the continuous
   /// model) stays outside every box, and the limits hold along it. Effective
   /// value: false with kPaper or a discrete model; otherwise the given value,

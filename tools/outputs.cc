@@ -146,6 +146,7 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                      {"setup_ms", 1e3 * step.setup_time_s},
                      {"warm_start", std::string(mpc::ToString(warm_start))},
                      {"incumbent_from_warm_start", step.incumbent_from_warm_start},
+                     {"fallback", step.fallback},
                      {"replanned", step.replanned},
                      {"off_guide_m", Number(step.off_guide_m)},
                      {"predicted_positions", Points(step.predicted_positions)},
@@ -180,6 +181,7 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                       {"solve_time_ms", 1e3 * loop.total_solve_time_s},
                       {"setup_ms", 1e3 * loop.total_setup_time_s},
                       {"replans", loop.replans},
+                      {"fallbacks", loop.fallbacks},
                       {"closed_loop_cost", Number(ClosedLoopCost(scenario, loop))}};
   return result;
 }

@@ -58,6 +58,10 @@ void PrintSummary(const scenarios::Scenario& scenario, const planning::GuidePath
       loop.steps.size(), loop.total_nodes, Median(nodes), Max(nodes), loop.total_qp_solves,
       Median(qp_solves), Max(qp_solves), 1e3 * loop.total_solve_time_s, Median(times_ms),
       Max(times_ms));
+  if (loop.fallbacks > 0) {
+    std::printf("mpc: %d steps without a solution flew the previous plan one sample on\n",
+                loop.fallbacks);
+  }
   const FlownPathCheck& flown = outcome.flown;
   std::printf(
       "verification: %d sample, %d segment and %d flown-path collisions, %d samples and %d flown "

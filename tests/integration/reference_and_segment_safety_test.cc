@@ -8,6 +8,7 @@
 //    the planner finds nothing) stalls the loop, which plans the guide again
 //    from where it is and then reaches the target; without a replanner the
 //    same loop ends `stalled`;
+//  * fallback: a step without a solution flies the previous plan one sample on;
 //  * mpc.segment_safe: on box, constraints on the samples alone keep every
 //    sample out of the block while a segment between two samples cuts through
 //    it, and the verification reports it; segment-safe constraints do not;
@@ -186,6 +187,50 @@ TEST(ReplanningTest, AVehicleOutsideTheGuidesCorridorPlansTheGuideAgain) {
   EXPECT_EQ(outcome.replanned_guides.front().first, 0);
   EXPECT_TRUE(outcome.loop.steps.front().replanned);
   EXPECT_LT(outcome.loop.steps.front().off_guide_m, 1e-9);  // on the new guide
+}
+
+// A node limit of 1 and no warm start: a step whose root relaxation needs
+// branching has no solution. Each such step flies the previous plan one sample
+// on (the previous MIQP constrained it as this one would), which is exactly
+// the state that plan predicted, and the flight stays safe; when no plan is
+// left the loop ends. With the fallback off, the first such step ends it.
+TEST(FallbackTest, AStepWithoutASolutionFliesThePreviousPlanOneSampleOn) {
+  scenarios::Scenario scenario = LoadSuiteFile("box");
+  scenarios::ApplyOverrides(&scenario, {{"node-limit", "1"}, {"warm-start", "none"}});
+  const auto world = MakeWorld(scenario);
+  const planning::GuidePath guide = PlanGuide(scenario, world);
+  const LoopOutcome outcome = RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kNone);
+  ASSERT_GE(outcome.loop.fallbacks, 1) << outcome.loop.message;
+  EXPECT_TRUE(outcome.IsSafe());
+  EXPECT_NE(outcome.loop.status, mpc::ClosedLoopStatus::kReached);  // the plans run out
+  const int nu = 4;
+  int fallbacks = 0;
+  for (std::size_t k = 1; k < outcome.loop.steps.size(); ++k) {
+    const mpc::StepReport& step = outcome.loop.steps[k];
+    if (!step.fallback) continue;
+    ++fallbacks;
+    SCOPED_TRACE(testing::Message() << "step " << k);
+    const mpc::StepReport& before = outcome.loop.steps[k - 1];
+    EXPECT_FALSE(mpc::HasSolution(step.status));
+    ASSERT_GE(before.plan_inputs.size(), 2 * nu);
+    EXPECT_EQ(step.input, before.plan_inputs.segment(nu, nu));
+    // The state reached is the one the previous plan predicted.
+    if (k + 1 < outcome.executed.size()) {
+      EXPECT_LT((outcome.executed[k + 1] - before.predicted_positions[2]).norm(), 1e-6);
+    }
+  }
+  EXPECT_EQ(fallbacks, outcome.loop.fallbacks);
+
+  const mpc::HybridMpcSpec spec = MakeSpec(scenario);
+  mpc::ClosedLoopSettings settings = MakeLoopSettings(scenario, mpc::WarmStartStrategy::kNone);
+  settings.fallback = false;
+  const mpc::ClosedLoopResult strict = mpc::RunClosedLoop(
+      spec, scenario.start.state, settings,
+      MakeGuideSampler(UsableGuide(scenario, guide), spec, world, MakeGuidePace(scenario)));
+  EXPECT_EQ(strict.status, mpc::ClosedLoopStatus::kLimit) << strict.message;
+  EXPECT_EQ(strict.fallbacks, 0);
+  EXPECT_FALSE(mpc::HasSolution(strict.steps.back().status));
+  RecordProperty("fallbacks", std::to_string(outcome.loop.fallbacks));
 }
 
 // With reference goal, x_f of every step is the goal state, and the objective a

@@ -133,6 +133,17 @@ TEST(LoadScenarioTest, LoadsPaperBox) {
     EXPECT_EQ(w, 1.0);
   }
   EXPECT_FALSE(dut.mpc.segment_safe);
+  // The file sets no reference: the paper formulation's default is the seed's J.
+  EXPECT_FALSE(dut.mpc.reference_given);
+  EXPECT_EQ(dut.mpc.reference, Reference::kGoal);
+  // Switched to avoid, the default follows; a given reference stays.
+  Scenario avoid = dut;
+  ApplyOverride(&avoid, "formulation", "avoid");
+  EXPECT_EQ(avoid.mpc.reference, Reference::kProgress);
+  Scenario given = dut;
+  ApplyOverride(&given, "reference", "progress");
+  ApplyOverride(&given, "formulation", "paper");
+  EXPECT_EQ(given.mpc.reference, Reference::kProgress);
 }
 
 TEST(LoadScenarioTest, LoadsPaperBoxDegreesAsRadians) {
