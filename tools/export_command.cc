@@ -31,19 +31,18 @@ struct ExportOptions {
 };
 
 // The states x_0..x_step of the closed loop of `hmpc plan` (same guide, warm
-// start and solver settings): the start alone for step 0. Returns false (after
-// printing why) if the loop stops earlier.
+// start and solver settings), and the guides it planned again up to and with
+// step `step` (each with the step it was planned before). Returns false
+// (after printing why) if the loop stops earlier.
 bool StatesUpToStep(const scenarios::Scenario& scenario,
                     const std::shared_ptr<const geometry::CollisionWorld>& world,
                     const planning::GuidePath& guide, int step,
-                    std::vector<Eigen::VectorXd>* states) {
-  if (step == 0) {
-    *states = {scenario.start.state};
-    return true;
-  }
+                    std::vector<Eigen::VectorXd>* states,
+                    std::vector<std::pair<int, planning::GuidePath>>* replanned) {
   scenarios::Scenario upto = scenario;
-  upto.mpc.max_steps = step;
+  upto.mpc.max_steps = step + 1;  // step `step` itself, with its replanning, runs too
   const LoopOutcome outcome = RunLoop(upto, world, guide, ToStrategy(upto.solver.warm_start));
+  *replanned = outcome.replanned_guides;
   if (static_cast<int>(outcome.loop.states.size()) <= step) {
     std::cerr << "hmpc export: --step " << step << ": the closed loop stopped after "
               << outcome.loop.states.size() - 1 << " steps (" << outcome.loop.message
@@ -85,14 +84,25 @@ int Export(const ExportOptions& options) {
   const std::shared_ptr<const geometry::CollisionWorld> world = MakeWorld(scenario);
   const planning::GuidePath guide = PlanGuide(scenario, world);
   std::vector<Eigen::VectorXd> states;
-  if (!StatesUpToStep(scenario, world, guide, options.step, &states)) return kExitFailed;
+  std::vector<std::pair<int, planning::GuidePath>> replanned;
+  if (!StatesUpToStep(scenario, world, guide, options.step, &states, &replanned)) {
+    return kExitFailed;
+  }
   // The guide's samples as the closed loop takes them at every step up to this
-  // one (its progress along the guide is the loop's), for the cost's reference.
-  const mpc::GuideSampler sampler =
-      MakeGuideSampler(UsableGuide(scenario, guide), spec, world, MakeGuidePace(scenario));
+  // one (its progress along the guide is the loop's, and so are its guides
+  // planned again), for the cost's reference.
+  const GuideFollower follower =
+      MakeGuideFollower(UsableGuide(scenario, guide), spec, world, MakeGuidePace(scenario));
   mpc::GuideSamples samples;
   for (int k = 0; k <= options.step; ++k) {
-    samples = sampler(states[static_cast<std::size_t>(k)], k, mpc::StepHorizon(spec, settings, k));
+    const Eigen::VectorXd& x = states[static_cast<std::size_t>(k)];
+    const int horizon = mpc::StepHorizon(spec, settings, k);
+    samples = follower.sample(x, k, horizon);
+    for (const auto& [at, fresh] : replanned) {
+      if (at != k) continue;
+      follower.replace(fresh);
+      samples = follower.sample(x, k, horizon);
+    }
   }
   const Eigen::VectorXd& x = states.back();
   const mpc::HybridMpcSpec step_spec = mpc::StepSpec(spec, settings, samples, x, options.step);
