@@ -139,7 +139,7 @@ enum class ClosedLoopStatus {
                 ///< fallback off; see kNoSolution).
   kError,       ///< A step's relaxation failed or its data were invalid; see message.
   kStalled,     ///< Progress stopped and replanning the guide did not cure it (stall_steps).
-  kNoSolution,  ///< A step ended at a limit without a feasible point, or failed, and no
+  kNoSolution,  ///< A step ended at a node or time limit without a feasible point, and no
                 ///< previous plan was left to fall back on (ClosedLoopSettings::fallback).
 };
 
@@ -158,11 +158,14 @@ struct StepReport {
   double objective = kInfinity;            ///< J at the returned solution (= info.upper_bound).
   bool hint_given = false;                 ///< A warm start was passed to the solver.
   bool incumbent_from_warm_start = false;  ///< The optimum is the warm start's point.
-  bool fallback = false;                   ///< No solution: u_0 is the previous plan's next input
-                          ///< (ClosedLoopSettings::fallback); status says how the step ended.
-  bool replanned = false;  ///< The guide was planned again before this step (a stall or
-                           ///< the corridor); its time is in setup_time_s.
-  double off_guide_m = std::numeric_limits<double>::quiet_NaN();  ///< GuideSamples' [m].
+  /// No solution: the input is the previous plan's next one, and so on
+  /// (ClosedLoopSettings::fallback); `status` says how the step's search ended.
+  bool fallback = false;
+  /// The guide was planned again before this step (a stall or the corridor);
+  /// the planning time is in setup_time_s.
+  bool replanned = false;
+  /// GuideSamples::off_guide_m of this step [m]; NaN without a guide.
+  double off_guide_m = std::numeric_limits<double>::quiet_NaN();
   std::vector<Eigen::Vector3d> predicted_positions;  ///< p_0..p_N of the returned plan.
   Eigen::VectorXd plan_inputs;  ///< u_0..u_{N−1} of the returned plan (N·nu; empty without one).
   Eigen::VectorXi delta;        ///< The returned binaries (for the shift warm start).
