@@ -59,16 +59,23 @@ void BnbSearch::set_settings(const BnbSettings& settings) {
   settings_ = settings;
 }
 
+double BnbSearch::Elapsed() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
 bool BnbSearch::TimeUp() const {
-  if (settings_.time_limit_s <= 0.0) return false;
-  const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
-  return elapsed.count() >= settings_.time_limit_s;
+  return settings_.time_limit_s > 0.0 && Elapsed() >= settings_.time_limit_s;
 }
 
 void BnbSearch::Begin(double constant, BnbResult* result) {
   start_ = std::chrono::steady_clock::now();
   result->status = BnbStatus::kNotSolved;
+  std::vector<BnbTraceEvent> trace = std::move(result->info.trace);  // keeps its capacity
+  trace.clear();
   result->info = BnbInfo{};
+  result->info.trace = std::move(trace);
+  lower_seen_ = -kInfinity;
+  lower_traced_ = -kInfinity;
   has_incumbent_ = false;
   incumbent_is_hint_ = false;
   upper_bound_ = kInfinity;
@@ -84,6 +91,7 @@ void BnbSearch::Begin(double constant, BnbResult* result) {
 }
 
 Relaxation BnbSearch::Relax(const DenseQp& qp, const WorkingSet& warm_start, BnbResult* result) {
+  if (QpBudgetSpent(result->info)) return Relaxation::kQpLimit;
   QpSolveOptions options;
   if (has_incumbent_) {
     options.cutoff = upper_bound_ - PruneTolerance(settings_, upper_bound_) - constant_;
@@ -133,13 +141,37 @@ bool BnbSearch::Beaten(double bound) const {
 }
 
 void BnbSearch::AcceptIncumbent(double cost, bool from_hint, BnbResult* result) {
+  BnbInfo& info = result->info;
+  if (!has_incumbent_) {
+    info.first_incumbent_qp_solves = info.qp_solves;
+    info.first_incumbent_s = Elapsed();
+    info.first_incumbent_objective = cost;
+    info.first_incumbent_from_hint = from_hint;
+  }
   upper_bound_ = cost;
   has_incumbent_ = true;
   incumbent_is_hint_ = from_hint;
-  ++result->info.incumbent_updates;
+  ++info.incumbent_updates;
+  AddTraceEvent(result);
   if (settings_.node_selection == BnbNodeSelection::kBestBoundAfterDive) {
     open_.SwitchToBestBound();
   }
+}
+
+void BnbSearch::NoteBound(double bound, BnbResult* result) {
+  if (!(bound > lower_seen_)) return;
+  lower_seen_ = bound;
+  const double scale =
+      std::max(1.0, std::isfinite(upper_bound_) ? std::abs(upper_bound_) : std::abs(bound));
+  if (!std::isfinite(lower_traced_) || bound - lower_traced_ > kTraceBoundStep * scale) {
+    AddTraceEvent(result);
+  }
+}
+
+void BnbSearch::AddTraceEvent(BnbResult* result) {
+  lower_traced_ = lower_seen_;
+  result->info.trace.push_back(
+      {result->info.qp_solves, Elapsed(), has_incumbent_ ? upper_bound_ : kInfinity, lower_seen_});
 }
 
 void BnbSearch::PushChildren(const OpenNode& parent, double cost, int item, const int* choices,
@@ -178,6 +210,17 @@ BnbStatus BnbSearch::Finish(BnbStatus status, BnbResult* result) {
   info.upper_bound = has_incumbent_ ? upper_bound_ : kInfinity;
   info.lower_bound = lower;
   info.gap = RelativeGap(info.upper_bound, info.lower_bound);
+  // The final event carries the final bound (never below the ones before:
+  // every bound noted came from a node that the incumbent did not beat).
+  lower_seen_ = std::max(lower_seen_, std::min(lower, upper_bound_));
+  AddTraceEvent(result);
+  for (const BnbTraceEvent& event : info.trace) {
+    if (std::isfinite(event.incumbent) && std::isfinite(lower) &&
+        event.incumbent - lower <= 0.01 * std::max(1.0, std::abs(event.incumbent))) {
+      info.qp_solves_to_gap_1pct = event.qp_solves;
+      break;
+    }
+  }
   info.incumbent_from_hint = has_incumbent_ && incumbent_is_hint_;
   const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start_;
   info.solve_time_s = elapsed.count();

@@ -19,6 +19,7 @@ std::string Violation(std::string_view field, T value, std::string_view rule) {
 std::optional<std::string> BnbSettings::Validate() const {
   // One rule per line, each written as !(in range) so that NaN fails it too.
   if (!(max_nodes > 0)) return Violation("max_nodes", max_nodes, "> 0");
+  if (!(max_qp_solves >= 0)) return Violation("max_qp_solves", max_qp_solves, ">= 0");
   if (!(time_limit_s >= 0.0)) return Violation("time_limit_s", time_limit_s, ">= 0");
   if (!(absolute_gap >= 0.0)) return Violation("absolute_gap", absolute_gap, ">= 0");
   if (!(relative_gap >= 0.0 && relative_gap < 1.0)) {

@@ -18,6 +18,7 @@
 #include <ostream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -39,6 +40,9 @@ enum class BnbNodeSelection {
 /// the ranges (NaN fails every rule).
 struct BnbSettings {
   int max_nodes = 10'000;      ///< Most node relaxations per Solve(). > 0.
+  int max_qp_solves = 0;       ///< Most QP solves per Solve(), every one counted (the hint's,
+                               ///< its repair's, polishing): the real-time budget. 0 = off.
+                               ///< >= 0.
   double time_limit_s = 0.0;   ///< Wall-clock budget per Solve() [s], checked between nodes;
                                ///< 0 = off. >= 0. Set it in the control loop, not in tests.
   double absolute_gap = 1e-6;  ///< Absolute pruning tolerance (cost units). >= 0.
@@ -65,11 +69,11 @@ struct BnbSettings {
 /// Why Solve() returned. Append new values at the end; switches over this enum
 /// have no default.
 enum class BnbStatus {
-  kNotSolved,         ///< Solve() has not run. Nothing is meaningful.
-  kOptimal,           ///< Tree exhausted: x, delta optimal within the pruning tolerance.
-  kFeasible,          ///< A limit (nodes, time) stopped the search with an incumbent: x, delta
-                      ///< are feasible, their cost is upper_bound, lower_bound is proven.
-  kInfeasible,        ///< Tree exhausted without an integer-feasible point. x is meaningless.
+  kNotSolved,   ///< Solve() has not run. Nothing is meaningful.
+  kOptimal,     ///< Tree exhausted: x, delta optimal within the pruning tolerance.
+  kFeasible,    ///< A limit (nodes, QP solves, time) stopped the search with an incumbent: x, delta
+                ///< are feasible, their cost is upper_bound, lower_bound is proven.
+  kInfeasible,  ///< Tree exhausted without an integer-feasible point. x is meaningless.
   kLimitNoSolution,   ///< A limit stopped the search before any incumbent. x is meaningless;
                       ///< lower_bound is proven.
   kRelaxationFailed,  ///< A node QP ended at its iteration limit or in a numerical error; the
@@ -89,30 +93,57 @@ std::ostream& operator<<(std::ostream& out, BnbStatus status);
   return status == BnbStatus::kOptimal || status == BnbStatus::kFeasible;
 }
 
+/// One moment of the search (BnbInfo::trace): the work done so far, the
+/// incumbent's cost and the proven lower bound then.
+struct BnbTraceEvent {
+  int qp_solves = 0;
+  double time_s = 0.0;           ///< Since Solve() began [s].
+  double incumbent = kInfinity;  ///< +∞ before the first incumbent.
+  double bound = -kInfinity;     ///< −∞ before the root's relaxation.
+};
+
 /// What happened in Solve(); filled for every status.
 struct BnbInfo {
-  int nodes_explored = 0;            ///< Node relaxations solved (the hint's QP not included).
-  int qp_solves = 0;                 ///< Every QP solved: nodes, the hint's, integral polishing.
-  long long qp_iterations = 0;       ///< Summed over all QP solves.
-  int nodes_pruned_by_bound = 0;     ///< Nodes cut off by the incumbent (QP cutoff or before it).
-  int nodes_infeasible = 0;          ///< Node relaxations proven infeasible.
-  int incumbent_updates = 0;         ///< Times a better integer-feasible point was found.
-  int max_depth = 0;                 ///< Deepest node relaxed (the root has depth 0).
-  bool hint_feasible = false;        ///< A full hint was given and its QP was feasible: it gave
-                                     ///< the first incumbent.
-  bool incumbent_from_hint = false;  ///< The final incumbent is the hint's point.
-  bool hint_skipped = false;         ///< A full hint was given and not needed: the root's
-                                     ///< relaxation was already integer feasible
-                                     ///< (FaceBranchAndBound tries the hint after the root).
-  double upper_bound = kInfinity;    ///< Cost of the incumbent; +∞ without one.
-  double lower_bound = -kInfinity;   ///< Proven lower bound on the optimal cost.
-  double gap = kInfinity;            ///< (upper − lower) / max(1, |upper|); see the file comment.
-  double solve_time_s = 0.0;         ///< Wall-clock time of Solve() [s].
-  std::string message;               ///< Empty unless the status needs explaining.
+  int nodes_explored = 0;         ///< Node relaxations solved (the hint's QP not included).
+  int qp_solves = 0;              ///< Every QP solved: nodes, the hint's, integral polishing.
+  long long qp_iterations = 0;    ///< Summed over all QP solves.
+  int nodes_pruned_by_bound = 0;  ///< Nodes cut off by the incumbent (QP cutoff or before it).
+  int nodes_infeasible = 0;       ///< Node relaxations proven infeasible.
+  int incumbent_updates = 0;      ///< Times a better integer-feasible point was found.
+  int max_depth = 0;              ///< Deepest node relaxed (the root has depth 0).
+  bool hint_feasible = false;     ///< A full hint was given and its QP was feasible: it gave
+                                  ///< the first incumbent.
+  bool hint_repaired = false;     ///< The full hint's QP was infeasible and its repair
+                                  ///< (FaceBranchAndBound) gave the first incumbent.
+  bool first_incumbent_from_hint = false;  ///< The first incumbent came from the hint: its
+                                           ///< QP (hint_feasible) or its repair.
+  bool incumbent_from_hint = false;        ///< The final incumbent is the hint's point.
+  bool hint_skipped = false;               ///< A full hint was given and not needed: the root's
+                                           ///< relaxation was already integer feasible
+                                           ///< (FaceBranchAndBound tries the hint after the root).
+  double upper_bound = kInfinity;          ///< Cost of the incumbent; +∞ without one.
+  double lower_bound = -kInfinity;         ///< Proven lower bound on the optimal cost.
+  double gap = kInfinity;     ///< (upper − lower) / max(1, |upper|); see the file comment.
+  double solve_time_s = 0.0;  ///< Wall-clock time of Solve() [s].
+  int first_incumbent_qp_solves = -1;            ///< QP solves up to the first incumbent; -1: none.
+  double first_incumbent_s = kInfinity;          ///< Time to the first incumbent [s]; +∞: none.
+  double first_incumbent_objective = kInfinity;  ///< Its cost; +∞: none.
+  int qp_solves_to_gap_1pct = -1;  ///< QP solves until the incumbent was first within 1% of
+                                   ///< the final lower bound ((J − lower) ≤ 0.01 max(1, |J|));
+                                   ///< -1 if never.
+  /// Anytime record, in order: after the root's relaxation, at every new
+  /// incumbent, whenever the proven bound has risen by more than
+  /// kTraceBoundStep of max(1, |incumbent|), and at the end. Incumbents never
+  /// rise, bounds never fall.
+  std::vector<BnbTraceEvent> trace;
+  std::string message;  ///< Empty unless the status needs explaining.
 
   /// One line for logs: status-independent counts, bounds and the time.
   [[nodiscard]] std::string BriefReport() const;
 };
+
+/// The bound's rise that makes a new BnbInfo::trace event, relative to max(1, |incumbent|).
+inline constexpr double kTraceBoundStep = 1e-3;
 
 /// nullopt: no hint. Otherwise one entry per binary (in the order of
 /// Miqp::binary_indices): 0 or 1, or -1 for "no opinion".

@@ -127,6 +127,8 @@ internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint
         return internal::Expansion::kNext;
       case internal::Relaxation::kTimeLimit:
         return internal::Expansion::kTimeLimit;
+      case internal::Relaxation::kQpLimit:
+        return internal::Expansion::kQpLimit;
       case internal::Relaxation::kFailed:
         return internal::Expansion::kFailed;
       case internal::Relaxation::kInfeasible:

@@ -100,7 +100,8 @@ void FaceBranchAndBound::OfferIncumbent(bool from_hint, BnbResult* result) {
 
 BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHint& hint,
                                     BnbResult* result, Eigen::VectorXi* faces,
-                                    const Eigen::VectorXd* initial_point) {
+                                    const Eigen::VectorXd* initial_point,
+                                    const RootHint* root_hint) {
   HMPC_THROW_UNLESS(result != nullptr, "FaceBranchAndBound::Solve: result is null");
   HMPC_THROW_UNLESS(problem.num_variables > 0,
                     "FaceBranchAndBound needs the disjunctive form of the avoid formulation "
@@ -193,23 +194,10 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
   decided_.assign(static_cast<size_t>(num_groups), -1);
   incumbent_faces_.assign(static_cast<size_t>(num_groups), -1);
   hint_face_.assign(static_cast<size_t>(num_groups), -1);
-  bool full_hint = hint.has_value();  // with no groups, any hint is full
-  if (hint) {
-    // Position of each binary in binary_indices, by binary search (they are increasing).
-    for (int g = 0; g < num_groups; ++g) {
-      for (int f = 0; f < kFaces && hint_face_[static_cast<size_t>(g)] < 0; ++f) {
-        const int i = problem.groups[static_cast<size_t>(g)].faces[static_cast<size_t>(f)].binary;
-        const auto it =
-            std::lower_bound(problem.binary_indices.begin(), problem.binary_indices.end(), i);
-        if (it == problem.binary_indices.end() || *it != i) continue;
-        const Eigen::Index k = it - problem.binary_indices.begin();
-        if ((*hint)[k] == 1 && faces_[static_cast<size_t>(kFaces * g + f)].possible) {
-          hint_face_[static_cast<size_t>(g)] = f;
-        }
-      }
-      full_hint = full_hint && hint_face_[static_cast<size_t>(g)] >= 0;
-    }
-  }
+  problem_ = &problem;
+  root_hint_ = root_hint;
+  hint_tried_ = false;
+  full_hint_ = hint.has_value() && ParseHint(*hint);  // with no groups, any hint is full
 
   if (initial_point != nullptr && initial_point->size() == nc && initial_point->allFinite()) {
     // The base rows and bounds that the point meets with equality; the solver
@@ -241,7 +229,21 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
     search_.SetInitialWorkingSet(initial_);
   }
 
-  full_hint_ = full_hint;
+  if (full_hint_ && settings_.max_qp_solves > 0) {  // real time: the first QP gives a plan
+    hint_tried_ = true;
+    ApplyPath(HintPath());
+    const std::optional<BnbStatus> stop = search_.TryHint(
+        qp_,
+        [&] {
+          OfferIncumbent(/*from_hint=*/true, result);
+        },
+        result);
+    search_.ClearDecisions();
+    if (stop) {
+      WriteSolution(problem, result, faces);
+      return *stop;
+    }
+  }
 
   search_.Run(
       qp_,
@@ -278,16 +280,26 @@ internal::Expansion FaceBranchAndBound::Expand(const internal::OpenNode& node, d
     }
   }
   if (branch < 0) {
-    if (node.depth == 0 && full_hint_) result->info.hint_skipped = true;
+    if (node.depth == 0 && full_hint_ && !hint_tried_) result->info.hint_skipped = true;
     OfferIncumbent(/*from_hint=*/false, result);
     return internal::Expansion::kNext;
   }
   const WorkingSet* children_start = &search_.qp_result().working_set;
-  if (node.depth == 0 && full_hint_) {
+  if (node.depth == 0 && (full_hint_ || root_hint_ != nullptr)) {
+    // The given full hint first; if it gives no incumbent, the root hint, read
+    // off this point, replaces it (for the incumbent and the children's order).
     root_working_set_ = search_.qp_result().working_set;
+    root_x_ = x;
     children_start = &root_working_set_;
-    const internal::Expansion hinted = TryHint(result);
-    if (hinted != internal::Expansion::kNext) return hinted;
+    if (full_hint_ && !hint_tried_) {
+      const internal::Expansion hinted = TryHint(root_working_set_, result);
+      if (hinted != internal::Expansion::kNext) return hinted;
+    }
+    if (root_hint_ != nullptr && *root_hint_ && !search_.has_incumbent() &&
+        (*root_hint_)(root_x_, &root_hint_values_) && ParseHint(root_hint_values_)) {
+      const internal::Expansion hinted = TryHint(root_working_set_, result);
+      if (hinted != internal::Expansion::kNext) return hinted;
+    }
   }
 
   // Children: possible faces, the hint's first (unless the hint gave the
@@ -321,19 +333,45 @@ internal::Expansion FaceBranchAndBound::Expand(const internal::OpenNode& node, d
   return internal::Expansion::kNext;
 }
 
-internal::Expansion FaceBranchAndBound::TryHint(BnbResult* result) {
+int FaceBranchAndBound::HintPath() {
   int last = -1;
   for (size_t g = 0; g < hint_face_.size(); ++g) {
     last = search_.AddDecision({last, static_cast<int>(g), hint_face_[g]});
   }
-  ApplyPath(last);
-  switch (search_.Relax(qp_, root_working_set_, result)) {
+  return last;
+}
+
+bool FaceBranchAndBound::ParseHint(const Eigen::VectorXi& hint) {
+  const DisjunctiveQp& problem = *problem_;
+  internal::CheckHint(hint, problem.num_binaries());
+  bool full = true;
+  for (size_t g = 0; g < hint_face_.size(); ++g) {
+    hint_face_[g] = -1;
+    for (int f = 0; f < kFaces && hint_face_[g] < 0; ++f) {
+      // Position of the binary in binary_indices, by binary search (they are increasing).
+      const int i = problem.groups[g].faces[static_cast<size_t>(f)].binary;
+      const auto it =
+          std::lower_bound(problem.binary_indices.begin(), problem.binary_indices.end(), i);
+      if (it == problem.binary_indices.end() || *it != i) continue;
+      const Eigen::Index k = it - problem.binary_indices.begin();
+      if (hint[k] == 1 && faces_[kFaces * g + static_cast<size_t>(f)].possible) hint_face_[g] = f;
+    }
+    full = full && hint_face_[g] >= 0;
+  }
+  return full;
+}
+
+internal::Expansion FaceBranchAndBound::TryHint(const WorkingSet& start, BnbResult* result) {
+  hint_tried_ = true;
+  ApplyPath(HintPath());
+  switch (search_.Relax(qp_, start, result)) {
     case internal::Relaxation::kSolved:
       result->info.hint_feasible = true;
       OfferIncumbent(/*from_hint=*/true, result);
       return internal::Expansion::kNext;
     case internal::Relaxation::kPruned:  // no incumbent yet, so no cutoff: not reached
     case internal::Relaxation::kInfeasible:
+    case internal::Relaxation::kQpLimit:  // the search stops at the budget next
       return internal::Expansion::kNext;
     case internal::Relaxation::kTimeLimit:
       result->info.message = "time limit reached in the hint's QP";

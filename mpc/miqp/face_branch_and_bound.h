@@ -34,7 +34,16 @@
 /// the root's working set, before the root's children are explored; when the
 /// root's relaxed point already satisfies every disjunction the hint is not
 /// needed and not solved (BnbInfo::hint_skipped), so a hint never costs a QP
-/// on a problem that a single relaxation settles.
+/// on a problem that a single relaxation settles. Under a QP budget
+/// (BnbSettings::max_qp_solves) the full hint is the first QP instead: there
+/// the first QP has to give a plan, and the root starts from its working set.
+///
+/// The root hint: a caller that can read faces off the root's relaxed point
+/// (the closed loop times its guide by the root's positions, which fly at the
+/// model's own pace) passes a RootHint. It is asked once, when the root needs
+/// branching and no incumbent exists yet; a full answer is tried as the
+/// incumbent as above, and any answer orders the children in place of the
+/// given hint.
 ///
 /// Everything else follows BranchAndBound: node selection, warm start from the
 /// parent's working set, pruning by the QP cutoff, limits, info and result (x
@@ -47,6 +56,7 @@
 /// growth); one instance per thread. The relaxation holds every face row over
 /// y; the QP solver skips the rows of undecided faces (both sides infinite).
 
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -58,6 +68,11 @@
 #include "mpc/qp/dense_qp_solver.h"
 
 namespace hmpc::mpc {
+
+/// Reads a hint off the root's relaxed point y (the continuous variables):
+/// writes one entry per binary in {-1, 0, 1} (binary_indices order) into
+/// *hint and returns true, or returns false for no opinion.
+using RootHint = std::function<bool(const Eigen::VectorXd& root_y, Eigen::VectorXi* hint)>;
 
 class FaceBranchAndBound {
  public:
@@ -83,11 +98,14 @@ class FaceBranchAndBound {
   ///        the QP's tolerance) start the first relaxation as its working set.
   ///        It changes the QP iterations, never the answer; ignored if its
   ///        size is not the number of continuous variables.
+  /// @param root_hint if not null, asked for a hint at the root (file comment);
+  ///        a malformed answer throws as a malformed hint does.
   /// @throws std::invalid_argument if the problem is empty (num_variables = 0: no
   ///         disjunctive form), CheckShapes() fails, the problem exceeds the
   ///         sizes, the hint is malformed, or result is null.
   BnbStatus Solve(const DisjunctiveQp& problem, const BinaryHint& hint, BnbResult* result,
-                  Eigen::VectorXi* faces = nullptr, const Eigen::VectorXd* initial_point = nullptr);
+                  Eigen::VectorXi* faces = nullptr, const Eigen::VectorXd* initial_point = nullptr,
+                  const RootHint* root_hint = nullptr);
 
   [[nodiscard]] const BnbSettings& settings() const { return settings_; }
   /// @throws std::invalid_argument if settings.Validate() fails (nothing changes then).
@@ -113,8 +131,12 @@ class FaceBranchAndBound {
   [[nodiscard]] double FaceViolation(int group, int face, const Eigen::VectorXd& x) const;
   // Offers qp_result_.x as an incumbent (every group satisfied).
   void OfferIncumbent(bool from_hint, BnbResult* result);
-  // Relaxes the full hint's QP from root_working_set_ and offers its point.
-  internal::Expansion TryHint(BnbResult* result);
+  // Appends the hint's faces as a chain of decisions; returns its last one.
+  int HintPath();
+  // Reads a hint into hint_face_; returns true iff it names a face for every group.
+  bool ParseHint(const Eigen::VectorXi& hint);
+  // Relaxes the full hint's QP from `start` and offers its point.
+  internal::Expansion TryHint(const WorkingSet& start, BnbResult* result);
   // Branches the relaxed `node` (cost with the constant) on its first violated
   // group, or offers its point when every group holds; at the root, tries the
   // full hint first.
@@ -140,7 +162,13 @@ class FaceBranchAndBound {
   std::vector<int> incumbent_faces_;
   WorkingSet initial_;  // from Solve()'s initial_point
   int num_base_rows_ = 0;
-  bool full_hint_ = false;       // the hint names a face for every group
+  const DisjunctiveQp* problem_ = nullptr;  // during Solve()
+  const RootHint* root_hint_ = nullptr;     // during Solve()
+  Eigen::VectorXi root_hint_values_;        // the root hint's answer
+  Eigen::VectorXd root_x_;                  // the root's relaxed point
+  WorkingSet cold_;                         // empty: a cold start
+  bool full_hint_ = false;                  // the hint names a face for every group
+  bool hint_tried_ = false;                 // the full hint's QP has been solved
   WorkingSet root_working_set_;  // the root's, kept across the hint's QP for its children
 };
 

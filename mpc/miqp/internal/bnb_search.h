@@ -26,6 +26,7 @@ enum class Relaxation {
   kPruned,      ///< The cutoff proved the node no better than the incumbent.
   kInfeasible,  ///< No point satisfies the node's QP.
   kTimeLimit,   ///< The QP stopped at the time limit.
+  kQpLimit,     ///< Not solved: the QP budget (BnbSettings::max_qp_solves) is spent.
   kFailed,      ///< The QP failed; failure() is the status to end with, info.message says why.
 };
 
@@ -33,6 +34,7 @@ enum class Relaxation {
 enum class Expansion {
   kNext,       ///< Done with the node (children pushed, incumbent offered, or closed).
   kTimeLimit,  ///< Stop at the time limit; the node stays open with its own cost as bound.
+  kQpLimit,    ///< Stop: the QP budget is spent; the node stays open as for kTimeLimit.
   kFailed,     ///< Stop: a QP failed (see Relaxation::kFailed).
 };
 
@@ -66,7 +68,8 @@ class BnbSearch {
   /// owner's QP may carry part of the objective as a constant, too.
   void set_constant(double constant) { constant_ = constant; }
 
-  /// Solves `qp` from `warm_start` with the incumbent's cutoff and counts it.
+  /// Solves `qp` from `warm_start` with the incumbent's cutoff and counts it;
+  /// kQpLimit without solving once the QP budget is spent.
   /// @pre Within one Solve(), every qp has the H and A of the first (only
   ///      bounds change): after the first factorization they are not compared.
   Relaxation Relax(const DenseQp& qp, const WorkingSet& warm_start, BnbResult* result);
@@ -79,8 +82,12 @@ class BnbSearch {
   [[nodiscard]] bool Beaten(double bound) const;
   /// True iff `cost` would be a better incumbent.
   [[nodiscard]] bool Improves(double cost) const { return cost < upper_bound_; }
-  /// Records a better incumbent of cost `cost` (Improves(cost) must hold).
+  /// Records a better incumbent of cost `cost` (Improves(cost) must hold), and
+  /// the first incumbent's work and a trace event in result->info.
   void AcceptIncumbent(double cost, bool from_hint, BnbResult* result);
+  /// Notes a proven lower bound on the whole problem (the root's relaxation,
+  /// the best open node); a trace event when it has risen enough (bnb_types.h).
+  void NoteBound(double bound, BnbResult* result);
   [[nodiscard]] bool has_incumbent() const { return has_incumbent_; }
 
   /// A working set to start the first relaxation from (the hint's, else the
@@ -128,6 +135,11 @@ class BnbSearch {
 
  private:
   [[nodiscard]] bool TimeUp() const;
+  [[nodiscard]] bool QpBudgetSpent(const BnbInfo& info) const {
+    return settings_.max_qp_solves > 0 && info.qp_solves >= settings_.max_qp_solves;
+  }
+  [[nodiscard]] double Elapsed() const;
+  void AddTraceEvent(BnbResult* result);
 
   BnbSettings settings_;
   DenseQpSolver qp_solver_;
@@ -143,7 +155,9 @@ class BnbSearch {
   BnbStatus failure_ = BnbStatus::kRelaxationFailed;  // status of the last kFailed relaxation
   double constant_ = 0.0;
   double upper_bound_ = kInfinity;
-  double pruned_bound_ = kInfinity;  // smallest bound of a node pruned by the incumbent
+  double pruned_bound_ = kInfinity;   // smallest bound of a node pruned by the incumbent
+  double lower_seen_ = -kInfinity;    // largest bound passed to NoteBound()
+  double lower_traced_ = -kInfinity;  // the bound of the last trace event
   bool matrices_factored_ = false;
   bool has_incumbent_ = false;
   bool incumbent_is_hint_ = false;
@@ -163,7 +177,10 @@ std::optional<BnbStatus> BnbSearch::TryHint(const DenseQp& qp, Offer&& offer, Bn
     case Relaxation::kInfeasible:
       return std::nullopt;
     case Relaxation::kTimeLimit:
-      result->info.message = "time limit reached in the hint's QP";
+    case Relaxation::kQpLimit:
+      result->info.message = qp_result_.status == QpStatus::kTimeLimit
+                                 ? "time limit reached in the hint's QP"
+                                 : "QP limit reached before the hint's QP";
       open_.Push({-1, 0, -1, -kInfinity, order_++});
       return Finish(BnbStatus::kLimitNoSolution, result);
     case Relaxation::kFailed:
@@ -190,8 +207,11 @@ BnbStatus BnbSearch::Run(const DenseQp& qp, ApplyPath&& apply_path, Expand&& exp
       warm_pool_.Release(node.warm_slot);
       continue;
     }
-    if (info.nodes_explored >= settings_.max_nodes || TimeUp()) {
-      limit = info.nodes_explored >= settings_.max_nodes ? "node limit" : "time limit";
+    if (open_.best_bound()) NoteBound(node.bound, result);  // the smallest open bound
+    if (info.nodes_explored >= settings_.max_nodes || QpBudgetSpent(info) || TimeUp()) {
+      limit = info.nodes_explored >= settings_.max_nodes ? "node limit"
+              : QpBudgetSpent(info)                      ? "QP limit"
+                                                         : "time limit";
       open_.Push(node);
       break;
     }
@@ -211,9 +231,12 @@ BnbStatus BnbSearch::Run(const DenseQp& qp, ApplyPath&& apply_path, Expand&& exp
       ++info.nodes_infeasible;
       continue;
     }
-    if (relaxation == Relaxation::kTimeLimit || relaxation == Relaxation::kFailed) {
-      open_.Push(node);  // its bound still counts
+    if (relaxation == Relaxation::kTimeLimit || relaxation == Relaxation::kQpLimit ||
+        relaxation == Relaxation::kFailed) {
+      if (relaxation == Relaxation::kQpLimit) --info.nodes_explored;  // it was not relaxed
+      open_.Push(node);                                               // its bound still counts
       if (relaxation == Relaxation::kTimeLimit) limit = "time limit";
+      if (relaxation == Relaxation::kQpLimit) limit = "QP limit";
       failed = relaxation == Relaxation::kFailed;
       break;
     }
@@ -223,11 +246,13 @@ BnbStatus BnbSearch::Run(const DenseQp& qp, ApplyPath&& apply_path, Expand&& exp
       pruned_bound_ = std::min(pruned_bound_, cost);
       continue;
     }
+    if (node.depth == 0) NoteBound(cost, result);  // every node costs at least the root
     const Expansion next = expand(static_cast<const OpenNode&>(node), cost);
     if (next != Expansion::kNext) {
       node.bound = cost;
       open_.Push(node);
       if (next == Expansion::kTimeLimit) limit = "time limit";
+      if (next == Expansion::kQpLimit) limit = "QP limit";
       failed = next == Expansion::kFailed;
       break;
     }

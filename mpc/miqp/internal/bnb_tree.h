@@ -48,6 +48,8 @@ class OpenNodeSet {
   [[nodiscard]] bool empty() const { return nodes_.empty(); }
   [[nodiscard]] int size() const { return static_cast<int>(nodes_.size()); }
   [[nodiscard]] const std::vector<OpenNode>& nodes() const { return nodes_; }
+  /// True after SwitchToBestBound(): Pop() gives the node with the smallest bound.
+  [[nodiscard]] bool best_bound() const { return best_bound_; }
 
   void Push(const OpenNode& node) {
     nodes_.push_back(node);

@@ -339,6 +339,172 @@ TEST(FaceBranchAndBoundTest, FeasibleGuideHintGivesIncumbentBeforeBranching) {
   }
 }
 
+// The anytime record: the trace starts at the root's bound, its incumbents
+// never rise and its bounds never fall, the last event holds the final bounds,
+// and the first incumbent and the 1% moment are read off it; for cold, warm
+// (the optimum as hint) and budgeted solves of random instances.
+void ExpectConsistentTrace(const BnbResult& result) {
+  const BnbInfo& info = result.info;
+  ASSERT_FALSE(info.trace.empty());
+  for (std::size_t e = 1; e < info.trace.size(); ++e) {
+    EXPECT_LE(info.trace[e].incumbent, info.trace[e - 1].incumbent) << "event " << e;
+    EXPECT_GE(info.trace[e].bound, info.trace[e - 1].bound) << "event " << e;
+    EXPECT_GE(info.trace[e].qp_solves, info.trace[e - 1].qp_solves) << "event " << e;
+    EXPECT_GE(info.trace[e].time_s, info.trace[e - 1].time_s) << "event " << e;
+  }
+  const BnbTraceEvent& last = info.trace.back();
+  EXPECT_EQ(last.qp_solves, info.qp_solves);
+  EXPECT_EQ(last.incumbent, info.upper_bound);
+  if (HasSolution(result.status)) {
+    EXPECT_EQ(last.bound, std::min(info.lower_bound, info.upper_bound));
+    ASSERT_GE(info.first_incumbent_qp_solves, 1);
+    EXPECT_LE(info.first_incumbent_qp_solves, info.qp_solves);
+    EXPECT_GE(info.first_incumbent_objective, info.upper_bound);
+    EXPECT_LE(info.first_incumbent_s, info.solve_time_s);
+    if (result.status == BnbStatus::kOptimal) {
+      ASSERT_GE(info.qp_solves_to_gap_1pct, info.first_incumbent_qp_solves);
+      EXPECT_LE(info.qp_solves_to_gap_1pct, info.qp_solves);
+    }
+  } else {
+    EXPECT_EQ(info.first_incumbent_qp_solves, -1);
+    EXPECT_EQ(info.first_incumbent_objective, kInfinity);
+  }
+}
+
+TEST(FaceBranchAndBoundTest, TraceIsMonotoneAndEndsAtTheFinalBounds) {
+  for (const bool segment_safe : {false, true}) {
+    for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+      r50::InstanceOptions options;
+      options.num_boxes = 3;
+      options.horizon = 6;
+      options.segment_safe = segment_safe;
+      options.seed = seed;
+      SCOPED_TRACE(Describe(options));
+      const HybridMpcProblem problem = r50::MakeProblem(options);
+      const Miqp& q = problem.miqp;
+      FaceBranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries());
+      BnbResult cold, warm;
+      ASSERT_EQ(dut.Solve(problem.disjunctive, std::nullopt, &cold), BnbStatus::kOptimal);
+      ExpectConsistentTrace(cold);
+      EXPECT_FALSE(cold.info.first_incumbent_from_hint);
+      ASSERT_EQ(dut.Solve(problem.disjunctive, cold.delta, &warm), BnbStatus::kOptimal);
+      ExpectConsistentTrace(warm);
+      EXPECT_TRUE(warm.info.first_incumbent_from_hint);
+      EXPECT_NEAR(warm.info.first_incumbent_objective, cold.info.upper_bound,
+                  Relative(cold.info.upper_bound));
+      for (const int budget : {1, 2, 3, 7}) {
+        BnbSettings settings;
+        settings.max_qp_solves = budget;
+        FaceBranchAndBound limited(q.num_variables(), q.num_constraints(), q.num_binaries(),
+                                   settings);
+        BnbResult result;
+        limited.Solve(problem.disjunctive, std::nullopt, &result);
+        SCOPED_TRACE("budget " + std::to_string(budget));
+        ExpectConsistentTrace(result);
+        EXPECT_LE(result.info.qp_solves, budget);
+        EXPECT_LE(result.info.lower_bound, cold.info.upper_bound + Relative(cold.info.upper_bound));
+        if (HasSolution(result.status)) ExpectValidPoint(problem, result);
+      }
+    }
+  }
+}
+
+// The real-time budget counts every QP. Under it a full hint is the first QP,
+// so a feasible one is a plan after one QP; the answer within the budget is
+// the hint's point, feasible, and never claimed optimal unless proven.
+TEST(FaceBranchAndBoundTest, QpBudgetTriesTheHintFirstAndStopsAtTheBudget) {
+  for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+    r50::InstanceOptions options;
+    options.num_boxes = 3;
+    options.horizon = 6;
+    options.segment_safe = true;
+    options.seed = seed;
+    SCOPED_TRACE(Describe(options));
+    const HybridMpcProblem problem = r50::MakeProblem(options);
+    const Miqp& q = problem.miqp;
+    FaceBranchAndBound full(q.num_variables(), q.num_constraints(), q.num_binaries());
+    BnbResult optimum;
+    ASSERT_EQ(full.Solve(problem.disjunctive, std::nullopt, &optimum), BnbStatus::kOptimal);
+    ASSERT_GT(optimum.info.qp_solves, 2);
+
+    BnbSettings settings;
+    settings.max_qp_solves = 1;
+    FaceBranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries(), settings);
+    BnbResult result;
+    ASSERT_EQ(dut.Solve(problem.disjunctive, optimum.delta, &result), BnbStatus::kFeasible);
+    EXPECT_EQ(result.info.qp_solves, 1);
+    EXPECT_TRUE(result.info.hint_feasible);
+    EXPECT_TRUE(result.info.first_incumbent_from_hint);
+    EXPECT_EQ(result.info.first_incumbent_qp_solves, 1);
+    EXPECT_EQ(result.info.message, "QP limit reached");
+    EXPECT_NEAR(result.info.upper_bound, optimum.info.upper_bound,
+                Relative(optimum.info.upper_bound));
+    ExpectValidPoint(problem, result);
+
+    // Cold, one QP is the root alone: it needs branching, so no plan.
+    ASSERT_EQ(dut.Solve(problem.disjunctive, std::nullopt, &result), BnbStatus::kLimitNoSolution);
+    EXPECT_EQ(result.info.qp_solves, 1);
+    EXPECT_LE(result.info.lower_bound, optimum.info.upper_bound);
+
+    // Unlimited with the same hint: the same optimum, proven.
+    BnbResult proven;
+    ASSERT_EQ(full.Solve(problem.disjunctive, optimum.delta, &proven), BnbStatus::kOptimal);
+    EXPECT_NEAR(proven.info.upper_bound, optimum.info.upper_bound,
+                Relative(optimum.info.upper_bound));
+  }
+}
+
+// The root hint is asked once, at a root that needs branching, with the root's
+// relaxed point; its full answer is tried as the incumbent (here the optimum's
+// faces: the first incumbent after two QPs, the root's and its own), a wrong
+// answer only orders the children, and neither changes the optimum.
+TEST(FaceBranchAndBoundTest, RootHintIsAskedAtTheRootAndTriedAsIncumbent) {
+  for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+    r50::InstanceOptions options;
+    options.num_boxes = 3;
+    options.horizon = 6;
+    options.seed = seed;
+    SCOPED_TRACE(Describe(options));
+    const HybridMpcProblem problem = r50::MakeProblem(options);
+    const Miqp& q = problem.miqp;
+    FaceBranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries());
+    BnbResult cold;
+    ASSERT_EQ(dut.Solve(problem.disjunctive, std::nullopt, &cold), BnbStatus::kOptimal);
+    ASSERT_GT(cold.info.nodes_explored, 1);
+
+    int calls = 0;
+    Eigen::VectorXd seen;
+    const RootHint optimal = [&](const Eigen::VectorXd& y, Eigen::VectorXi* hint) {
+      ++calls;
+      seen = y;
+      *hint = cold.delta;
+      return true;
+    };
+    BnbResult warm;
+    ASSERT_EQ(dut.Solve(problem.disjunctive, std::nullopt, &warm, nullptr, nullptr, &optimal),
+              BnbStatus::kOptimal);
+    EXPECT_EQ(calls, 1);
+    EXPECT_EQ(seen.size(), problem.disjunctive.num_continuous());
+    EXPECT_TRUE(warm.info.hint_feasible);
+    EXPECT_TRUE(warm.info.first_incumbent_from_hint);
+    EXPECT_EQ(warm.info.first_incumbent_qp_solves, 2);
+    EXPECT_NEAR(warm.info.upper_bound, cold.info.upper_bound, Relative(cold.info.upper_bound));
+    EXPECT_LE(warm.info.nodes_explored, cold.info.nodes_explored);
+
+    Eigen::VectorXi wrong = cold.delta;
+    for (Eigen::Index k = 0; k < wrong.size(); ++k) wrong[k] = 1 - wrong[k];
+    const RootHint flipped = [&](const Eigen::VectorXd&, Eigen::VectorXi* hint) {
+      *hint = wrong;
+      return true;
+    };
+    BnbResult other;
+    ASSERT_EQ(dut.Solve(problem.disjunctive, std::nullopt, &other, nullptr, nullptr, &flipped),
+              BnbStatus::kOptimal);
+    EXPECT_NEAR(other.info.upper_bound, cold.info.upper_bound, Relative(cold.info.upper_bound));
+    ExpectValidPoint(problem, other);
+  }
+}
+
 // A hint is tried only when the root needs branching: without groups (no box,
 // or every box out of reach) the root settles the problem in one QP.
 TEST(FaceBranchAndBoundTest, HintIsNotSolvedWhenTheRootSettlesTheProblem) {
