@@ -24,8 +24,10 @@ class StepSolver {
   explicit StepSolver(const BnbSettings& settings) : settings_(settings) {}
 
   /// @param initial_point the previous plan's inputs shifted by one sample, or null.
+  /// @param root_hint avoid only: asked at the root (FaceBranchAndBound), or null.
   BnbStatus Solve(const HybridMpcProblem& problem, const BinaryHint& hint, BnbResult* result,
-                  const Eigen::VectorXd* initial_point = nullptr) {
+                  const Eigen::VectorXd* initial_point = nullptr,
+                  const RootHint* root_hint = nullptr) {
     if (problem.formulation == Formulation::kAvoid) {
       const DisjunctiveQp& d = problem.disjunctive;
       const int rows = d.base.num_constraints() + d.num_face_rows();
@@ -34,7 +36,7 @@ class StepSolver {
         face_ = std::make_unique<FaceBranchAndBound>(d.num_continuous(), rows, d.num_binaries(),
                                                      settings_);
       }
-      return face_->Solve(d, hint, result, nullptr, initial_point);
+      return face_->Solve(d, hint, result, nullptr, initial_point, root_hint);
     }
     const Miqp& miqp = problem.miqp;
     if (!generic_ || !Fits(generic_->max_variables(), generic_->max_constraints(),
@@ -328,7 +330,18 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
     const double setup_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
     const StepReport* previous = result.steps.empty() ? nullptr : &result.steps.back();
-    BinaryHint hint = MakeHint(settings.warm_start, problem, samples, previous);
+    // The guide timed by the root relaxation's plan, whose positions fly at the
+    // model's pace: faces that the dynamics can meet. It replaces the guide's
+    // own samples, which run at top speed ahead of a vehicle that starts from
+    // rest (their faces were infeasible in most suite steps that branch).
+    const bool timed = (settings.warm_start == WarmStartStrategy::kGuide ||
+                        settings.warm_start == WarmStartStrategy::kGuideAndShift) &&
+                       !samples.path_ahead.empty() && problem.formulation == Formulation::kAvoid;
+    const bool shifted_hint = settings.warm_start == WarmStartStrategy::kGuideAndShift &&
+                              previous != nullptr && previous->delta.size() > 0;
+    BinaryHint hint = timed && !shifted_hint
+                          ? std::nullopt
+                          : MakeHint(settings.warm_start, problem, samples, previous);
     if (settings.warm_start == WarmStartStrategy::kOptimal) {
       solver.Solve(problem, std::nullopt, &bnb_result);  // the oracle's answer, not reported
       if (bnb_result.status == BnbStatus::kOptimal) hint = bnb_result.delta;
@@ -346,7 +359,19 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
         shifted.segment(j * nu, nu) = last->plan_inputs.segment(std::min(j + 1, carried) * nu, nu);
       }
     }
-    solver.Solve(problem, hint, &bnb_result, shifted.size() > 0 ? &shifted : nullptr);
+    const RootHint root_hint = [&](const Eigen::VectorXd& y, Eigen::VectorXi* out) {
+      Eigen::VectorXd w = Eigen::VectorXd::Zero(problem.index.num_variables);
+      for (std::size_t a = 0; a < problem.disjunctive.continuous.size(); ++a) {
+        w[problem.disjunctive.continuous[a]] = y[static_cast<Eigen::Index>(a)];
+      }
+      std::vector<Eigen::Vector3d> plan;
+      for (int j = 0; j <= horizon; ++j) plan.push_back(model.C * problem.PredictedState(j, w));
+      *out = HintFromGuide(problem, TimeGuideByPlan(samples.path_ahead, plan),
+                           /*every_group=*/true);
+      return true;
+    };
+    solver.Solve(problem, hint, &bnb_result, shifted.size() > 0 ? &shifted : nullptr,
+                 timed ? &root_hint : nullptr);
 
     StepReport step;
     step.k = k;
@@ -356,8 +381,9 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
     step.setup_time_s = setup_s;
     step.replanned = replanned;
     step.off_guide_m = samples.off_guide_m;
-    step.hint_given = hint.has_value();
-    step.incumbent_from_warm_start = bnb_result.info.incumbent_from_hint;
+    step.hint_given = hint.has_value() || timed;
+    step.incumbent_from_warm_start = bnb_result.info.first_incumbent_from_hint;
+    if (bnb_result.status == BnbStatus::kFeasible) ++result.steps_at_limit;
     result.total_nodes += step.info.nodes_explored;
     result.total_qp_solves += step.info.qp_solves;
     result.total_qp_iterations += step.info.qp_iterations;

@@ -33,11 +33,13 @@ namespace hmpc::mpc {
 /// What seeds each step's branch and bound (DESIGN.md, warm starts).
 enum class WarmStartStrategy {
   kNone,   ///< Cold: no hint.
-  kGuide,  ///< The binaries read off the guide samples (a full hint).
+  kGuide,  ///< The binaries read off the guide samples (a full hint); if that is not an
+           ///< incumbent, the faces of the guide timed by the root relaxation
+           ///< (GuideSamples::path_ahead) at the root.
   kShift,  ///< The previous step's optimal binaries moved one step earlier; the last
            ///< step has no opinion (a partial hint: it only orders children). Cold at k = 0.
   kGuideAndShift,  ///< The shifted binaries with the last step from the guide (a full hint);
-                   ///< the guide alone at k = 0.
+                   ///< the guide alone at k = 0; the timed guide at the root as for kGuide.
   kOptimal,        ///< A measurement, not a warm start: each step is first solved cold (not
                    ///< counted in its report) and, if that proves an optimum, its binaries
                    ///< are the hint. What no hint can beat: the B&B's work once it knows the
@@ -66,6 +68,10 @@ struct GuideSamples {
                                                         ///< for kGuideVertex [m].
   /// x_ref,0..x_ref,N for kGuideProgress (N + 1 states); empty otherwise.
   std::vector<Eigen::VectorXd> stage_references;
+  /// The guide from p_0's point on it to p_N, with its vertices between [m].
+  /// The guide warm starts time it by the root relaxation's plan
+  /// (TimeGuideByPlan) for a hint the dynamics can meet; empty: not timed.
+  std::vector<Eigen::Vector3d> path_ahead;
   /// The vehicle's progress along the guide (the arc length of p_0) and its
   /// distance from the guide [m]; NaN if the sampler does not know them. The
   /// loop's stall and corridor checks read them (ClosedLoopSettings).
@@ -157,7 +163,8 @@ struct StepReport {
                                            ///< BuildHybridMpcProblem()) [s], not in info.
   double objective = kInfinity;            ///< J at the returned solution (= info.upper_bound).
   bool hint_given = false;                 ///< A warm start was passed to the solver.
-  bool incumbent_from_warm_start = false;  ///< The optimum is the warm start's point.
+  bool incumbent_from_warm_start = false;  ///< The first incumbent came from the warm start
+                                           ///< (the hint's QP, or the guide timed at the root).
   /// No solution: the input is the previous plan's next one, and so on
   /// (ClosedLoopSettings::fallback); `status` says how the step's search ended.
   bool fallback = false;
@@ -182,8 +189,9 @@ struct ClosedLoopResult {
   long long total_qp_iterations = 0;
   double total_solve_time_s = 0.0;
   double total_setup_time_s = 0.0;
-  int replans = 0;    ///< Steps with StepReport::replanned.
-  int fallbacks = 0;  ///< Steps with StepReport::fallback.
+  int replans = 0;         ///< Steps with StepReport::replanned.
+  int fallbacks = 0;       ///< Steps with StepReport::fallback.
+  int steps_at_limit = 0;  ///< Steps that ended at a limit with an incumbent (kFeasible).
 };
 
 /// The horizon of step k: spec.horizon, or spec.horizon − k with a terminal

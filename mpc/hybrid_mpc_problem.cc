@@ -1,5 +1,6 @@
 #include "mpc/hybrid_mpc_problem.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -788,7 +789,7 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
 }
 
 Eigen::VectorXi HintFromGuide(const HybridMpcProblem& problem,
-                              const std::vector<Eigen::Vector3d>& p_guide) {
+                              const std::vector<Eigen::Vector3d>& p_guide, bool every_group) {
   const int N = problem.index.horizon;
   HMPC_THROW_UNLESS(static_cast<int>(p_guide.size()) == N + 1,
                     "p_guide has " + std::to_string(p_guide.size()) +
@@ -822,7 +823,7 @@ Eigen::VectorXi HintFromGuide(const HybridMpcProblem& problem,
           best = f;
         }
       }
-      if (best < 0 || best_margin < -kGuideFaceTolerance_m) {
+      if (best < 0 || (best_margin < -kGuideFaceTolerance_m && !every_group)) {
         for (const DisjunctionFace& df : group.faces) {
           if (!df.impossible) hint[slot(df.binary)] = -1;
         }
@@ -851,6 +852,38 @@ Eigen::VectorXi HintFromGuide(const HybridMpcProblem& problem,
     }
   }
   return hint;
+}
+
+std::vector<Eigen::Vector3d> TimeGuideByPlan(const std::vector<Eigen::Vector3d>& path,
+                                             const std::vector<Eigen::Vector3d>& positions) {
+  HMPC_THROW_UNLESS(!path.empty(), "TimeGuideByPlan: the path is empty");
+  std::vector<Eigen::Vector3d> timed;
+  timed.reserve(positions.size());
+  std::size_t segment = 0;  // the last point taken lies on path[segment]..path[segment + 1]
+  double along = 0.0;       // at this fraction of it
+  for (const Eigen::Vector3d& p : positions) {
+    double best = kInfinity;
+    std::size_t best_segment = segment;
+    double best_along = along;
+    for (std::size_t i = segment; i + 1 < path.size(); ++i) {
+      const Eigen::Vector3d d = path[i + 1] - path[i];
+      const double length2 = d.squaredNorm();
+      double t = length2 > 0.0 ? (p - path[i]).dot(d) / length2 : 0.0;
+      t = std::clamp(t, i == segment ? along : 0.0, 1.0);
+      const double distance = (path[i] + t * d - p).norm();
+      if (distance < best) {
+        best = distance;
+        best_segment = i;
+        best_along = t;
+      }
+    }
+    segment = best_segment;
+    along = best_along;
+    timed.push_back(path.size() == 1 ? path.front()
+                                     : Eigen::Vector3d(path[segment] + along * (path[segment + 1] -
+                                                                                path[segment])));
+  }
+  return timed;
 }
 
 Eigen::VectorXi ShiftBinaryAssignment(const HybridMpcProblem& problem,

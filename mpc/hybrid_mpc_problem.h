@@ -300,8 +300,24 @@ struct HybridMpcProblem {
 ///          face indicators from the sample, in-box indicators 0 for a guide
 ///          outside the boxes.
 /// @throws std::invalid_argument if the count is not horizon + 1 or a point is not finite.
+///   every_group: avoid only, a face for every group even where the guide
+///          is inside (or, segment-safe, cuts across) the box: the best margin
+///          is taken however negative, so the hint is full and can be tried
+///          as an incumbent.
 [[nodiscard]] Eigen::VectorXi HintFromGuide(const HybridMpcProblem& problem,
-                                            const std::vector<Eigen::Vector3d>& p_guide);
+                                            const std::vector<Eigen::Vector3d>& p_guide,
+                                            bool every_group = false);
+
+/// The guide timed by a plan: for each of the plan's positions p_0..p_N the
+/// nearest point of the polyline `path` at or after the point taken for
+/// p_{k−1} (p_0's from the start of `path`). A plan that flies at the model's
+/// own pace (the root relaxation, which ignores the boxes) thereby says where
+/// on the guide the vehicle can be at each sample: HintFromGuide() on these
+/// points gives faces the dynamics can meet, where the guide's own samples run
+/// ahead of a vehicle that starts from rest.
+/// @throws std::invalid_argument if `path` is empty.
+[[nodiscard]] std::vector<Eigen::Vector3d> TimeGuideByPlan(
+    const std::vector<Eigen::Vector3d>& path, const std::vector<Eigen::Vector3d>& positions);
 
 /// The shift warm start: binary (k, which) takes the previous step's value of
 /// (k + 1, which); binaries of the last step take `guide_hint` (same layout as

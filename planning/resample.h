@@ -38,6 +38,8 @@ class ArcLengthPath {
   /// L, the total length [m].
   [[nodiscard]] double length_m() const { return s_.back(); }
   [[nodiscard]] const std::vector<Eigen::Vector3d>& waypoints() const { return waypoints_; }
+  /// The arc length at each waypoint [m], nondecreasing from 0 to length_m().
+  [[nodiscard]] const std::vector<double>& arc_lengths() const { return s_; }
 
   /// p(s_m), clamped to the ends.
   /// @throws std::invalid_argument if s_m is NaN.

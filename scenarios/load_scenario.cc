@@ -429,6 +429,12 @@ const std::vector<Setting>& Settings() {
        [](const RawValue& v, Scenario* s) {
          return ReadIntegerAs(v, 1, false, &s->solver.node_limit);
        }},
+      {"solver.qp_limit", "qp-limit",
+       "QP solves per MPC step, every one counted (the warm start's too), integer >= 1; "
+       "default none",
+       [](const RawValue& v, Scenario* s) {
+         return ReadIntegerAs(v, 1, false, &s->solver.qp_limit);
+       }},
       {"solver.time_limit", "time-limit", "B&B time limit per MPC step, s, > 0; default 10",
        [](const RawValue& v, Scenario* s) {
          return ReadPositive(v, &s->solver.time_limit_s);
@@ -1312,10 +1318,13 @@ std::string ToJson(const Scenario& scenario, int indent) {
   config["planner"] = {{"algorithm", ToString(scenario.planner.algorithm)},
                        {"time_limit", scenario.planner.time_limit_s},
                        {"seed", scenario.planner.seed}};
-  config["solver"] = {{"warm_start", ToString(scenario.solver.warm_start)},
-                      {"node_limit", scenario.solver.node_limit},
-                      {"time_limit", scenario.solver.time_limit_s},
-                      {"gap", scenario.solver.gap}};
+  config["solver"] = {
+      {"warm_start", ToString(scenario.solver.warm_start)},
+      {"node_limit", scenario.solver.node_limit},
+      {"qp_limit", scenario.solver.qp_limit > 0 ? ordered_json(scenario.solver.qp_limit)
+                                                : ordered_json(nullptr)},
+      {"time_limit", scenario.solver.time_limit_s},
+      {"gap", scenario.solver.gap}};
   ordered_json& overrides = config["overrides"];
   overrides = ordered_json::object();
   for (const auto& [option, value] : scenario.overrides) overrides["--" + option] = value;

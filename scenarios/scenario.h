@@ -165,6 +165,7 @@ struct PlannerConfig {
 struct SolverConfig {
   WarmStart warm_start = WarmStart::kGuide;
   std::int64_t node_limit = 100000;  ///< B&B nodes per MPC step; >= 1.
+  int qp_limit = 0;                  ///< QP solves per MPC step, all counted; >= 1, 0 = none.
   double time_limit_s = 10.0;        ///< Per MPC step [s]; > 0, finite.
   double gap = 0.0;                  ///< Relative gap at which B&B may stop; >= 0 (0: prove).
 };

@@ -32,6 +32,7 @@ struct CompareOptions {
   std::string file;
   std::string strategies = "none,guide,shift,guide+shift";
   std::string out;
+  std::string budgets;  // comma-separated QP budgets per step, or empty
   ScenarioOverrideOptions overrides;
 };
 
@@ -135,6 +136,23 @@ int RunCompare(const CompareOptions& options) {
     std::cerr << "hmpc compare: --strategies: must name at least one strategy\n";
     return kExitBadInput;
   }
+  std::vector<int> budgets;
+  std::stringstream budget_list(options.budgets);
+  for (std::string item; std::getline(budget_list, item, ',');) {
+    std::size_t used = 0;
+    int value = 0;
+    try {
+      value = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || value < 1) {
+      std::cerr << "hmpc compare: --budgets: \"" << item
+                << "\" is not a QP budget; must be comma-separated integers >= 1\n";
+      return kExitBadInput;
+    }
+    budgets.push_back(value);
+  }
   if (!options.out.empty()) {
     if (std::optional<std::string> error = CheckWritable(options.out)) {
       std::cerr << "hmpc compare: " << *error << "\n";
@@ -185,8 +203,11 @@ int RunCompare(const CompareOptions& options) {
                        {"setup_ms", 1e3 * step.setup_time_s},
                        {"hint_feasible", step.info.hint_feasible},
                        {"hint_skipped", step.info.hint_skipped},
+                       {"incumbent_from_warm_start", step.incumbent_from_warm_start},
+                       {"fallback", step.fallback},
                        {"path_depth",
                         k < flown.step_depth.size() ? json(flown.step_depth[k]) : json(nullptr)}});
+      steps.back().update(AnytimeJson(step.info, /*with_trace=*/true));
     }
     const double first_ms = times_ms.empty() ? 0.0 : times_ms.front();
     const double guide_ms = run.strategy == mpc::WarmStartStrategy::kNone ||
@@ -226,11 +247,61 @@ int RunCompare(const CompareOptions& options) {
                                  {"qp_solves", loop.total_qp_solves},
                                  {"solve_time_ms", 1e3 * loop.total_solve_time_s},
                                  {"setup_ms", 1e3 * loop.total_setup_time_s},
+                                 {"fallbacks", loop.fallbacks},
+                                 {"steps_at_limit", loop.steps_at_limit},
                                  {"closed_loop_cost", Finite(ClosedLoopCost(scenario, loop))}}}});
+  }
+  // The same loops under a QP budget per step: what a real-time step gets.
+  json budgets_json = json::array();
+  std::vector<std::string> unsafe;
+  if (!budgets.empty()) {
+    std::printf("\n%-8s %-12s %-12s %5s %10s %9s %9s %13s\n", "budget", "strategy", "status",
+                "steps", "collisions", "at limit", "fallbacks", "cost/unlim.");
+  }
+  for (const int budget : budgets) {
+    scenarios::Scenario limited = scenario;
+    limited.solver.qp_limit = budget;
+    for (const StrategyRun& unlimited : runs) {
+      LoopOutcome outcome;
+      try {
+        outcome = RunLoop(limited, world, guide, unlimited.strategy);
+      } catch (const scenarios::ScenarioError& e) {
+        std::cerr << "hmpc compare: " << e.what() << "\n";
+        return kExitBadInput;
+      }
+      const mpc::ClosedLoopResult& loop = outcome.loop;
+      const int collisions = outcome.check.sample_collisions + outcome.check.segment_collisions +
+                             outcome.flown.path_collisions;
+      const double cost = ClosedLoopCost(limited, loop);
+      const double unlimited_cost = ClosedLoopCost(scenario, unlimited.outcome.loop);
+      const double ratio = cost / unlimited_cost;
+      if (!outcome.IsSafe()) {
+        unsafe.push_back("budget " + std::to_string(budget) + " " +
+                         std::string(mpc::ToString(unlimited.strategy)));
+      }
+      std::printf("%-8d %-12s %-12s %5zu %10d %9d %9d %13.3f\n", budget,
+                  std::string(mpc::ToString(unlimited.strategy)).c_str(),
+                  std::string(mpc::ToString(loop.status)).c_str(), loop.steps.size(), collisions,
+                  loop.steps_at_limit, loop.fallbacks, ratio);
+      budgets_json.push_back({{"qp_limit", budget},
+                              {"strategy", std::string(mpc::ToString(unlimited.strategy))},
+                              {"status", std::string(mpc::ToString(loop.status))},
+                              {"steps", loop.steps.size()},
+                              {"collisions", collisions},
+                              {"limit_violations", outcome.flown.limit_violations},
+                              {"outside_workspace", outcome.check.outside_workspace_samples +
+                                                        outcome.flown.path_outside_workspace},
+                              {"steps_at_limit", loop.steps_at_limit},
+                              {"fallbacks", loop.fallbacks},
+                              {"qp_solves", loop.total_qp_solves},
+                              {"closed_loop_cost", Finite(cost)},
+                              {"cost_vs_unlimited", Finite(ratio)}});
+    }
   }
   const json result = {{"scenario", scenario.name},
                        {"objectives_agree", disagreement.empty()},
-                       {"strategies", std::move(strategies_json)}};
+                       {"strategies", std::move(strategies_json)},
+                       {"budgets", std::move(budgets_json)}};
   if (!options.out.empty()) {
     try {
       WriteFileAtomically(options.out, result.dump(1) + "\n");
@@ -257,6 +328,12 @@ int RunCompare(const CompareOptions& options) {
                        (run.outcome.IsSafe() ? "" : " (collides or exceeds a limit)"));
     }
   }
+  if (!unsafe.empty()) {
+    std::cerr << "hmpc compare: a loop under a QP budget collided or exceeded a limit:";
+    for (const std::string& u : unsafe) std::cerr << " " << u << ";";
+    std::cerr << "\n";
+    return kExitFailed;
+  }
   if (!failed.empty()) {
     std::cerr << "hmpc compare: not every strategy reached the goal safely:";
     for (const std::string& f : failed) std::cerr << " " << f << ";";
@@ -279,6 +356,9 @@ void RegisterCompareCommand(CLI::App& app, CommandRun* run) {
                   "as the hint)")
       ->capture_default_str();
   cmd->add_option("--out", options->out, "Write the comparison JSON here");
+  cmd->add_option("--budgets", options->budgets,
+                  "Comma-separated QP budgets per step (e.g. 1,5,20): each strategy's loop again "
+                  "under each, reported against the unlimited run");
   options->overrides.AddTo(cmd, {"warm-start"});  // the strategies are the point of compare
   cmd->callback([run, options] {
     *run = [options] {

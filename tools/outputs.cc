@@ -152,6 +152,7 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                      {"predicted_positions", Points(step.predicted_positions)},
                      {"path_depth", flew ? json(flown.step_depth[i]) : json(nullptr)},
                      {"limit_violations", flew ? Names(flown.step_violations[i]) : json::array()}});
+    steps.back().update(AnytimeJson(step.info, /*with_trace=*/false));
   }
   result["steps"] = std::move(steps);
   json trajectory = json::array();
@@ -182,8 +183,28 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                       {"setup_ms", 1e3 * loop.total_setup_time_s},
                       {"replans", loop.replans},
                       {"fallbacks", loop.fallbacks},
+                      {"steps_at_limit", loop.steps_at_limit},
                       {"closed_loop_cost", Number(ClosedLoopCost(scenario, loop))}};
   return result;
+}
+
+json AnytimeJson(const mpc::BnbInfo& info, bool with_trace) {
+  const auto count = [](int n) {
+    return n >= 0 ? json(n) : json(nullptr);
+  };
+  json out = {{"first_incumbent_qp_solves", count(info.first_incumbent_qp_solves)},
+              {"first_incumbent_ms", Number(1e3 * info.first_incumbent_s)},
+              {"first_incumbent_objective", Number(info.first_incumbent_objective)},
+              {"qp_solves_to_gap_1pct", count(info.qp_solves_to_gap_1pct)}};
+  if (with_trace) {
+    json trace = json::array();
+    for (const mpc::BnbTraceEvent& event : info.trace) {
+      trace.push_back(
+          {event.qp_solves, 1e3 * event.time_s, Number(event.incumbent), Number(event.bound)});
+    }
+    out["trace"] = std::move(trace);
+  }
+  return out;
 }
 
 std::string TrajectoryCsv(const scenarios::Scenario& scenario, const LoopOutcome& outcome) {

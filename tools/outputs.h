@@ -36,6 +36,12 @@ namespace hmpc::tools {
 [[nodiscard]] std::string FlightSummary(const scenarios::Scenario& scenario,
                                         const FlownPathCheck& flown);
 
+/// A step's anytime record (SCENARIO_FORMAT.md): first_incumbent_qp_solves,
+/// first_incumbent_ms, first_incumbent_objective, qp_solves_to_gap_1pct (null
+/// where there is none) and, with_trace, "trace": [[qp_solves, ms, incumbent
+/// or null, bound or null], ...].
+[[nodiscard]] nlohmann::json AnytimeJson(const mpc::BnbInfo& info, bool with_trace);
+
 /// One row per executed state: t, x, y, z, every state by name, then the input
 /// applied from that state on (empty in the last row).
 [[nodiscard]] std::string TrajectoryCsv(const scenarios::Scenario& scenario,

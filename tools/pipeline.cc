@@ -277,6 +277,7 @@ mpc::ClosedLoopSettings MakeLoopSettings(const scenarios::Scenario& scenario,
   settings.bnb.max_nodes = static_cast<int>(
       std::min<std::int64_t>(scenario.solver.node_limit, std::numeric_limits<int>::max()));
   settings.bnb.time_limit_s = scenario.solver.time_limit_s;
+  settings.bnb.max_qp_solves = scenario.solver.qp_limit;
   settings.bnb.relative_gap = std::max(settings.bnb.relative_gap, scenario.solver.gap);
   return settings;
 }
@@ -464,6 +465,14 @@ GuideFollower MakeGuideFollower(const planning::GuidePath& guide, const mpc::Hyb
       samples.positions.push_back(path->PointAt(s[static_cast<std::size_t>(k)]));
     }
     samples.positions.front() = p;
+    // The guide over the same stretch, with its vertices, for the timed hint.
+    const double last = s[static_cast<std::size_t>(horizon)];
+    samples.path_ahead.push_back(path->PointAt(here.s_m));
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      const double at = path->arc_lengths()[i];
+      if (at > here.s_m && at < last) samples.path_ahead.push_back(w[i]);
+    }
+    samples.path_ahead.push_back(path->PointAt(last));
     // The farthest vertex in sight: the cost pulls around the obstacles the
     // guide goes around, and the next corner comes into sight before the
     // vehicle stops at the current one.

@@ -58,6 +58,16 @@ void PrintSummary(const scenarios::Scenario& scenario, const planning::GuidePath
       loop.steps.size(), loop.total_nodes, Median(nodes), Max(nodes), loop.total_qp_solves,
       Median(qp_solves), Max(qp_solves), 1e3 * loop.total_solve_time_s, Median(times_ms),
       Max(times_ms));
+  if (loop.steps_at_limit > 0) {
+    double worst_gap = 0.0;
+    for (const mpc::StepReport& step : loop.steps) {
+      if (step.status == mpc::BnbStatus::kFeasible) worst_gap = std::max(worst_gap, step.info.gap);
+    }
+    std::printf(
+        "mpc: %d steps ended at a limit with a feasible plan, not proven optimal (largest gap "
+        "%.2g)\n",
+        loop.steps_at_limit, worst_gap);
+  }
   if (loop.fallbacks > 0) {
     std::printf("mpc: %d steps without a solution flew the previous plan one sample on\n",
                 loop.fallbacks);

@@ -233,6 +233,60 @@ TEST(FallbackTest, AStepWithoutASolutionFliesThePreviousPlanOneSampleOn) {
   RecordProperty("fallbacks", std::to_string(outcome.loop.fallbacks));
 }
 
+// The real-time mode: under a QP budget per step every step solves at most
+// that many QPs (the warm start's included), a step that stops with a plan is
+// counted at the limit and applies it, one without a plan flies the previous
+// one; whatever the budget, the flown path never collides nor exceeds a limit.
+// The guide timed by the root relaxation gives the first incumbent of most
+// steps that branch.
+TEST(QpBudgetTest, EveryBudgetFliesSafelyAndCountsItsSteps) {
+  scenarios::Scenario scenario = LoadSuiteFile("u_shape");
+  const auto world = MakeWorld(scenario);
+  const planning::GuidePath guide = PlanGuide(scenario, world);
+  const LoopOutcome unlimited =
+      RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kGuideAndShift);
+  ASSERT_EQ(unlimited.loop.status, mpc::ClosedLoopStatus::kReached) << unlimited.loop.message;
+  int branched = 0, from_warm_start = 0;
+  for (const mpc::StepReport& step : unlimited.loop.steps) {
+    EXPECT_EQ(step.status, mpc::BnbStatus::kOptimal);
+    if (step.info.qp_solves == 1) continue;
+    ++branched;
+    from_warm_start += step.incumbent_from_warm_start ? 1 : 0;
+  }
+  ASSERT_GT(branched, 0);
+  EXPECT_GE(2 * from_warm_start, branched);
+  for (const int budget : {1, 2, 5}) {
+    SCOPED_TRACE("budget " + std::to_string(budget));
+    scenarios::Scenario limited = scenario;
+    scenarios::ApplyOverrides(&limited, {{"qp-limit", std::to_string(budget)}});
+    ASSERT_EQ(limited.solver.qp_limit, budget);
+    const LoopOutcome outcome =
+        RunLoop(limited, world, guide, mpc::WarmStartStrategy::kGuideAndShift);
+    EXPECT_TRUE(outcome.IsSafe());
+    int at_limit = 0, fallbacks = 0;
+    for (const mpc::StepReport& step : outcome.loop.steps) {
+      EXPECT_LE(step.info.qp_solves, budget) << "step " << step.k;
+      at_limit += step.status == mpc::BnbStatus::kFeasible ? 1 : 0;
+      fallbacks += step.fallback ? 1 : 0;
+      if (step.status == mpc::BnbStatus::kFeasible) {
+        EXPECT_EQ(step.info.message, "QP limit reached");
+        EXPECT_GT(step.info.gap, 0.0);
+      }
+    }
+    EXPECT_EQ(at_limit, outcome.loop.steps_at_limit);
+    EXPECT_EQ(fallbacks, outcome.loop.fallbacks);
+    if (outcome.loop.status != mpc::ClosedLoopStatus::kReached) {
+      EXPECT_EQ(outcome.loop.status, mpc::ClosedLoopStatus::kNoSolution) << outcome.loop.message;
+      EXPECT_FALSE(mpc::HasSolution(outcome.loop.steps.back().status));
+      EXPECT_FALSE(outcome.loop.steps.back().fallback);
+    }
+    if (budget == 5) {
+      EXPECT_EQ(outcome.loop.status, mpc::ClosedLoopStatus::kReached) << outcome.loop.message;
+      EXPECT_GT(outcome.loop.steps_at_limit, 0);
+    }
+  }
+}
+
 // With reference goal, x_f of every step is the goal state, and the objective a
 // step reports is J of DESIGN.md toward it: the step's MIQP is rebuilt from the
 // reported state and solved again (cold), and J is recomputed by simulating its

@@ -650,6 +650,48 @@ TEST(HybridMpcProblemTest, HintPicksTheFaceWithTheLargestMargin) {
   EXPECT_THROW((void)HintFromGuide(point, {{0, 0, 0}}), std::invalid_argument);
 }
 
+// every_group: the point inside the box gets its best face however negative
+// (box [40, 60]³, p = (50, 50, 50): every margin −10, the tie to face 0).
+TEST(HybridMpcProblemTest, EveryGroupHintNamesAFaceInsideTheBox) {
+  const HybridMpcProblem point = BuildHybridMpcProblem(
+      MakeSpec(Formulation::kAvoid, TerminalKind::kCost, false), PaperStart());
+  std::vector<Eigen::Vector3d> through = Guide();
+  through[2] = Eigen::Vector3d(50, 50, 50);
+  const Eigen::VectorXi full = HintFromGuide(point, through, /*every_group=*/true);
+  EXPECT_TRUE((full.array() >= 0).all());
+  EXPECT_EQ(full[point.groups[1].faces[0].binary - point.index.delta_offset], 1);
+  // Elsewhere the same faces as without every_group.
+  const Eigen::VectorXi partial = HintFromGuide(point, through);
+  for (Eigen::Index b = 0; b < full.size(); ++b) {
+    if (partial[b] >= 0) {
+      EXPECT_EQ(full[b], partial[b]) << "binary " << b;
+    }
+  }
+}
+
+// The guide timed by a plan: each position goes to the nearest point of the
+// polyline at or after the last one taken, so a plan that lags stays near the
+// start, one that cuts a corner lands at the corner, and none goes back.
+TEST(HybridMpcProblemTest, TimeGuideByPlanProjectsForwardOnly) {
+  const std::vector<Eigen::Vector3d> path = {{0, 0, 0}, {10, 0, 0}, {10, 10, 0}};
+  const std::vector<Eigen::Vector3d> plan = {
+      {0, 1, 0},   // beside the start
+      {2, -1, 0},  // lagging: 2 m along
+      {8, 1, 0},   // cutting toward the corner: 8 m along the first leg
+      {1, 0, 0},   // behind the last point taken: held there
+      {12, 6, 0},  // on the second leg at y = 6
+  };
+  const std::vector<Eigen::Vector3d> timed = TimeGuideByPlan(path, plan);
+  ASSERT_EQ(timed.size(), plan.size());
+  const std::vector<Eigen::Vector3d> expected = {
+      {0, 0, 0}, {2, 0, 0}, {8, 0, 0}, {8, 0, 0}, {10, 6, 0}};
+  for (std::size_t k = 0; k < timed.size(); ++k) {
+    EXPECT_LT((timed[k] - expected[k]).norm(), 1e-12) << "k = " << k;
+  }
+  EXPECT_EQ(TimeGuideByPlan({{1, 2, 3}}, plan).back(), Eigen::Vector3d(1, 2, 3));
+  EXPECT_THROW((void)TimeGuideByPlan({}, plan), std::invalid_argument);
+}
+
 // The paper hint, by hand for kBox = [40, 60]³: δ_f = [p on the inner side of
 // face f] (0: p_x ≥ 40, 1: p_x ≤ 60, 2: p_y ≥ 40, 3: p_y ≤ 60, 4: p_z ≥ 40,
 // 5: p_z ≤ 60, closed), in = all six. Step 0 is x0 = (5, 5, 5); a sample on the

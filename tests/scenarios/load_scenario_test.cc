@@ -191,6 +191,7 @@ TEST(LoadScenarioTest, AppliesTheDefaultsOfTheFormat) {
   EXPECT_EQ(dut.planner.seed, 1u);
   EXPECT_EQ(dut.solver.warm_start, WarmStart::kGuide);
   EXPECT_EQ(dut.solver.node_limit, 100000);
+  EXPECT_EQ(dut.solver.qp_limit, 0);  // none
   EXPECT_EQ(dut.solver.time_limit_s, 10.0);
   EXPECT_EQ(dut.solver.gap, 0.0);
   EXPECT_TRUE(dut.overrides.empty());
@@ -209,8 +210,8 @@ TEST(LoadScenarioTest, ReadsEveryOptionalKey) {
                             "  reference: guide\n"
                             "  max_steps: 9\n"
                             "planner: {algorithm: informedrrtstar, time_limit: 0.25, seed: 42}\n"
-                            "solver: {warm_start: guide+shift, node_limit: 7, time_limit: 2.5, "
-                            "gap: 0.01}\n");
+                            "solver: {warm_start: guide+shift, node_limit: 7, qp_limit: 5, "
+                            "time_limit: 2.5, gap: 0.01}\n");
   EXPECT_EQ(dut.description, "two lines");
   EXPECT_EQ(dut.mpc.formulation, Formulation::kAvoid);
   EXPECT_EQ(dut.mpc.horizon, 7);
@@ -230,6 +231,7 @@ TEST(LoadScenarioTest, ReadsEveryOptionalKey) {
   EXPECT_EQ(dut.planner.seed, 42u);
   EXPECT_EQ(dut.solver.warm_start, WarmStart::kGuideAndShift);
   EXPECT_EQ(dut.solver.node_limit, 7);
+  EXPECT_EQ(dut.solver.qp_limit, 5);
   EXPECT_EQ(dut.solver.time_limit_s, 2.5);
   EXPECT_EQ(dut.solver.gap, 0.01);
   EXPECT_EQ(dut.lines.at("mpc.horizon"), 23);  // after 17 lines and 3 of description
@@ -369,7 +371,7 @@ TEST(LoadScenarioTest, RejectsUnknownKeysAtEveryLevel) {
       "test.yaml:18: planner.seeds: unknown key; expected one of algorithm, time_limit, seed");
   EXPECT_EQ(ErrorOf(kValid + "solver: {gaps: 1}\n"),
             "test.yaml:18: solver.gaps: unknown key; expected one of warm_start, node_limit, "
-            "time_limit, gap");
+            "qp_limit, time_limit, gap");
   EXPECT_EQ(ErrorOf(With("    max: [60, 60, 60]\n", "    max: [60, 60, 60]\n    colour: red\n")),
             "test.yaml:18: obstacles[0].colour: unknown key; expected one of name, min, max");
   EXPECT_EQ(ErrorOf(With("  position: [5, 5, 5]\n", "  position: [5, 5, 5]\n  tolerance: 1\n")),
@@ -491,6 +493,8 @@ TEST(LoadScenarioTest, RequiresIntegersWrittenAsIntegers) {
             "test.yaml:18: mpc.horizon: must be an integer >= 1 (got \"4\")");
   EXPECT_EQ(ErrorOf(kValid + "mpc: {horizon: 99999999999}\n"),
             "test.yaml:18: mpc.horizon: must be an integer in [1, 2147483647] (got 99999999999)");
+  EXPECT_EQ(ErrorOf(kValid + "solver: {qp_limit: 0}\n"),
+            "test.yaml:18: solver.qp_limit: must be an integer >= 1 (got 0)");
   EXPECT_EQ(ErrorOf(kValid + "solver: {node_limit: 99999999999999999999}\n"),
             "test.yaml:18: solver.node_limit: must be an integer in [1, 9223372036854775807] "
             "(got 99999999999999999999)");
@@ -994,7 +998,7 @@ TEST(ApplyOverridesTest, EveryOverridableKeyIsAKeyOfTheFile) {
     yaml += indent + key.key.substr(dot + 1) + ": [bad]\n";
     EXPECT_THAT(ErrorOf(kValid + yaml), HasSubstr(": " + key.key + ": must be")) << yaml;
   }
-  EXPECT_EQ(options.size(), 22u);
+  EXPECT_EQ(options.size(), 23u);
 }
 
 // ----------------------------------------------------------------------------
