@@ -33,13 +33,15 @@ namespace hmpc::mpc {
 /// What seeds each step's branch and bound (DESIGN.md, warm starts).
 enum class WarmStartStrategy {
   kNone,   ///< Cold: no hint.
-  kGuide,  ///< The binaries read off the guide samples (a full hint); if that is not an
-           ///< incumbent, the faces of the guide timed by the root relaxation
-           ///< (GuideSamples::path_ahead) at the root.
+  kGuide,  ///< avoid: the faces of the guide timed by the root relaxation's plan
+           ///< (GuideSamples::path_ahead, TimeGuideByPlan), asked at a root that needs
+           ///< branching and tried as the incumbent; paper: the binaries read off the
+           ///< guide samples (a full hint).
   kShift,  ///< The previous step's optimal binaries moved one step earlier; the last
            ///< step has no opinion (a partial hint: it only orders children). Cold at k = 0.
   kGuideAndShift,  ///< The shifted binaries with the last step from the guide (a full hint);
-                   ///< the guide alone at k = 0; the timed guide at the root as for kGuide.
+                   ///< kGuide at k = 0; at a root that still needs branching with no
+                   ///< incumbent, the timed guide as for kGuide.
   kOptimal,        ///< A measurement, not a warm start: each step is first solved cold (not
                    ///< counted in its report) and, if that proves an optimum, its binaries
                    ///< are the hint. What no hint can beat: the B&B's work once it knows the
