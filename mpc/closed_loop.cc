@@ -14,6 +14,12 @@
 namespace hmpc::mpc {
 namespace {
 
+// The timed guide's repair (FaceBranchAndBound's second root hint) times the
+// guide by the root's plan scaled about p_0 to this pace. Measured over the
+// suite's 186 steps that branch: the first incumbent came from the warm start
+// in 127 with the root's pace alone, 180 with a repair at 0.7, 179 at 0.5.
+constexpr double kRepairPace = 0.7;
+
 // The branch and bound of the step, kept across steps so its workspaces are
 // reused; rebuilt only when a step's MIQP is larger than any before. The avoid
 // formulation goes to the branch and bound over face choices, whose relaxations
@@ -359,13 +365,17 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
         shifted.segment(j * nu, nu) = last->plan_inputs.segment(std::min(j + 1, carried) * nu, nu);
       }
     }
-    const RootHint root_hint = [&](const Eigen::VectorXd& y, Eigen::VectorXi* out) {
+    const RootHint root_hint = [&](const Eigen::VectorXd& y, int attempt, Eigen::VectorXi* out) {
       Eigen::VectorXd w = Eigen::VectorXd::Zero(problem.index.num_variables);
       for (std::size_t a = 0; a < problem.disjunctive.continuous.size(); ++a) {
         w[problem.disjunctive.continuous[a]] = y[static_cast<Eigen::Index>(a)];
       }
       std::vector<Eigen::Vector3d> plan;
       for (int j = 0; j <= horizon; ++j) plan.push_back(model.C * problem.PredictedState(j, w));
+      // The repair: the same plan flown slower, faces later (the root's pace
+      // ignores the boxes; the detour round them is longer).
+      const double pace = std::pow(kRepairPace, attempt);
+      for (int j = 1; j <= horizon; ++j) plan[j] = plan[0] + pace * (plan[j] - plan[0]);
       *out = HintFromGuide(problem, TimeGuideByPlan(samples.path_ahead, plan),
                            /*every_group=*/true);
       return true;

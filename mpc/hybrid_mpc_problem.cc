@@ -857,31 +857,43 @@ Eigen::VectorXi HintFromGuide(const HybridMpcProblem& problem,
 std::vector<Eigen::Vector3d> TimeGuideByPlan(const std::vector<Eigen::Vector3d>& path,
                                              const std::vector<Eigen::Vector3d>& positions) {
   HMPC_THROW_UNLESS(!path.empty(), "TimeGuideByPlan: the path is empty");
+  std::vector<double> arc(path.size(), 0.0);  // arc length at each vertex
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    arc[i] = arc[i - 1] + (path[i] - path[i - 1]).norm();
+  }
+  const auto point_at = [&](double s) -> Eigen::Vector3d {
+    for (std::size_t i = 1; i < path.size(); ++i) {
+      if (s <= arc[i] || i + 1 == path.size()) {
+        const double length = arc[i] - arc[i - 1];
+        const double t = length > 0.0 ? std::clamp((s - arc[i - 1]) / length, 0.0, 1.0) : 0.0;
+        return path[i - 1] + t * (path[i] - path[i - 1]);
+      }
+    }
+    return path.front();
+  };
   std::vector<Eigen::Vector3d> timed;
   timed.reserve(positions.size());
-  std::size_t segment = 0;  // the last point taken lies on path[segment]..path[segment + 1]
-  double along = 0.0;       // at this fraction of it
-  for (const Eigen::Vector3d& p : positions) {
+  double projected = 0.0;  // arc length of the last nearest point taken
+  double flown = 0.0;      // length of the plan so far
+  for (std::size_t k = 0; k < positions.size(); ++k) {
+    const Eigen::Vector3d& p = positions[k];
+    if (k > 0) flown += (p - positions[k - 1]).norm();
     double best = kInfinity;
-    std::size_t best_segment = segment;
-    double best_along = along;
-    for (std::size_t i = segment; i + 1 < path.size(); ++i) {
+    double best_s = projected;
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      if (arc[i + 1] < projected) continue;
       const Eigen::Vector3d d = path[i + 1] - path[i];
-      const double length2 = d.squaredNorm();
-      double t = length2 > 0.0 ? (p - path[i]).dot(d) / length2 : 0.0;
-      t = std::clamp(t, i == segment ? along : 0.0, 1.0);
+      const double length = arc[i + 1] - arc[i];
+      double t = length > 0.0 ? (p - path[i]).dot(d) / (length * length) : 0.0;
+      t = std::clamp(t, length > 0.0 ? std::max(0.0, (projected - arc[i]) / length) : 0.0, 1.0);
       const double distance = (path[i] + t * d - p).norm();
       if (distance < best) {
         best = distance;
-        best_segment = i;
-        best_along = t;
+        best_s = arc[i] + t * length;
       }
     }
-    segment = best_segment;
-    along = best_along;
-    timed.push_back(path.size() == 1 ? path.front()
-                                     : Eigen::Vector3d(path[segment] + along * (path[segment + 1] -
-                                                                                path[segment])));
+    projected = best_s;
+    timed.push_back(point_at(std::min(projected, flown)));
   }
   return timed;
 }

@@ -308,13 +308,16 @@ struct HybridMpcProblem {
                                             const std::vector<Eigen::Vector3d>& p_guide,
                                             bool every_group = false);
 
-/// The guide timed by a plan: for each of the plan's positions p_0..p_N the
-/// nearest point of the polyline `path` at or after the point taken for
-/// p_{k−1} (p_0's from the start of `path`). A plan that flies at the model's
-/// own pace (the root relaxation, which ignores the boxes) thereby says where
-/// on the guide the vehicle can be at each sample: HintFromGuide() on these
-/// points gives faces the dynamics can meet, where the guide's own samples run
-/// ahead of a vehicle that starts from rest.
+/// The guide timed by a plan p_0..p_N: sample k goes to arc length
+/// min(σ_k, L_k) along the polyline `path` (from its start), where σ_k is the
+/// arc length of the nearest point of `path` at or after σ_{k−1} (σ_0 from the
+/// start) and L_k the length the plan has flown by p_k. A plan that flies at
+/// the model's own pace (the root relaxation, which ignores the boxes) thereby
+/// says where on the guide the vehicle can be at each sample: projected where
+/// it keeps to the guide, no farther than it has flown where it cuts across a
+/// bend (the projection of a chord across a weaving guide runs ahead).
+/// HintFromGuide() on these points gives faces the dynamics can meet, where the
+/// guide's own samples run ahead of a vehicle that starts from rest.
 /// @throws std::invalid_argument if `path` is empty.
 [[nodiscard]] std::vector<Eigen::Vector3d> TimeGuideByPlan(
     const std::vector<Eigen::Vector3d>& path, const std::vector<Eigen::Vector3d>& positions);

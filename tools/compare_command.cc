@@ -18,6 +18,7 @@
 #include "tools/outputs.h"
 #include "tools/pipeline.h"
 #include "tools/scenario_overrides.h"
+#include "tools/svg_plot.h"
 
 namespace hmpc::tools {
 namespace {
@@ -33,6 +34,7 @@ struct CompareOptions {
   std::string strategies = "none,guide,shift,guide+shift";
   std::string out;
   std::string budgets;  // comma-separated QP budgets per step, or empty
+  std::string svg;      // the anytime plot, or empty
   ScenarioOverrideOptions overrides;
 };
 
@@ -153,8 +155,9 @@ int RunCompare(const CompareOptions& options) {
     }
     budgets.push_back(value);
   }
-  if (!options.out.empty()) {
-    if (std::optional<std::string> error = CheckWritable(options.out)) {
+  for (const std::string& path : {options.out, options.svg}) {
+    if (path.empty()) continue;
+    if (std::optional<std::string> error = CheckWritable(path)) {
       std::cerr << "hmpc compare: " << *error << "\n";
       return kExitBadInput;
     }
@@ -302,13 +305,33 @@ int RunCompare(const CompareOptions& options) {
                        {"objectives_agree", disagreement.empty()},
                        {"strategies", std::move(strategies_json)},
                        {"budgets", std::move(budgets_json)}};
-  if (!options.out.empty()) {
-    try {
-      WriteFileAtomically(options.out, result.dump(1) + "\n");
-    } catch (const std::runtime_error& e) {
-      std::cerr << "hmpc compare: " << e.what() << "\n";
-      return kExitFailed;
+  try {
+    if (!options.out.empty()) WriteFileAtomically(options.out, result.dump(1) + "\n");
+    if (!options.svg.empty()) {
+      std::vector<AnytimeSeries> series;
+      for (const StrategyRun& run : runs) {
+        AnytimeSeries one;
+        one.name = std::string(mpc::ToString(run.strategy));
+        const std::vector<mpc::StepReport>& steps = run.outcome.loop.steps;
+        if (!steps.empty()) {
+          for (const mpc::BnbTraceEvent& event : steps.front().info.trace) {
+            if (!std::isfinite(event.incumbent) || !std::isfinite(event.bound)) continue;
+            // The gap of bnb_types.h.
+            one.first_step_gap.emplace_back(event.qp_solves,
+                                            std::max(0.0, event.incumbent - event.bound) /
+                                                std::max(1.0, std::abs(event.incumbent)));
+          }
+        }
+        for (const mpc::StepReport& step : steps)
+          one.qp_solves_per_step.push_back(step.info.qp_solves);
+        series.push_back(std::move(one));
+      }
+      WriteFileAtomically(options.svg,
+                          RenderAnytimeSvg(scenario.name + ": the search over QP solves", series));
     }
+  } catch (const std::runtime_error& e) {
+    std::cerr << "hmpc compare: " << e.what() << "\n";
+    return kExitFailed;
   }
   if (!disagreement.empty()) {
     std::printf("objectives: DISAGREE (%s)\n", disagreement.c_str());
@@ -356,6 +379,9 @@ void RegisterCompareCommand(CLI::App& app, CommandRun* run) {
                   "as the hint)")
       ->capture_default_str();
   cmd->add_option("--out", options->out, "Write the comparison JSON here");
+  cmd->add_option("--svg", options->svg,
+                  "Write the anytime plot here: per strategy the first step's relative gap "
+                  "against QP solves, and the QP solves of every step");
   cmd->add_option("--budgets", options->budgets,
                   "Comma-separated QP budgets per step (e.g. 1,5,20): each strategy's loop again "
                   "under each, reported against the unlimited run");

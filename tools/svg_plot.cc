@@ -293,4 +293,61 @@ std::string RenderSvg(const PlotData& data) {
   return svg.str();
 }
 
+namespace {
+
+constexpr double kGapFloor = 1e-6;  // gap 0 (proven) is drawn here on the log scale
+constexpr const char* kSeriesColors[] = {"#1864ab", "#2b8a3e", "#f08c00",
+                                         "#c92a2a", "#862e9c", "#495057"};
+
+}  // namespace
+
+std::string RenderAnytimeSvg(const std::string& title, const std::vector<AnytimeSeries>& series) {
+  constexpr double kChartWidth = 1100;
+  constexpr double kChartHeight = 520;
+  double max_first = 1.0, max_steps = 1.0, max_qps = 1.0;
+  for (const AnytimeSeries& one : series) {
+    for (const Eigen::Vector2d& p : one.first_step_gap) max_first = std::max(max_first, p.x());
+    max_steps = std::max(max_steps, static_cast<double>(one.qp_solves_per_step.size()));
+    for (const int q : one.qp_solves_per_step) max_qps = std::max(max_qps, static_cast<double>(q));
+  }
+  std::ostringstream svg;
+  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kChartWidth << "' height='"
+      << kChartHeight << "' viewBox='0 0 " << kChartWidth << " " << kChartHeight
+      << "' font-family='Helvetica, Arial, sans-serif'>\n"
+      << "<rect width='100%' height='100%' fill='#f8f9fa'/>\n"
+      << "<text x='" << kChartWidth / 2 << "' y='26' font-size='18' font-weight='bold' "
+      << "text-anchor='middle'>" << Escape(title) << "</text>\n";
+  const Panel gap(80, 70, 440, 360, 0.0, max_first + 1.0, std::log10(kGapFloor), 0.5, false);
+  gap.Frame(svg, "first step: relative gap", "QP solves", "log10 gap (-6: proven or below)");
+  const Panel work(620, 70, 440, 360, 0.0, max_steps, 0.0, max_qps + 1.0, false);
+  work.Frame(svg, "QP solves per step", "step", "QP solves");
+  for (std::size_t s = 0; s < series.size(); ++s) {
+    const AnytimeSeries& one = series[s];
+    const std::string color = kSeriesColors[s % (sizeof(kSeriesColors) / sizeof(*kSeriesColors))];
+    const std::string style = "stroke='" + color + "' stroke-width='" + (s == 0 ? "3" : "2") + "'";
+    // The gap holds until the next event: a staircase.
+    std::vector<Eigen::Vector2d> stairs;
+    for (const Eigen::Vector2d& p : one.first_step_gap) {
+      const double y = std::log10(std::max(p.y(), kGapFloor));
+      if (!stairs.empty()) stairs.emplace_back(p.x(), stairs.back().y());
+      stairs.emplace_back(p.x(), y);
+    }
+    gap.Polyline(svg, stairs, style);
+    gap.Dots(svg, stairs, 3.0, color);
+    std::vector<Eigen::Vector2d> per_step;
+    for (std::size_t k = 0; k < one.qp_solves_per_step.size(); ++k) {
+      per_step.emplace_back(static_cast<double>(k), one.qp_solves_per_step[k]);
+    }
+    work.Polyline(svg, per_step, style);
+    const double legend_y = 492 + 18 * static_cast<double>(s / 3);
+    const double legend_x = 80 + 340 * static_cast<double>(s % 3);
+    svg << "<line x1='" << legend_x << "' y1='" << legend_y << "' x2='" << legend_x + 30 << "' y2='"
+        << legend_y << "' " << style << "/>\n"
+        << "<text x='" << legend_x + 38 << "' y='" << legend_y + 4 << "' font-size='13'>"
+        << Escape(one.name) << "</text>\n";
+  }
+  svg << "</svg>\n";
+  return svg.str();
+}
+
 }  // namespace hmpc::tools

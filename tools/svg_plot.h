@@ -35,4 +35,18 @@ struct PlotData {
 /// The picture as an SVG document (a standalone file, no external resources).
 [[nodiscard]] std::string RenderSvg(const PlotData& data);
 
+/// One warm-start strategy's work, for RenderAnytimeSvg().
+struct AnytimeSeries {
+  std::string name;
+  /// The first step's (QP solves, relative gap) at each event that had an
+  /// incumbent and a bound, in order; gap 0 is drawn at the floor.
+  std::vector<Eigen::Vector2d> first_step_gap;
+  std::vector<int> qp_solves_per_step;  ///< Over the closed loop.
+};
+
+/// `hmpc compare --svg`: per strategy, the first step's relative gap against
+/// QP solves (log10 gap, floored at 1e-6), and the QP solves of every step.
+[[nodiscard]] std::string RenderAnytimeSvg(const std::string& title,
+                                           const std::vector<AnytimeSeries>& series);
+
 }  // namespace hmpc::tools

@@ -295,10 +295,14 @@ internal::Expansion FaceBranchAndBound::Expand(const internal::OpenNode& node, d
       const internal::Expansion hinted = TryHint(root_working_set_, result);
       if (hinted != internal::Expansion::kNext) return hinted;
     }
-    if (root_hint_ != nullptr && *root_hint_ && !search_.has_incumbent() &&
-        (*root_hint_)(root_x_, &root_hint_values_) && ParseHint(root_hint_values_)) {
+    for (int attempt = 0; attempt < kRootHintAttempts && root_hint_ != nullptr && *root_hint_ &&
+                          !search_.has_incumbent();
+         ++attempt) {
+      if (!(*root_hint_)(root_x_, attempt, &root_hint_values_)) break;
+      if (!ParseHint(root_hint_values_)) continue;  // it still orders the children
       const internal::Expansion hinted = TryHint(root_working_set_, result);
       if (hinted != internal::Expansion::kNext) return hinted;
+      result->info.hint_repaired = attempt > 0 && search_.has_incumbent();
     }
   }
 

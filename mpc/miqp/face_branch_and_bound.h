@@ -43,7 +43,9 @@
 /// model's own pace) passes a RootHint. It is asked once, when the root needs
 /// branching and no incumbent exists yet; a full answer is tried as the
 /// incumbent as above, and any answer orders the children in place of the
-/// given hint.
+/// given hint. An answer that gives no incumbent is followed by the next
+/// attempt, at most kRootHintAttempts in all (BnbInfo::hint_repaired: a
+/// later attempt gave it).
 ///
 /// Everything else follows BranchAndBound: node selection, warm start from the
 /// parent's working set, pruning by the QP cutoff, limits, info and result (x
@@ -71,8 +73,15 @@ namespace hmpc::mpc {
 
 /// Reads a hint off the root's relaxed point y (the continuous variables):
 /// writes one entry per binary in {-1, 0, 1} (binary_indices order) into
-/// *hint and returns true, or returns false for no opinion.
-using RootHint = std::function<bool(const Eigen::VectorXd& root_y, Eigen::VectorXi* hint)>;
+/// *hint and returns true, or returns false for no (further) opinion.
+/// `attempt` counts the answers asked for at this root: 0 first, then 1, ...
+/// while the answers so far gave no incumbent (a repair, e.g. a more cautious
+/// timing), up to kRootHintAttempts.
+using RootHint =
+    std::function<bool(const Eigen::VectorXd& root_y, int attempt, Eigen::VectorXi* hint)>;
+
+/// The most answers a RootHint is asked for at one root, each a QP.
+inline constexpr int kRootHintAttempts = 2;
 
 class FaceBranchAndBound {
  public:

@@ -670,16 +670,17 @@ TEST(HybridMpcProblemTest, EveryGroupHintNamesAFaceInsideTheBox) {
 }
 
 // The guide timed by a plan: each position goes to the nearest point of the
-// polyline at or after the last one taken, so a plan that lags stays near the
-// start, one that cuts a corner lands at the corner, and none goes back.
-TEST(HybridMpcProblemTest, TimeGuideByPlanProjectsForwardOnly) {
+// polyline at or after the last one taken, no farther along than the plan has
+// flown; a plan that lags stays near the start, none goes back, and one that
+// cuts across a bend is held to its own length.
+TEST(HybridMpcProblemTest, TimeGuideByPlanProjectsForwardNoFartherThanFlown) {
   const std::vector<Eigen::Vector3d> path = {{0, 0, 0}, {10, 0, 0}, {10, 10, 0}};
   const std::vector<Eigen::Vector3d> plan = {
       {0, 1, 0},   // beside the start
-      {2, -1, 0},  // lagging: 2 m along
-      {8, 1, 0},   // cutting toward the corner: 8 m along the first leg
+      {2, -1, 0},  // lagging: 2 m along (flown 2.83)
+      {8, 1, 0},   // 8 m along the first leg
       {1, 0, 0},   // behind the last point taken: held there
-      {12, 6, 0},  // on the second leg at y = 6
+      {12, 6, 0},  // on the second leg at y = 6 (16 m along; flown 28.8)
   };
   const std::vector<Eigen::Vector3d> timed = TimeGuideByPlan(path, plan);
   ASSERT_EQ(timed.size(), plan.size());
@@ -688,6 +689,11 @@ TEST(HybridMpcProblemTest, TimeGuideByPlanProjectsForwardOnly) {
   for (std::size_t k = 0; k < timed.size(); ++k) {
     EXPECT_LT((timed[k] - expected[k]).norm(), 1e-12) << "k = " << k;
   }
+  // Across the bend: (3, 9) is nearest the second leg at 13 m along, but the
+  // plan has flown only sqrt(90) m: the sample stays on the first leg there.
+  const std::vector<Eigen::Vector3d> bend = {{0, 0, 0}, {0, 10, 0}, {10, 10, 0}};
+  const std::vector<Eigen::Vector3d> cut = TimeGuideByPlan(bend, {{0, 0, 0}, {3, 9, 0}});
+  EXPECT_LT((cut[1] - Eigen::Vector3d(0, std::sqrt(90.0), 0)).norm(), 1e-12);
   EXPECT_EQ(TimeGuideByPlan({{1, 2, 3}}, plan).back(), Eigen::Vector3d(1, 2, 3));
   EXPECT_THROW((void)TimeGuideByPlan({}, plan), std::invalid_argument);
 }

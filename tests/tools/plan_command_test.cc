@@ -242,5 +242,84 @@ TEST_F(PlanCommandTest, CompareAgreesAcrossStrategiesAndWritesItsJson) {
   EXPECT_EQ(not_a_warm_start.exit_status, 2);
 }
 
+// The anytime record and the QP budgets: every step of compare's JSON has the
+// anytime fields and a monotone trace, --budgets flies each strategy under
+// each budget (never colliding, never above the budget), --svg draws the
+// search; a bad budget is bad input and nothing is written.
+TEST_F(PlanCommandTest, CompareReportsTheAnytimeSearchAndTheBudgets) {
+  const fs::path out = dir_ / "compare.json";
+  const fs::path svg = dir_ / "anytime.svg";
+  const test::CommandOutput run =
+      test::RunCommand(kHmpc + " compare " + kScenarios +
+                       "u_shape.yaml --strategies none,guide+shift --budgets 2,5 " + "--out " +
+                       out.string() + " --svg " + svg.string());
+  ASSERT_EQ(run.exit_status, 0) << run.out << run.err;
+  EXPECT_THAT(run.out, HasSubstr("cost/unlim."));
+  const nlohmann::json result = nlohmann::json::parse(ReadFile(out));
+  for (const nlohmann::json& strategy : result["strategies"]) {
+    for (const nlohmann::json& step : strategy["steps"]) {
+      for (const char* key :
+           {"first_incumbent_qp_solves", "first_incumbent_ms", "first_incumbent_objective",
+            "qp_solves_to_gap_1pct", "trace", "incumbent_from_warm_start", "fallback"}) {
+        EXPECT_TRUE(step.contains(key)) << key;
+      }
+      const nlohmann::json& trace = step["trace"];
+      ASSERT_FALSE(trace.empty());
+      for (std::size_t e = 1; e < trace.size(); ++e) {
+        EXPECT_GE(trace[e][0].get<int>(), trace[e - 1][0].get<int>());
+        if (!trace[e - 1][2].is_null()) {
+          EXPECT_LE(trace[e][2].get<double>(), trace[e - 1][2].get<double>());
+        }
+        if (!trace[e - 1][3].is_null() && !trace[e][3].is_null()) {
+          EXPECT_GE(trace[e][3].get<double>(), trace[e - 1][3].get<double>());
+        }
+      }
+      EXPECT_EQ(trace.back()[0], step["qp_solves"]);
+    }
+    EXPECT_TRUE(strategy["totals"].contains("steps_at_limit"));
+  }
+  ASSERT_EQ(result["budgets"].size(), 4u);  // 2 budgets x 2 strategies
+  for (const nlohmann::json& budget : result["budgets"]) {
+    EXPECT_EQ(budget["collisions"], 0);
+    EXPECT_EQ(budget["limit_violations"], 0);
+    EXPECT_LE(budget["qp_solves"].get<int>(),
+              budget["qp_limit"].get<int>() * budget["steps"].get<int>());
+  }
+  EXPECT_EQ(result["budgets"][2]["qp_limit"], 5);
+  EXPECT_EQ(result["budgets"][2]["status"], "reached");
+  const std::string picture = ReadFile(svg);
+  EXPECT_THAT(picture, HasSubstr("<svg"));
+  EXPECT_THAT(picture, HasSubstr("guide+shift"));
+
+  const fs::path never = dir_ / "never.json";
+  const test::CommandOutput bad = test::RunCommand(
+      kHmpc + " compare " + kScenarios + "box.yaml --budgets 5,0 --out " + never.string());
+  EXPECT_EQ(bad.exit_status, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--budgets: \"0\" is not a QP budget"));
+  EXPECT_FALSE(fs::exists(never));
+}
+
+// The result file carries a step's anytime record and the QP budget's counts.
+TEST_F(PlanCommandTest, QpLimitIsCountedInTheResult) {
+  const fs::path out = dir_ / "result.json";
+  const test::CommandOutput run = test::RunCommand(
+      kHmpc + " plan " + kScenarios + "u_shape.yaml --qp-limit 5 --quiet --out " + out.string());
+  ASSERT_EQ(run.exit_status, 0) << run.out << run.err;
+  const nlohmann::json result = nlohmann::json::parse(ReadFile(out));
+  EXPECT_EQ(result["config"]["solver"]["qp_limit"], 5);
+  int at_limit = 0;
+  for (const nlohmann::json& step : result["steps"]) {
+    EXPECT_LE(step["qp_solves"].get<int>(), 5);
+    at_limit += step["status"] == "feasible" ? 1 : 0;
+    EXPECT_FALSE(step.contains("trace"));
+  }
+  EXPECT_GT(at_limit, 0);
+  EXPECT_EQ(result["totals"]["steps_at_limit"], at_limit);
+  const test::CommandOutput bad =
+      test::RunCommand(kHmpc + " plan " + kScenarios + "u_shape.yaml --qp-limit 0 --quiet");
+  EXPECT_EQ(bad.exit_status, 2);
+  EXPECT_THAT(bad.err, HasSubstr("qp-limit"));
+}
+
 }  // namespace
 }  // namespace hmpc::tools

@@ -456,8 +456,9 @@ TEST(FaceBranchAndBoundTest, QpBudgetTriesTheHintFirstAndStopsAtTheBudget) {
 
 // The root hint is asked once, at a root that needs branching, with the root's
 // relaxed point; its full answer is tried as the incumbent (here the optimum's
-// faces: the first incumbent after two QPs, the root's and its own), a wrong
-// answer only orders the children, and neither changes the optimum.
+// faces: the first incumbent after two QPs, the root's and its own), an answer
+// that gives none is followed by one more attempt (the repair), a wrong answer
+// only orders the children, and none changes the optimum.
 TEST(FaceBranchAndBoundTest, RootHintIsAskedAtTheRootAndTriedAsIncumbent) {
   for (std::uint32_t seed = 1; seed <= 4; ++seed) {
     r50::InstanceOptions options;
@@ -474,7 +475,8 @@ TEST(FaceBranchAndBoundTest, RootHintIsAskedAtTheRootAndTriedAsIncumbent) {
 
     int calls = 0;
     Eigen::VectorXd seen;
-    const RootHint optimal = [&](const Eigen::VectorXd& y, Eigen::VectorXi* hint) {
+    const RootHint optimal = [&](const Eigen::VectorXd& y, int attempt, Eigen::VectorXi* hint) {
+      EXPECT_EQ(attempt, calls);
       ++calls;
       seen = y;
       *hint = cold.delta;
@@ -493,7 +495,9 @@ TEST(FaceBranchAndBoundTest, RootHintIsAskedAtTheRootAndTriedAsIncumbent) {
 
     Eigen::VectorXi wrong = cold.delta;
     for (Eigen::Index k = 0; k < wrong.size(); ++k) wrong[k] = 1 - wrong[k];
-    const RootHint flipped = [&](const Eigen::VectorXd&, Eigen::VectorXi* hint) {
+    int wrong_calls = 0;
+    const RootHint flipped = [&](const Eigen::VectorXd&, int, Eigen::VectorXi* hint) {
+      ++wrong_calls;
       *hint = wrong;
       return true;
     };
@@ -501,7 +505,26 @@ TEST(FaceBranchAndBoundTest, RootHintIsAskedAtTheRootAndTriedAsIncumbent) {
     ASSERT_EQ(dut.Solve(problem.disjunctive, std::nullopt, &other, nullptr, nullptr, &flipped),
               BnbStatus::kOptimal);
     EXPECT_NEAR(other.info.upper_bound, cold.info.upper_bound, Relative(cold.info.upper_bound));
+    EXPECT_LE(wrong_calls, kRootHintAttempts);
+    EXPECT_EQ(wrong_calls == kRootHintAttempts, !other.info.hint_feasible);
     ExpectValidPoint(problem, other);
+
+    // The repair: a first answer without a face for every group is not tried,
+    // the second (the optimum's faces) is, and gives the incumbent.
+    std::vector<int> attempts;
+    const RootHint repaired = [&](const Eigen::VectorXd&, int attempt, Eigen::VectorXi* hint) {
+      attempts.push_back(attempt);
+      *hint = attempt == 0 ? Eigen::VectorXi::Constant(cold.delta.size(), -1) : cold.delta;
+      return true;
+    };
+    BnbResult second;
+    ASSERT_EQ(dut.Solve(problem.disjunctive, std::nullopt, &second, nullptr, nullptr, &repaired),
+              BnbStatus::kOptimal);
+    EXPECT_EQ(attempts, (std::vector<int>{0, 1}));
+    EXPECT_TRUE(second.info.hint_repaired);
+    EXPECT_TRUE(second.info.first_incumbent_from_hint);
+    EXPECT_EQ(second.info.first_incumbent_qp_solves, 2);
+    EXPECT_NEAR(second.info.upper_bound, cold.info.upper_bound, Relative(cold.info.upper_bound));
   }
 }
 
