@@ -402,6 +402,10 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
     const bool has_solution = HasSolution(bnb_result.status);
     if (has_solution) {
       step.objective = bnb_result.info.upper_bound;
+      const double constant = problem.formulation == Formulation::kAvoid
+                                  ? problem.disjunctive.constant
+                                  : problem.miqp.constant;
+      step.objective_scale = std::max({1.0, std::abs(step.objective), std::abs(constant)});
       step.delta = bnb_result.delta;
       step.input.resize(model.num_inputs());
       for (int i = 0; i < model.num_inputs(); ++i) {

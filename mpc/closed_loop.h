@@ -165,6 +165,10 @@ struct StepReport {
   double setup_time_s = 0.0;               ///< Building the step's MIQP (StepSpec() and
                                            ///< BuildHybridMpcProblem()) [s], not in info.
   double objective = kInfinity;            ///< J at the returned solution (= info.upper_bound).
+  /// max(1, |J|, |c|), c the MIQP's constant: J is the difference of terms of
+  /// this size (near the reference, J is small against c), so two optima agree
+  /// to a relative accuracy of this scale, not of |J| alone.
+  double objective_scale = 1.0;
   bool hint_given = false;                 ///< A warm start was passed to the solver.
   bool incumbent_from_warm_start = false;  ///< The first incumbent came from the warm start
                                            ///< (the hint's QP, or the guide timed at the root).

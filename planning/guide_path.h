@@ -46,8 +46,11 @@ struct GuidePath {
                                            ///< (about one per planner iteration).
   bool time_limit_reached = false;  ///< The time safety net stopped the planner, so the result
                                     ///< may depend on the machine's speed (see GuideSettings).
-  bool direct = false;  ///< The straight segment start-goal was free; OMPL was not called.
-  std::string message;  ///< Empty on kFound; otherwise why the status was reached.
+  bool direct = false;     ///< The straight segment start-goal was free; OMPL was not called.
+  int attempts = 0;        ///< OMPL plans run (GuideSettings::attempts; 0 if direct).
+  std::uint32_t seed = 0;  ///< The seed of the path kept (0 if direct or none).
+  double cost = 0.0;       ///< GuideCost() of the waypoints.
+  std::string message;     ///< Empty on kFound; otherwise why the status was reached.
   std::vector<std::string> planner_log;  ///< OMPL's warnings and errors during Plan(), which
                                          ///< are captured instead of printed.
 };

@@ -1,6 +1,7 @@
 #include "planning/guide_path_planner.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -308,9 +309,61 @@ void GuidePathPlanner::set_settings(const GuideSettings& settings) {
   settings_ = settings;
 }
 
+double GuideCost(const GuideSettings& settings, const std::vector<Eigen::Vector3d>& waypoints) {
+  const std::array<double, 3>& v = settings.axis_speed_m_s;
+  const bool timed = std::isfinite(v[0]) || std::isfinite(v[1]) || std::isfinite(v[2]);
+  double cost = 0.0;
+  for (std::size_t i = 0; i + 1 < waypoints.size(); ++i) {
+    const Eigen::Vector3d d = waypoints[i + 1] - waypoints[i];
+    if (!timed) {
+      cost += d.norm();
+      continue;
+    }
+    double time = 0.0;
+    for (int a = 0; a < 3; ++a) time = std::max(time, std::abs(d[a]) / v[static_cast<size_t>(a)]);
+    cost += time;
+  }
+  return cost;
+}
+
 GuidePath GuidePathPlanner::Plan(const Eigen::Vector3d& p_W_start,
                                  const Eigen::Vector3d& p_W_goal) const {
   const Clock::time_point started = Clock::now();
+  const std::chrono::duration<double> budget(settings_.time_limit_s);
+  GuidePath best;
+  std::int64_t iterations = 0;
+  int run = 0;
+  for (int attempt = 0; attempt < settings_.attempts; ++attempt) {
+    if (attempt > 0 && Clock::now() - started >= budget) break;
+    // seed, seed + 1, ... in [1, 2^32 - 1]: OMPL rejects 0.
+    const auto seed = static_cast<std::uint32_t>(
+        (static_cast<std::uint64_t>(settings_.seed) - 1 + static_cast<std::uint64_t>(attempt)) %
+            0xFFFFFFFFull +
+        1);
+    GuidePath one = PlanWithSeed(p_W_start, p_W_goal, seed, started);
+    ++run;
+    iterations += one.iterations;
+    // A direct path, a bad endpoint or a failed planner: no attempt can do better.
+    if (one.direct || one.status == GuideStatus::kInvalidStart ||
+        one.status == GuideStatus::kInvalidGoal || one.status == GuideStatus::kPlannerError) {
+      return one;
+    }
+    one.seed = seed;
+    one.cost = GuideCost(settings_, one.waypoints);
+    const bool better =
+        attempt == 0 || (one.status == GuideStatus::kFound &&
+                         (best.status != GuideStatus::kFound || one.cost < best.cost));
+    if (better) best = std::move(one);
+  }
+  best.attempts = run;
+  best.iterations = iterations;
+  best.time_s = std::chrono::duration<double>(Clock::now() - started).count();
+  return best;
+}
+
+GuidePath GuidePathPlanner::PlanWithSeed(const Eigen::Vector3d& p_W_start,
+                                         const Eigen::Vector3d& p_W_goal, std::uint32_t seed,
+                                         Clock::time_point started) const {
   const double radius = settings_.robot_radius_m;
   GuidePath result;
   const auto finish = [&](GuideStatus status, std::string message) {
@@ -337,7 +390,7 @@ GuidePath GuidePathPlanner::Plan(const Eigen::Vector3d& p_W_start,
       return finish(GuideStatus::kFound, "");
     }
 
-    const internal::ScopedOmplSession session(settings_.seed);
+    const internal::ScopedOmplSession session(seed);
     const geometry::Box& workspace = world_->workspace();
     auto space = std::make_shared<ob::RealVectorStateSpace>(3);
     ob::RealVectorBounds bounds(3);

@@ -1,6 +1,8 @@
 #pragma once
 
+#include <chrono>
 #include <memory>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -57,6 +59,11 @@ namespace hmpc::planning {
 /// are process-wide, so Plan() calls are serialized by a process-wide mutex:
 /// concurrent calls are safe and each stays reproducible, but they do not run in
 /// parallel. Do not use OMPL elsewhere in the process while Plan() runs.
+/// GuideSettings' cost of a path: its flight time at settings.axis_speed_m_s,
+/// or its length where every speed is +inf.
+[[nodiscard]] double GuideCost(const GuideSettings& settings,
+                               const std::vector<Eigen::Vector3d>& waypoints);
+
 class GuidePathPlanner {
  public:
   /// @param world the obstacles and workspace; shared, must not be null.
@@ -78,6 +85,11 @@ class GuidePathPlanner {
   [[nodiscard]] const geometry::CollisionWorld& world() const { return *world_; }
 
  private:
+  // One OMPL plan from `seed`; the time limit counts from `started`.
+  [[nodiscard]] GuidePath PlanWithSeed(const Eigen::Vector3d& p_W_start,
+                                       const Eigen::Vector3d& p_W_goal, std::uint32_t seed,
+                                       std::chrono::steady_clock::time_point started) const;
+
   std::shared_ptr<const geometry::CollisionWorld> world_;
   GuideSettings settings_;
 };

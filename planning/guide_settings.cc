@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <sstream>
+#include <string>
 #include <utility>
 
 namespace hmpc::planning {
@@ -86,6 +87,13 @@ std::optional<std::string> GuideSettings::Validate() const {
     return Violation("robot_radius_m", robot_radius_m, "finite and >= 0");
   }
   if (!(tauten_sweeps >= 0)) return Violation("tauten_sweeps", tauten_sweeps, ">= 0");
+  if (!(attempts >= 1)) return Violation("attempts", attempts, ">= 1");
+  for (int a = 0; a < 3; ++a) {
+    if (!(axis_speed_m_s[static_cast<std::size_t>(a)] > 0.0)) {
+      return Violation("axis_speed_m_s[" + std::to_string(a) + "]",
+                       axis_speed_m_s[static_cast<std::size_t>(a)], "> 0 (+inf allowed)");
+    }
+  }
   return std::nullopt;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -51,10 +53,24 @@ struct GuideSettings {
   double robot_radius_m = 0.0;  ///< Radius of the sphere that must stay clear of the boxes
                                 ///< [m]; finite and >= 0. 0: a point (the boxes are inflated
                                 ///< by the scenario's clearance instead).
-  int tauten_sweeps = 100;      ///< Sweeps of the tautening pass that follows simplification
-                                ///< (GuidePathPlanner); >= 0. 0: no tautening. Ignored when
-                                ///< simplify is false. The pass may stop earlier: see
-                                ///< GuidePathPlanner on when it converges.
+  /// Plans from the seeds seed, seed + 1, ..., seed + attempts − 1 (skipping 0)
+  /// and keeps the path of least cost (GuideCost(); ties: the first); >= 1.
+  /// RRT-Connect's first solutions differ from seed to seed by a fifth in
+  /// length on the suite, so a few attempts give most of an optimizing
+  /// planner's path at a few times one attempt's time. The time limit bounds
+  /// all attempts together: those that it leaves no time for are not run.
+  int attempts = 1;
+  /// The cost of a path: its flight time Σ max_a |Δ_a| / v_a at these per-axis
+  /// speeds [m/s] (each segment flown at the fastest its speed limits allow,
+  /// as the closed loop's progress reference does); its length where every
+  /// speed is +inf (the default). Each > 0, +inf allowed.
+  std::array<double, 3> axis_speed_m_s = {std::numeric_limits<double>::infinity(),
+                                          std::numeric_limits<double>::infinity(),
+                                          std::numeric_limits<double>::infinity()};
+  int tauten_sweeps = 100;  ///< Sweeps of the tautening pass that follows simplification
+                            ///< (GuidePathPlanner); >= 0. 0: no tautening. Ignored when
+                            ///< simplify is false. The pass may stop earlier: see
+                            ///< GuidePathPlanner on when it converges.
 
   /// max_iterations if > 0, else a default per algorithm, chosen so that the
   /// default time limit of 1 s is not reached on the scenario suite (an

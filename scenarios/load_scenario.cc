@@ -418,6 +418,12 @@ const std::vector<Setting>& Settings() {
        [](const RawValue& v, Scenario* s) {
          return ReadIntegerAs(v, 1, true, &s->planner.seed);
        }},
+      {"planner.attempts", "planner-attempts",
+       "guides planned from the seeds seed, seed + 1, ...; the fastest to fly at the velocity "
+       "limits is kept; integer >= 1; default 1",
+       [](const RawValue& v, Scenario* s) {
+         return ReadIntegerAs(v, 1, false, &s->planner.attempts);
+       }},
       {"solver.warm_start", "warm-start", "none | guide | shift | guide+shift; default guide",
        [](const RawValue& v, Scenario* s) {
          return ReadEnum(
@@ -1317,7 +1323,8 @@ std::string ToJson(const Scenario& scenario, int indent) {
                    {"max_steps", mpc.max_steps}};
   config["planner"] = {{"algorithm", ToString(scenario.planner.algorithm)},
                        {"time_limit", scenario.planner.time_limit_s},
-                       {"seed", scenario.planner.seed}};
+                       {"seed", scenario.planner.seed},
+                       {"attempts", scenario.planner.attempts}};
   config["solver"] = {
       {"warm_start", ToString(scenario.solver.warm_start)},
       {"node_limit", scenario.solver.node_limit},

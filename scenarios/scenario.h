@@ -159,6 +159,9 @@ struct PlannerConfig {
   double time_limit_s = 1.0;  ///< > 0, finite.
   /// OMPL's seed; in [1, 2^32 - 1] (OMPL ignores 0). Same seed, same guide, same results.
   std::uint32_t seed = 1;
+  /// Guides planned from seed, seed + 1, ...; the fastest to fly at the velocity
+  /// limits is kept (GuideSettings::attempts). >= 1.
+  int attempts = 1;
 };
 
 /// The `solver:` section (branch and bound, per MPC step).

@@ -26,7 +26,9 @@ namespace {
 using nlohmann::json;
 
 // Two strategies agree on a step when their optima differ by at most this,
-// relative to max(1, |J|) (the 1e-6 relative).
+// relative to the size of the terms J is a difference of (StepReport::
+// objective_scale, max(1, |J|, |constant|): near its reference J is small
+// against them, and the QPs solve to a relative accuracy of those terms).
 constexpr double kAgreementTolerance = 1e-6;
 
 struct CompareOptions {
@@ -95,7 +97,8 @@ std::string FindDisagreement(const std::vector<StrategyRun>& runs) {
       const double b = steps[k].objective;
       const bool both_infinite = !std::isfinite(a) && !std::isfinite(b);
       if (!both_infinite &&
-          !(std::abs(a - b) <= kAgreementTolerance * std::max(1.0, std::abs(a)))) {
+          !(std::abs(a - b) <= kAgreementTolerance * std::max(reference[k].objective_scale,
+                                                              steps[k].objective_scale))) {
         message.precision(12);
         message << "step " << k << ": " << mpc::ToString(run.strategy) << " J = " << b << ", "
                 << mpc::ToString(runs.front().strategy) << " J = " << a;

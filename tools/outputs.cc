@@ -117,6 +117,8 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                      {"status", std::string(planning::ToString(guide.status))},
                      {"time_ms", 1e3 * guide.time_s},
                      {"length", guide.length_m},
+                     {"attempts", guide.attempts},
+                     {"seed", guide.seed},
                      {"waypoints", Points(guide.waypoints)}};
   json replans = json::array();
   for (const auto& [k, fresh] : outcome.replanned_guides) {

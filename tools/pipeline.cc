@@ -304,6 +304,11 @@ planning::GuidePath PlanGuide(const scenarios::Scenario& scenario,
   }
   settings.time_limit_s = scenario.planner.time_limit_s;
   settings.seed = scenario.planner.seed;
+  settings.attempts = scenario.planner.attempts;
+  // The guide kept is the fastest to fly at the velocity limits, the pace of
+  // the progress reference (MakeGuidePace); the shortest without limits.
+  const Eigen::Vector3d speed = MakeGuidePace(scenario).speed_limit_m_s;
+  for (int a = 0; a < 3; ++a) settings.axis_speed_m_s[static_cast<std::size_t>(a)] = speed[a];
   const planning::GuidePathPlanner planner(std::move(world), settings);
   return planner.Plan(scenario.start.p_W, scenario.goal.p_W);
 }

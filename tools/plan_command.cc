@@ -37,10 +37,14 @@ void PrintSummary(const scenarios::Scenario& scenario, const planning::GuidePath
   }
   std::printf("%s: %s: %s\n", scenario.name.c_str(),
               std::string(mpc::ToString(loop.status)).c_str(), loop.message.c_str());
-  std::printf("guide: %s %s, %zu waypoints, %.1f m, %.1f ms\n",
+  std::printf("guide: %s %s, %zu waypoints, %.1f m, %.1f ms",
               std::string(scenarios::ToString(scenario.planner.algorithm)).c_str(),
               std::string(planning::ToString(guide.status)).c_str(), guide.waypoints.size(),
               guide.length_m, 1e3 * guide.time_s);
+  if (guide.attempts > 1) {
+    std::printf(" (the fastest to fly of %d attempts: seed %u)", guide.attempts, guide.seed);
+  }
+  std::printf("\n");
   if (!planning::HasSolution(guide.status)) {
     std::printf(
         "guide: no collision-free path to the goal within the planner's time limit (the goal may "

@@ -20,7 +20,8 @@
 namespace hmpc::tools {
 namespace {
 
-// Step optima of two strategies must agree to this, relative to max(1, |J|).
+// Step optima of two strategies must agree to this, relative to the size of J's
+// terms (StepReport::objective_scale).
 constexpr double kObjectiveTolerance = 1e-6;
 // Two closed loops are at the same state while they agree to this, relative to
 // 1 + ‖x‖∞. Each step's optimum is proven to the QP's tolerances, so two loops
@@ -139,8 +140,7 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
     ++compared_steps;
     EXPECT_EQ(c.status, w.status);
     if (std::isfinite(c.objective)) {
-      EXPECT_NEAR(w.objective, c.objective,
-                  kObjectiveTolerance * std::max(1.0, std::abs(c.objective)));
+      EXPECT_NEAR(w.objective, c.objective, kObjectiveTolerance * c.objective_scale);
     }
     if (w.info.hint_feasible) {
       EXPECT_LE(w.info.nodes_explored, c.info.nodes_explored);
@@ -161,12 +161,14 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
     EXPECT_EQ(c.status, o.status);
     if (!std::isfinite(c.objective)) continue;
     EXPECT_TRUE(o.info.hint_feasible || o.info.hint_skipped);
-    EXPECT_NEAR(o.objective, c.objective,
-                kObjectiveTolerance * std::max(1.0, std::abs(c.objective)));
+    EXPECT_NEAR(o.objective, c.objective, kObjectiveTolerance * c.objective_scale);
     EXPECT_LE(o.info.nodes_explored, c.info.nodes_explored);
   }
-  // The loops part at most near the end, where the cost is flattest.
-  EXPECT_GE(2 * compared_steps, static_cast<int>(cold.loop.steps.size()));
+  // The loops part where two optima equal to the QPs' accuracy differ in the
+  // inputs (flat costs: trap_dead_end parts at step 7 of 19, after two optima
+  // 1.9e-6 apart at step 5, whose terms are of size 1.5e3); the comparison
+  // covers at least the first third of every loop.
+  EXPECT_GE(3 * compared_steps, static_cast<int>(cold.loop.steps.size()));
   RecordProperty("compared_steps", std::to_string(compared_steps));
   RecordProperty("feasible_hint_steps", std::to_string(feasible_hints));
   RecordProperty("cold_nodes", std::to_string(cold.loop.total_nodes));

@@ -207,6 +207,61 @@ TEST(GuidePathPlannerTest, DifferentSeedsGiveDifferentRawPaths) {
   EXPECT_NE(a.waypoints, b.waypoints);
 }
 
+// Attempts: the path kept is the cheapest of the single-seed plans from seed,
+// seed + 1, ... (ties: the first), by length, or by flight time at per-axis
+// speeds; the same settings give the same path.
+TEST(GuidePathPlannerTest, AttemptsKeepTheCheapestOfTheSeeds) {
+  const std::vector<Box> city = MakeCity();
+  const V start(5, 5, 10);
+  const V goal(95, 95, 10);
+  for (const bool timed : {false, true}) {
+    SCOPED_TRACE(timed ? "flight time" : "length");
+    GuideSettings settings = TestSettings(GuideAlgorithm::kRrtConnect);
+    settings.seed = 3;
+    if (timed) settings.axis_speed_m_s = {5.0, 5.0, 3.0};
+    double least = std::numeric_limits<double>::infinity();
+    std::uint32_t best_seed = 0;
+    for (std::uint32_t seed = 3; seed < 3 + 6; ++seed) {
+      GuideSettings one = settings;
+      one.seed = seed;
+      const GuidePath path = GuidePathPlanner(MakeWorld(city), one).Plan(start, goal);
+      ASSERT_EQ(path.status, GuideStatus::kFound);
+      EXPECT_EQ(path.attempts, 1);
+      const double cost = GuideCost(settings, path.waypoints);
+      if (cost < least) {
+        least = cost;
+        best_seed = seed;
+      }
+    }
+    settings.attempts = 6;
+    const GuidePathPlanner dut(MakeWorld(city), settings);
+    const GuidePath best = dut.Plan(start, goal);
+    ASSERT_EQ(best.status, GuideStatus::kFound);
+    ExpectValidGuide(best, start, goal, city);
+    EXPECT_EQ(best.attempts, 6);
+    EXPECT_EQ(best.seed, best_seed);
+    EXPECT_DOUBLE_EQ(best.cost, least);
+    EXPECT_EQ(dut.Plan(start, goal).waypoints, best.waypoints);
+  }
+}
+
+// The flight time of a path at per-axis speeds: each segment as long as its
+// slowest axis takes; without speeds, the length.
+TEST(GuidePathPlannerTest, GuideCostIsLengthOrFlightTime) {
+  GuideSettings settings;
+  const std::vector<V> path = {V(0, 0, 0), V(10, 10, 0), V(10, 10, 6)};
+  EXPECT_DOUBLE_EQ(GuideCost(settings, path), std::sqrt(200.0) + 6.0);
+  settings.axis_speed_m_s = {5.0, 2.0, 3.0};
+  EXPECT_DOUBLE_EQ(GuideCost(settings, path), 10.0 / 2.0 + 6.0 / 3.0);
+  settings.axis_speed_m_s = {5.0, std::numeric_limits<double>::infinity(), 3.0};
+  EXPECT_DOUBLE_EQ(GuideCost(settings, path), 10.0 / 5.0 + 6.0 / 3.0);
+  settings.attempts = 0;
+  EXPECT_THAT(settings.Validate().value_or(""), HasSubstr("attempts = 0; must be >= 1"));
+  settings.attempts = 1;
+  settings.axis_speed_m_s[1] = 0.0;
+  EXPECT_THAT(settings.Validate().value_or(""), HasSubstr("axis_speed_m_s[1] = 0"));
+}
+
 TEST(GuidePathPlannerTest, SimplificationShortensAndKeepsValidity) {
   GuideSettings settings = TestSettings(GuideAlgorithm::kRrtConnect);
   settings.simplify = false;

@@ -192,26 +192,28 @@ TEST(LoadScenarioTest, AppliesTheDefaultsOfTheFormat) {
   EXPECT_EQ(dut.solver.warm_start, WarmStart::kGuide);
   EXPECT_EQ(dut.solver.node_limit, 100000);
   EXPECT_EQ(dut.solver.qp_limit, 0);  // none
+  EXPECT_EQ(dut.planner.attempts, 1);
   EXPECT_EQ(dut.solver.time_limit_s, 10.0);
   EXPECT_EQ(dut.solver.gap, 0.0);
   EXPECT_TRUE(dut.overrides.empty());
 }
 
 TEST(LoadScenarioTest, ReadsEveryOptionalKey) {
-  const Scenario dut = Load(kValid +
-                            "description: >\n  two\n  lines\n"
-                            "mpc:\n"
-                            "  formulation: avoid\n"
-                            "  horizon: 7\n"
-                            "  terminal: equality\n"
-                            "  weights: {state: 2, input: 0, delta: 3, aux: 4, terminal: 5}\n"
-                            "  segment_safe: false\n"
-                            "  clearance: 0.5\n"
-                            "  reference: guide\n"
-                            "  max_steps: 9\n"
-                            "planner: {algorithm: informedrrtstar, time_limit: 0.25, seed: 42}\n"
-                            "solver: {warm_start: guide+shift, node_limit: 7, qp_limit: 5, "
-                            "time_limit: 2.5, gap: 0.01}\n");
+  const Scenario dut =
+      Load(kValid +
+           "description: >\n  two\n  lines\n"
+           "mpc:\n"
+           "  formulation: avoid\n"
+           "  horizon: 7\n"
+           "  terminal: equality\n"
+           "  weights: {state: 2, input: 0, delta: 3, aux: 4, terminal: 5}\n"
+           "  segment_safe: false\n"
+           "  clearance: 0.5\n"
+           "  reference: guide\n"
+           "  max_steps: 9\n"
+           "planner: {algorithm: informedrrtstar, time_limit: 0.25, seed: 42, attempts: 3}\n"
+           "solver: {warm_start: guide+shift, node_limit: 7, qp_limit: 5, "
+           "time_limit: 2.5, gap: 0.01}\n");
   EXPECT_EQ(dut.description, "two lines");
   EXPECT_EQ(dut.mpc.formulation, Formulation::kAvoid);
   EXPECT_EQ(dut.mpc.horizon, 7);
@@ -229,6 +231,7 @@ TEST(LoadScenarioTest, ReadsEveryOptionalKey) {
   EXPECT_EQ(dut.planner.algorithm, PlannerAlgorithm::kInformedRrtStar);
   EXPECT_EQ(dut.planner.time_limit_s, 0.25);
   EXPECT_EQ(dut.planner.seed, 42u);
+  EXPECT_EQ(dut.planner.attempts, 3);
   EXPECT_EQ(dut.solver.warm_start, WarmStart::kGuideAndShift);
   EXPECT_EQ(dut.solver.node_limit, 7);
   EXPECT_EQ(dut.solver.qp_limit, 5);
@@ -368,7 +371,8 @@ TEST(LoadScenarioTest, RejectsUnknownKeysAtEveryLevel) {
             "aux, terminal");
   EXPECT_EQ(
       ErrorOf(kValid + "planner: {seeds: 1}\n"),
-      "test.yaml:18: planner.seeds: unknown key; expected one of algorithm, time_limit, seed");
+      "test.yaml:18: planner.seeds: unknown key; expected one of algorithm, time_limit, seed, "
+      "attempts");
   EXPECT_EQ(ErrorOf(kValid + "solver: {gaps: 1}\n"),
             "test.yaml:18: solver.gaps: unknown key; expected one of warm_start, node_limit, "
             "qp_limit, time_limit, gap");
@@ -998,7 +1002,7 @@ TEST(ApplyOverridesTest, EveryOverridableKeyIsAKeyOfTheFile) {
     yaml += indent + key.key.substr(dot + 1) + ": [bad]\n";
     EXPECT_THAT(ErrorOf(kValid + yaml), HasSubstr(": " + key.key + ": must be")) << yaml;
   }
-  EXPECT_EQ(options.size(), 23u);
+  EXPECT_EQ(options.size(), 24u);
 }
 
 // ----------------------------------------------------------------------------
