@@ -420,7 +420,7 @@ const std::vector<Setting>& Settings() {
        }},
       {"planner.attempts", "planner-attempts",
        "guides planned from the seeds seed, seed + 1, ...; the fastest to fly at the velocity "
-       "limits is kept; integer >= 1; default 1",
+       "limits is kept; integer >= 1; default 8",
        [](const RawValue& v, Scenario* s) {
          return ReadIntegerAs(v, 1, false, &s->planner.attempts);
        }},

@@ -160,8 +160,10 @@ struct PlannerConfig {
   /// OMPL's seed; in [1, 2^32 - 1] (OMPL ignores 0). Same seed, same guide, same results.
   std::uint32_t seed = 1;
   /// Guides planned from seed, seed + 1, ...; the fastest to fly at the velocity
-  /// limits is kept (GuideSettings::attempts). >= 1.
-  int attempts = 1;
+  /// limits is kept (GuideSettings::attempts). >= 1. RRT-Connect's first
+  /// solutions differ by a fifth in length from seed to seed: 8 attempts give
+  /// most of an optimizing planner's guide at a tenth of its time.
+  int attempts = 8;
 };
 
 /// The `solver:` section (branch and bound, per MPC step).

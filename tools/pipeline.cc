@@ -456,10 +456,15 @@ GuideFollower MakeGuideFollower(const planning::GuidePath& guide, const mpc::Hyb
     // sample is much longer than the straight way to it, and that way is
     // blocked. From the first such sample on, the samples stay at the one
     // before it, so that the cost pulls round the bend, not into the wall.
+    const Eigen::Vector3d heading = direction(here.s_m);
     for (std::size_t k = 1; k < s.size(); ++k) {
       const Eigen::Vector3d at = path->PointAt(s[k]);
       const double straight = (at - p).norm() + here.distance_m;
-      if (s[k] - here.s_m <= kHairpinRatio * straight || world->IsSegmentFree(p, at)) continue;
+      const bool against = (at - p).dot(heading) < 0.0;
+      if ((s[k] - here.s_m <= kHairpinRatio * straight && !against) ||
+          world->IsSegmentFree(p, at)) {
+        continue;
+      }
       for (std::size_t j = k; j < s.size(); ++j) s[j] = s[k - 1];
       break;
     }
