@@ -161,10 +161,10 @@ struct StepReport {
   Eigen::VectorXd state;  ///< x_k, before the step.
   Eigen::VectorXd input;  ///< u_0 applied (empty if the step had no solution).
   BnbStatus status = BnbStatus::kNotSolved;
-  BnbInfo info;                            ///< Nodes, QP solves and iterations, bounds, time.
-  double setup_time_s = 0.0;               ///< Building the step's MIQP (StepSpec() and
-                                           ///< BuildHybridMpcProblem()) [s], not in info.
-  double objective = kInfinity;            ///< J at the returned solution (= info.upper_bound).
+  BnbInfo info;                  ///< Nodes, QP solves and iterations, bounds, time.
+  double setup_time_s = 0.0;     ///< Building the step's MIQP (StepSpec() and
+                                 ///< BuildHybridMpcProblem()) [s], not in info.
+  double objective = kInfinity;  ///< J at the returned solution (= info.upper_bound).
   /// max(1, |J|, |c|), c the MIQP's constant: J is the difference of terms of
   /// this size (near the reference, J is small against c), so two optima agree
   /// to a relative accuracy of this scale, not of |J| alone.

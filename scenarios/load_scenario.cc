@@ -420,7 +420,7 @@ const std::vector<Setting>& Settings() {
        }},
       {"planner.attempts", "planner-attempts",
        "guides planned from the seeds seed, seed + 1, ...; the fastest to fly at the velocity "
-       "limits is kept; integer >= 1; default 8",
+       "limits is kept; integer >= 1; default 8 with rrtconnect, 1 with the optimizing planners",
        [](const RawValue& v, Scenario* s) {
          return ReadIntegerAs(v, 1, false, &s->planner.attempts);
        }},
@@ -1324,7 +1324,7 @@ std::string ToJson(const Scenario& scenario, int indent) {
   config["planner"] = {{"algorithm", ToString(scenario.planner.algorithm)},
                        {"time_limit", scenario.planner.time_limit_s},
                        {"seed", scenario.planner.seed},
-                       {"attempts", scenario.planner.attempts}};
+                       {"attempts", EffectiveAttempts(scenario.planner)}};
   config["solver"] = {
       {"warm_start", ToString(scenario.solver.warm_start)},
       {"node_limit", scenario.solver.node_limit},

@@ -61,6 +61,11 @@ std::string_view ToString(PlannerAlgorithm value) {
   return "?";
 }
 
+int EffectiveAttempts(const PlannerConfig& planner) {
+  if (planner.attempts > 0) return planner.attempts;
+  return planner.algorithm == PlannerAlgorithm::kRrtConnect ? 8 : 1;
+}
+
 std::string_view ToString(WarmStart value) {
   switch (value) {
     case WarmStart::kNone:

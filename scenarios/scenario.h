@@ -160,11 +160,15 @@ struct PlannerConfig {
   /// OMPL's seed; in [1, 2^32 - 1] (OMPL ignores 0). Same seed, same guide, same results.
   std::uint32_t seed = 1;
   /// Guides planned from seed, seed + 1, ...; the fastest to fly at the velocity
-  /// limits is kept (GuideSettings::attempts). >= 1. RRT-Connect's first
-  /// solutions differ by a fifth in length from seed to seed: 8 attempts give
-  /// most of an optimizing planner's guide at a tenth of its time.
-  int attempts = 8;
+  /// limits is kept (GuideSettings::attempts). >= 1; 0: EffectiveAttempts().
+  int attempts = 0;
 };
+
+/// planner.attempts, or its default: 8 for RRT-Connect, whose first solutions
+/// differ by a fifth in length from seed to seed (8 give most of an optimizing
+/// planner's guide at a tenth of its time), 1 for the optimizing planners,
+/// which refine one tree for their whole iteration budget.
+[[nodiscard]] int EffectiveAttempts(const PlannerConfig& planner);
 
 /// The `solver:` section (branch and bound, per MPC step).
 struct SolverConfig {

@@ -29,8 +29,8 @@ namespace {
 constexpr double kHairpinRatio = 1.5;
 
 // With the progress reference, a vehicle farther than this from its guide has
-// left it, and the guide is planned again: over four times the farthest any
-// suite, trap or generated scene strays from its guide (3.6 m, wall_window).
+// left it, and the guide is planned again: over three times the farthest any
+// suite, trap or generated scene strays from its guide (4.4 m, behind_u_wall).
 constexpr double kCorridor_m = 15.0;
 
 // The MIQP keeps the vehicle outside boxes grown by this much beyond the
@@ -304,7 +304,7 @@ planning::GuidePath PlanGuide(const scenarios::Scenario& scenario,
   }
   settings.time_limit_s = scenario.planner.time_limit_s;
   settings.seed = scenario.planner.seed;
-  settings.attempts = scenario.planner.attempts;
+  settings.attempts = scenarios::EffectiveAttempts(scenario.planner);
   // The guide kept is the fastest to fly at the velocity limits, the pace of
   // the progress reference (MakeGuidePace); the shortest without limits.
   const Eigen::Vector3d speed = MakeGuidePace(scenario).speed_limit_m_s;
@@ -451,11 +451,14 @@ GuideFollower MakeGuideFollower(const planning::GuidePath& guide, const mpc::Hyb
       }
       s[static_cast<std::size_t>(k + 1)] = std::min(length, s[static_cast<std::size_t>(k)] + step);
     }
-    // A sample on the far side of a wall is not one to fly toward: past a
-    // hairpin of the guide (round the end of a wall) the arc length to a
-    // sample is much longer than the straight way to it, and that way is
-    // blocked. From the first such sample on, the samples stay at the one
-    // before it, so that the cost pulls round the bend, not into the wall.
+    // A sample on the far side of a wall is not one to fly toward: the
+    // straight way to it is blocked, and either the arc length to it is much
+    // longer than that way (past a hairpin round the end of a long wall) or it
+    // lies against the guide's heading at the vehicle (round the end of a thin
+    // wall, where the arc is barely longer: the cost would slide the vehicle
+    // along the wall, away from its end). From the first such sample on, the
+    // samples stay at the one before it, so that the cost pulls round the
+    // bend, not into the wall.
     const Eigen::Vector3d heading = direction(here.s_m);
     for (std::size_t k = 1; k < s.size(); ++k) {
       const Eigen::Vector3d at = path->PointAt(s[k]);

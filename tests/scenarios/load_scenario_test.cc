@@ -191,8 +191,11 @@ TEST(LoadScenarioTest, AppliesTheDefaultsOfTheFormat) {
   EXPECT_EQ(dut.planner.seed, 1u);
   EXPECT_EQ(dut.solver.warm_start, WarmStart::kGuide);
   EXPECT_EQ(dut.solver.node_limit, 100000);
-  EXPECT_EQ(dut.solver.qp_limit, 0);  // none
-  EXPECT_EQ(dut.planner.attempts, 8);
+  EXPECT_EQ(dut.solver.qp_limit, 0);             // none
+  EXPECT_EQ(EffectiveAttempts(dut.planner), 8);  // rrtconnect
+  PlannerConfig optimizing = dut.planner;
+  optimizing.algorithm = PlannerAlgorithm::kRrtStar;
+  EXPECT_EQ(EffectiveAttempts(optimizing), 1);
   EXPECT_EQ(dut.solver.time_limit_s, 10.0);
   EXPECT_EQ(dut.solver.gap, 0.0);
   EXPECT_TRUE(dut.overrides.empty());
