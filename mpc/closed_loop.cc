@@ -16,8 +16,9 @@ namespace {
 
 // The timed guide's repair (FaceBranchAndBound's second root hint) times the
 // guide by the root's plan scaled about p_0 to this pace. Measured over the
-// suite's 186 steps that branch: the first incumbent came from the warm start
-// in 127 with the root's pace alone, 180 with a repair at 0.7, 179 at 0.5.
+// suite's steps that branch, with one guide attempt: the first incumbent came
+// from the warm start in 127 of 186 with the root's pace alone, 180 with a
+// repair at 0.7, 179 at 0.5.
 constexpr double kRepairPace = 0.7;
 
 // The branch and bound of the step, kept across steps so its workspaces are

@@ -299,11 +299,11 @@ struct HybridMpcProblem {
 ///          states and the inputs 0 (the propositions involve positions only):
 ///          face indicators from the sample, in-box indicators 0 for a guide
 ///          outside the boxes.
-/// @throws std::invalid_argument if the count is not horizon + 1 or a point is not finite.
 ///   every_group: avoid only, a face for every group even where the guide
 ///          is inside (or, segment-safe, cuts across) the box: the best margin
 ///          is taken however negative, so the hint is full and can be tried
 ///          as an incumbent.
+/// @throws std::invalid_argument if the count is not horizon + 1 or a point is not finite.
 [[nodiscard]] Eigen::VectorXi HintFromGuide(const HybridMpcProblem& problem,
                                             const std::vector<Eigen::Vector3d>& p_guide,
                                             bool every_group = false);
