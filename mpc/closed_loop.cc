@@ -18,7 +18,9 @@ namespace {
 // guide by the root's plan scaled about p_0 to this pace. Measured over the
 // suite's steps that branch, with one guide attempt: the first incumbent came
 // from the warm start in 127 of 186 with the root's pace alone, 180 with a
-// repair at 0.7, 179 at 0.5.
+// repair at 0.7, 179 at 0.5. Under a QP budget the guide's own samples at this
+// pace are the first QP's hint; over the suite at a budget of 1 QP per step,
+// `guide` reached 5 of 17 scenes at pace 1, 15 at 0.5, 16 at 0.7, 14 at 0.85.
 constexpr double kRepairPace = 0.7;
 
 // The branch and bound of the step, kept across steps so its workspaces are
@@ -349,6 +351,18 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
     BinaryHint hint = timed && !shifted_hint
                           ? std::nullopt
                           : MakeHint(settings.warm_start, problem, samples, previous);
+    if (timed && !shifted_hint && settings.bnb.max_qp_solves > 0) {
+      // Under a QP budget the first QP must already give a plan, before the
+      // root can time the guide: the guide's samples, flown at kRepairPace of
+      // the pace the limits allow and timed the same way, are tried first
+      // (FaceBranchAndBound tries a full hint first under a budget).
+      std::vector<Eigen::Vector3d> plan = samples.positions;
+      for (std::size_t j = 1; j < plan.size(); ++j) {
+        plan[j] = plan[0] + kRepairPace * (plan[j] - plan[0]);
+      }
+      hint = HintFromGuide(problem, TimeGuideByPlan(samples.path_ahead, plan),
+                           /*every_group=*/true);
+    }
     if (settings.warm_start == WarmStartStrategy::kOptimal) {
       solver.Solve(problem, std::nullopt, &bnb_result);  // the oracle's answer, not reported
       if (bnb_result.status == BnbStatus::kOptimal) hint = bnb_result.delta;

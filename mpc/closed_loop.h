@@ -36,8 +36,9 @@ enum class WarmStartStrategy {
   kGuide,  ///< avoid: the faces of the guide timed by the root relaxation's plan
            ///< (GuideSamples::path_ahead, TimeGuideByPlan), asked at a root that needs
            ///< branching and tried as the incumbent, then, if infeasible, once more
-           ///< with that plan at 0.7 of its pace (the repair); paper: the binaries read
-           ///< off the guide samples (a full hint).
+           ///< with that plan at 0.7 of its pace (the repair). Under a QP budget the
+           ///< first QP's hint is the guide's samples at 0.7 of their pace, timed the
+           ///< same way. paper: the binaries read off the guide samples (a full hint).
   kShift,  ///< The previous step's optimal binaries moved one step earlier; the last
            ///< step has no opinion (a partial hint: it only orders children). Cold at k = 0.
   kGuideAndShift,  ///< The shifted binaries with the last step from the guide (a full hint);

@@ -238,7 +238,8 @@ TEST(FallbackTest, AStepWithoutASolutionFliesThePreviousPlanOneSampleOn) {
 // counted at the limit and applies it, one without a plan flies the previous
 // one; whatever the budget, the flown path never collides nor exceeds a limit.
 // The guide timed by the root relaxation gives the first incumbent of most
-// steps that branch.
+// steps that branch, and under a budget the guide timed at 0.7 of its pace
+// gives the first step's plan at its first QP.
 TEST(QpBudgetTest, EveryBudgetFliesSafelyAndCountsItsSteps) {
   scenarios::Scenario scenario = LoadSuiteFile("u_shape");
   const auto world = MakeWorld(scenario);
@@ -280,9 +281,15 @@ TEST(QpBudgetTest, EveryBudgetFliesSafelyAndCountsItsSteps) {
       EXPECT_FALSE(mpc::HasSolution(outcome.loop.steps.back().status));
       EXPECT_FALSE(outcome.loop.steps.back().fallback);
     }
-    if (budget == 5) {
-      EXPECT_EQ(outcome.loop.status, mpc::ClosedLoopStatus::kReached) << outcome.loop.message;
-      EXPECT_GT(outcome.loop.steps_at_limit, 0);
+    // Even one QP per step reaches: the first step's hint is the guide timed
+    // at 0.7 of its pace, and every later one the shifted previous plan's.
+    EXPECT_EQ(outcome.loop.status, mpc::ClosedLoopStatus::kReached) << outcome.loop.message;
+    EXPECT_GT(outcome.loop.steps_at_limit, 0);
+    if (budget == 1) {
+      const mpc::StepReport& first = outcome.loop.steps.front();
+      EXPECT_EQ(first.info.qp_solves, 1);
+      EXPECT_TRUE(first.incumbent_from_warm_start);
+      EXPECT_TRUE(mpc::HasSolution(first.status));
     }
   }
 }
