@@ -111,8 +111,8 @@ struct BnbInfo {
   int nodes_infeasible = 0;       ///< Node relaxations proven infeasible.
   int incumbent_updates = 0;      ///< Times a better integer-feasible point was found.
   int max_depth = 0;              ///< Deepest node relaxed (the root has depth 0).
-  bool hint_feasible = false;     ///< A full hint was given and its QP was feasible: it gave
-                                  ///< the first incumbent.
+  bool hint_feasible = false;     ///< A full hint (given, or a FaceBranchAndBound RootHint's)
+                                  ///< was tried and its QP was feasible: it gave an incumbent.
   bool hint_repaired = false;     ///< The full hint's QP was infeasible and its repair
                                   ///< (FaceBranchAndBound) gave the first incumbent.
   bool first_incumbent_from_hint = false;  ///< The first incumbent came from the hint: its
@@ -120,7 +120,8 @@ struct BnbInfo {
   bool incumbent_from_hint = false;        ///< The final incumbent is the hint's point.
   bool hint_skipped = false;               ///< A full hint was given and not needed: the root's
                                            ///< relaxation was already integer feasible
-                                           ///< (FaceBranchAndBound tries the hint after the root).
+                                           ///< (FaceBranchAndBound tries the hint after the
+                                           ///< root, unless under a QP budget).
   double upper_bound = kInfinity;          ///< Cost of the incumbent; +∞ without one.
   double lower_bound = -kInfinity;         ///< Proven lower bound on the optimal cost.
   double gap = kInfinity;     ///< (upper − lower) / max(1, |upper|); see the file comment.
