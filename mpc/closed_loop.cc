@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <sstream>
+#include <utility>
 
 #include "geometry/contract.h"
 #include "mpc/miqp/branch_and_bound.h"
@@ -66,6 +67,15 @@ class StepSolver {
   std::unique_ptr<BranchAndBound> generic_;
   std::unique_ptr<FaceBranchAndBound> face_;
 };
+
+// The faces of the guide timed by `plan` (p_0..p_N) flown at `pace` of its
+// own pace, scaled about p_0 (TimeGuideByPlan), for every group.
+Eigen::VectorXi TimedGuideHint(const HybridMpcProblem& problem,
+                               const std::vector<Eigen::Vector3d>& path_ahead,
+                               std::vector<Eigen::Vector3d> plan, double pace) {
+  for (std::size_t j = 1; j < plan.size(); ++j) plan[j] = plan[0] + pace * (plan[j] - plan[0]);
+  return HintFromGuide(problem, TimeGuideByPlan(path_ahead, plan), /*every_group=*/true);
+}
 
 BinaryHint MakeHint(WarmStartStrategy strategy, const HybridMpcProblem& problem,
                     const GuideSamples& guide_samples, const StepReport* previous) {
@@ -356,12 +366,7 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
       // root can time the guide: the guide's samples, flown at kRepairPace of
       // the pace the limits allow and timed the same way, are tried first
       // (FaceBranchAndBound tries a full hint first under a budget).
-      std::vector<Eigen::Vector3d> plan = samples.positions;
-      for (std::size_t j = 1; j < plan.size(); ++j) {
-        plan[j] = plan[0] + kRepairPace * (plan[j] - plan[0]);
-      }
-      hint = HintFromGuide(problem, TimeGuideByPlan(samples.path_ahead, plan),
-                           /*every_group=*/true);
+      hint = TimedGuideHint(problem, samples.path_ahead, samples.positions, kRepairPace);
     }
     if (settings.warm_start == WarmStartStrategy::kOptimal) {
       solver.Solve(problem, std::nullopt, &bnb_result);  // the oracle's answer, not reported
@@ -389,10 +394,8 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
       for (int j = 0; j <= horizon; ++j) plan.push_back(model.C * problem.PredictedState(j, w));
       // The repair: the same plan flown slower, faces later (the root's pace
       // ignores the boxes; the detour round them is longer).
-      const double pace = std::pow(kRepairPace, attempt);
-      for (int j = 1; j <= horizon; ++j) plan[j] = plan[0] + pace * (plan[j] - plan[0]);
-      *out = HintFromGuide(problem, TimeGuideByPlan(samples.path_ahead, plan),
-                           /*every_group=*/true);
+      *out = TimedGuideHint(problem, samples.path_ahead, std::move(plan),
+                            std::pow(kRepairPace, attempt));
       return true;
     };
     solver.Solve(problem, hint, &bnb_result, shifted.size() > 0 ? &shifted : nullptr,
