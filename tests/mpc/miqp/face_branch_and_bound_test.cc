@@ -112,6 +112,16 @@ std::string Describe(const r50::InstanceOptions& o) {
          (o.segment_safe ? ", segment-safe" : ", point") + ", seed " + std::to_string(o.seed);
 }
 
+// The 3-box, horizon-6 R-50 instance most tests here solve.
+r50::InstanceOptions ThreeBoxes(std::uint32_t seed = 1, bool segment_safe = false) {
+  r50::InstanceOptions options;
+  options.num_boxes = 3;
+  options.horizon = 6;
+  options.segment_safe = segment_safe;
+  options.seed = seed;
+  return options;
+}
+
 // Small R-50 avoid instances: the face and the generic branch and bound both
 // equal the enumeration of every face choice.
 TEST(FaceBranchAndBoundTest, MatchesEnumerationOnSmallR50Instances) {
@@ -189,9 +199,7 @@ TEST(FaceBranchAndBoundTest, MatchesGenericBranchAndBoundOnR50Instances) {
 // (the QP without any box), far below the true optimum, while the face
 // relaxation with no face decided is that obstacle-free QP exactly.
 TEST(FaceBranchAndBoundTest, BigMRootRelaxationIsNearlyVacuous) {
-  r50::InstanceOptions options;
-  options.num_boxes = 3;
-  options.horizon = 6;
+  const r50::InstanceOptions options = ThreeBoxes();
   const HybridMpcProblem problem = r50::MakeProblem(options);
   const Miqp& q = problem.miqp;
 
@@ -232,11 +240,7 @@ TEST(FaceBranchAndBoundTest, BigMRootRelaxationIsNearlyVacuous) {
 TEST(FaceBranchAndBoundTest, HintChangesTheWorkNeverTheAnswer) {
   for (const bool segment_safe : {false, true}) {
     for (std::uint32_t seed = 1; seed <= 3; ++seed) {
-      r50::InstanceOptions options;
-      options.num_boxes = 3;
-      options.horizon = 6;
-      options.segment_safe = segment_safe;
-      options.seed = seed;
+      const r50::InstanceOptions options = ThreeBoxes(seed, segment_safe);
       SCOPED_TRACE(Describe(options));
       const HybridMpcProblem problem = r50::MakeProblem(options);
       const Miqp& q = problem.miqp;
@@ -262,9 +266,7 @@ TEST(FaceBranchAndBoundTest, HintChangesTheWorkNeverTheAnswer) {
 }
 
 TEST(FaceBranchAndBoundTest, NodeLimitOneNeverClaimsOptimal) {
-  r50::InstanceOptions options;
-  options.num_boxes = 3;
-  options.horizon = 6;
+  const r50::InstanceOptions options = ThreeBoxes();
   const HybridMpcProblem problem = r50::MakeProblem(options);
   const Miqp& q = problem.miqp;
   FaceBranchAndBound full(q.num_variables(), q.num_constraints(), q.num_binaries());
@@ -300,11 +302,7 @@ TEST(FaceBranchAndBoundTest, NodeLimitOneNeverClaimsOptimal) {
 TEST(FaceBranchAndBoundTest, FeasibleGuideHintGivesIncumbentBeforeBranching) {
   for (const bool segment_safe : {false, true}) {
     for (std::uint32_t seed = 1; seed <= 4; ++seed) {
-      r50::InstanceOptions options;
-      options.num_boxes = 3;
-      options.horizon = 6;
-      options.segment_safe = segment_safe;
-      options.seed = seed;
+      const r50::InstanceOptions options = ThreeBoxes(seed, segment_safe);
       SCOPED_TRACE(Describe(options));
       const HybridMpcProblem problem = r50::MakeProblem(options);
       const Miqp& q = problem.miqp;
@@ -374,11 +372,7 @@ void ExpectConsistentTrace(const BnbResult& result) {
 TEST(FaceBranchAndBoundTest, TraceIsMonotoneAndEndsAtTheFinalBounds) {
   for (const bool segment_safe : {false, true}) {
     for (std::uint32_t seed = 1; seed <= 4; ++seed) {
-      r50::InstanceOptions options;
-      options.num_boxes = 3;
-      options.horizon = 6;
-      options.segment_safe = segment_safe;
-      options.seed = seed;
+      const r50::InstanceOptions options = ThreeBoxes(seed, segment_safe);
       SCOPED_TRACE(Describe(options));
       const HybridMpcProblem problem = r50::MakeProblem(options);
       const Miqp& q = problem.miqp;
@@ -414,11 +408,7 @@ TEST(FaceBranchAndBoundTest, TraceIsMonotoneAndEndsAtTheFinalBounds) {
 // the hint's point, feasible, and never claimed optimal unless proven.
 TEST(FaceBranchAndBoundTest, QpBudgetTriesTheHintFirstAndStopsAtTheBudget) {
   for (std::uint32_t seed = 1; seed <= 4; ++seed) {
-    r50::InstanceOptions options;
-    options.num_boxes = 3;
-    options.horizon = 6;
-    options.segment_safe = true;
-    options.seed = seed;
+    const r50::InstanceOptions options = ThreeBoxes(seed, /*segment_safe=*/true);
     SCOPED_TRACE(Describe(options));
     const HybridMpcProblem problem = r50::MakeProblem(options);
     const Miqp& q = problem.miqp;
@@ -461,10 +451,7 @@ TEST(FaceBranchAndBoundTest, QpBudgetTriesTheHintFirstAndStopsAtTheBudget) {
 // only orders the children, and none changes the optimum.
 TEST(FaceBranchAndBoundTest, RootHintIsAskedAtTheRootAndTriedAsIncumbent) {
   for (std::uint32_t seed = 1; seed <= 4; ++seed) {
-    r50::InstanceOptions options;
-    options.num_boxes = 3;
-    options.horizon = 6;
-    options.seed = seed;
+    const r50::InstanceOptions options = ThreeBoxes(seed);
     SCOPED_TRACE(Describe(options));
     const HybridMpcProblem problem = r50::MakeProblem(options);
     const Miqp& q = problem.miqp;
