@@ -233,6 +233,15 @@ TEST(FallbackTest, AStepWithoutASolutionFliesThePreviousPlanOneSampleOn) {
   RecordProperty("fallbacks", std::to_string(outcome.loop.fallbacks));
 }
 
+// The inputs the loop applied, one per executed step.
+std::vector<Eigen::VectorXd> Inputs(const LoopOutcome& outcome) {
+  std::vector<Eigen::VectorXd> inputs;
+  for (std::size_t k = 0; k + 1 < outcome.loop.states.size(); ++k) {
+    inputs.push_back(outcome.loop.steps[k].input);
+  }
+  return inputs;
+}
+
 // The real-time mode: under a QP budget per step every step solves at most
 // that many QPs (the warm start's included), a step that stops with a plan is
 // counted at the limit and applies it, one without a plan flies the previous
@@ -264,6 +273,20 @@ TEST(QpBudgetTest, EveryBudgetFliesSafelyAndCountsItsSteps) {
     const LoopOutcome outcome =
         RunLoop(limited, world, guide, mpc::WarmStartStrategy::kGuideAndShift);
     EXPECT_TRUE(outcome.IsSafe());
+    // The flown path by an independent replay of the continuous model: clear
+    // of every box as given and within every state limit.
+    std::vector<geometry::Box> given;
+    for (const scenarios::Obstacle& obstacle : limited.obstacles) given.push_back(obstacle.box);
+    const test::FlownReplay replay =
+        test::ReplayFlownPath(limited.model.A, limited.model.B, limited.model.C,
+                              limited.sample_time_s, outcome.loop.states, Inputs(outcome), given);
+    EXPECT_LT(replay.max_end_error, 1e-6);
+    EXPECT_EQ(replay.penetrating_samples, 0);
+    for (int i = 0; i < limited.model.num_states(); ++i) {
+      if (!limited.limits.state.IsLimited(i)) continue;
+      EXPECT_LE(replay.max_abs_state[i], limited.limits.state.bound[i] * (1.0 + 1e-6))
+          << "state " << limited.model.state_names[static_cast<std::size_t>(i)];
+    }
     int at_limit = 0, fallbacks = 0;
     for (const mpc::StepReport& step : outcome.loop.steps) {
       EXPECT_LE(step.info.qp_solves, budget) << "step " << step.k;
@@ -397,14 +420,6 @@ TEST(SegmentSafetyTest, SamplesOnlyConstraintsLetASegmentCutTheBoxAndVerificatio
   EXPECT_TRUE(geometry::IsPathCollisionFree(safe.executed, InflatedBoxes(segment_safe)));
 
   RecordProperty("samples_only_segment_collisions", std::to_string(cut.check.segment_collisions));
-}
-
-std::vector<Eigen::VectorXd> Inputs(const LoopOutcome& outcome) {
-  std::vector<Eigen::VectorXd> inputs;
-  for (std::size_t k = 0; k + 1 < outcome.loop.states.size(); ++k) {
-    inputs.push_back(outcome.loop.steps[k].input);
-  }
-  return inputs;
 }
 
 // slalom: five poles across the way. Without state limits and with the cost
