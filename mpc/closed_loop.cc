@@ -18,11 +18,11 @@ namespace {
 // The timed guide's repair (FaceBranchAndBound's second root hint) times the
 // guide by the root's plan scaled about p_0 to this pace. Measured with trial
 // builds that varied it, over the suite's steps that branch, with one guide
-// attempt: the first incumbent came
-// from the warm start in 127 of 186 with the root's pace alone, 180 with a
-// repair at 0.7, 179 at 0.5. Under a QP budget the guide's own samples at this
-// pace are the first QP's hint; over the suite at a budget of 1 QP per step,
-// `guide` reached 5 of 17 scenes at pace 1, 15 at 0.5, 16 at 0.7, 14 at 0.85.
+// attempt: the first incumbent came from the warm start in 127 of 186 with the
+// root's pace alone, 180 with a repair at 0.7, 179 at 0.5. Under a QP budget
+// the guide's own samples at this pace are the first QP's hint; over the suite
+// at a budget of 1 QP per step, `guide` reached 5 of 17 scenes at pace 1, 15
+// at 0.5, 16 at 0.7, 14 at 0.85.
 constexpr double kRepairPace = 0.7;
 
 // The branch and bound of the step, kept across steps so its workspaces are
