@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <new>
 #include <sstream>
 #include <utility>
 
@@ -33,6 +34,13 @@ constexpr double kRepairPace = 0.7;
 class StepSolver {
  public:
   explicit StepSolver(const BnbSettings& settings) : settings_(settings) {}
+
+  /// The solves from now on stop after `seconds` (0: no limit).
+  void set_time_limit(double seconds) {
+    settings_.time_limit_s = seconds;
+    if (face_) face_->set_settings(settings_);
+    if (generic_) generic_->set_settings(settings_);
+  }
 
   /// @param initial_point the previous plan's inputs shifted by one sample, or null.
   /// @param root_hint avoid only: asked at the root (FaceBranchAndBound), or null.
@@ -267,216 +275,245 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
   std::vector<double> progress, distances;
   bool replanned_since_gain = false;  // a replanning that no gain has followed yet
 
-  for (int k = 0;; ++k) {
-    const Eigen::VectorXd& x = result.states.back();
-    const double distance = (model.C * x - p_goal).norm();
-    if (distance <= settings.goal_tolerance_m) {
-      result.status = ClosedLoopStatus::kReached;
-      std::ostringstream message;
-      message << "reached the goal in " << k << " steps (" << distance << " m from it)";
-      result.message = message.str();
-      break;
-    }
-    if (k == settings.max_steps) {
-      result.status = ClosedLoopStatus::kNotReached;
-      std::ostringstream message;
-      message << "not reached after max_steps = " << k << " steps (" << distance
-              << " m from the goal)";
-      result.message = message.str();
-      break;
-    }
-
-    const int horizon = StepHorizon(spec, settings, k);
-    if (horizon < 1) {
-      result.status = ClosedLoopStatus::kNotReached;
-      std::ostringstream message;
-      message << "the terminal equality's arrival step " << spec.horizon << " has passed, "
-              << distance << " m from the goal";
-      result.message = message.str();
-      break;
-    }
-    GuideSamples samples;
-    if (needs_guide || (settings.stall_steps > 0 && guide)) samples = guide(x, k, horizon);
-    const auto setup_start = std::chrono::steady_clock::now();
-
-    // A stall (no gain along the guide nor toward the goal over stall_steps
-    // steps) or a vehicle out of the guide's corridor: plan the guide again.
-    bool replanned = false;
-    progress.push_back(samples.progress_m);
-    distances.push_back(distance);
-    const auto gained = [&](std::size_t from) {
-      const bool along = !std::isnan(progress[from]) && !std::isnan(progress.back()) &&
-                         progress.back() - progress[from] >= settings.stall_gain_m;
-      return along || distances[from] - distance >= settings.stall_gain_m;
-    };
-    if (replanned_since_gain && gained(0)) replanned_since_gain = false;
-    const bool stalled =
-        settings.stall_steps > 0 && static_cast<int>(progress.size()) > settings.stall_steps &&
-        !gained(progress.size() - 1 - static_cast<std::size_t>(settings.stall_steps));
-    const bool off_corridor = settings.reference == CostReference::kGuideProgress &&
-                              samples.off_guide_m > settings.corridor_m;
-    if (stalled || off_corridor) {
-      if (stalled && (replanned_since_gain || !replan)) {
-        result.status = ClosedLoopStatus::kStalled;
+  // A resource failure ends the loop as an outcome, naming the step, never as bad input.
+  int k = 0;
+  try {
+    for (;; ++k) {
+      const Eigen::VectorXd& x = result.states.back();
+      const double distance = (model.C * x - p_goal).norm();
+      if (distance <= settings.goal_tolerance_m) {
+        result.status = ClosedLoopStatus::kReached;
         std::ostringstream message;
-        message << "stalled at step " << k << ", " << distance << " m from the goal: less than "
-                << settings.stall_gain_m << " m gained in " << settings.stall_steps << " steps"
-                << (replan ? ", and planning the guide again did not help"
-                           : " (no replanning available)");
+        message << "reached the goal in " << k << " steps (" << distance << " m from it)";
         result.message = message.str();
         break;
       }
-      if (replan && replan(x, k)) {
-        replanned = true;
-        replanned_since_gain = true;
-        ++result.replans;
-        samples = guide(x, k, horizon);
-        progress.assign(1, samples.progress_m);
-        distances.assign(1, distance);
-      } else if (stalled) {
-        result.status = ClosedLoopStatus::kStalled;
+      if (k == settings.max_steps) {
+        result.status = ClosedLoopStatus::kNotReached;
         std::ostringstream message;
-        message << "stalled at step " << k << ", " << distance << " m from the goal: less than "
-                << settings.stall_gain_m << " m gained in " << settings.stall_steps
-                << " steps, and no new guide was found from there";
+        message << "not reached after max_steps = " << k << " steps (" << distance
+                << " m from the goal)";
         result.message = message.str();
         break;
       }
-    }
-    const HybridMpcSpec step_spec = StepSpec(spec, settings, samples, x, k);
-    // The avoid steps need the disjunctive form only (FaceBranchAndBound).
-    const HybridMpcProblem problem =
-        BuildHybridMpcProblem(step_spec, x, step_spec.formulation == Formulation::kPaper);
-    const double setup_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
-    const StepReport* previous = result.steps.empty() ? nullptr : &result.steps.back();
-    // The guide timed by the root relaxation's plan, whose positions fly at the
-    // model's pace: faces that the dynamics can meet. It replaces the guide's
-    // own samples, which run at top speed ahead of a vehicle that starts from
-    // rest (their faces were infeasible in most suite steps that branch).
-    const bool timed = (settings.warm_start == WarmStartStrategy::kGuide ||
-                        settings.warm_start == WarmStartStrategy::kGuideAndShift) &&
-                       !samples.path_ahead.empty() && problem.formulation == Formulation::kAvoid;
-    const bool shifted_hint = settings.warm_start == WarmStartStrategy::kGuideAndShift &&
-                              previous != nullptr && previous->delta.size() > 0;
-    BinaryHint hint = timed && !shifted_hint
-                          ? std::nullopt
-                          : MakeHint(settings.warm_start, problem, samples, previous);
-    if (timed && !shifted_hint && settings.bnb.max_qp_solves > 0) {
-      // Under a QP budget the first QP must already give a plan, before the
-      // root can time the guide: the guide's samples, flown at kRepairPace of
-      // the pace the limits allow and timed the same way, are tried first
-      // (FaceBranchAndBound tries a full hint first under a budget).
-      hint = TimedGuideHint(problem, samples.path_ahead, samples.positions, kRepairPace);
-    }
-    if (settings.warm_start == WarmStartStrategy::kOptimal) {
-      solver.Solve(problem, std::nullopt, &bnb_result);  // the oracle's answer, not reported
-      if (bnb_result.status == BnbStatus::kOptimal) hint = bnb_result.delta;
-    }
 
-    // The previous plan, one sample on (its last input repeated), as the first
-    // relaxation's starting point: only the QP's work changes.
-    Eigen::VectorXd shifted;
-    const int nu = model.num_inputs();
-    const StepReport* last = result.steps.empty() ? nullptr : &result.steps.back();
-    if (last != nullptr && last->plan_inputs.size() >= nu) {
-      const int carried = static_cast<int>(last->plan_inputs.size()) / nu - 1;
-      shifted.resize(horizon * nu);
-      for (int j = 0; j < horizon; ++j) {
-        shifted.segment(j * nu, nu) = last->plan_inputs.segment(std::min(j + 1, carried) * nu, nu);
+      const int horizon = StepHorizon(spec, settings, k);
+      if (horizon < 1) {
+        result.status = ClosedLoopStatus::kNotReached;
+        std::ostringstream message;
+        message << "the terminal equality's arrival step " << spec.horizon << " has passed, "
+                << distance << " m from the goal";
+        result.message = message.str();
+        break;
       }
-    }
-    const RootHint root_hint = [&](const Eigen::VectorXd& y, int attempt, Eigen::VectorXi* out) {
-      Eigen::VectorXd w = Eigen::VectorXd::Zero(problem.index.num_variables);
-      for (std::size_t a = 0; a < problem.disjunctive.continuous.size(); ++a) {
-        w[problem.disjunctive.continuous[a]] = y[static_cast<Eigen::Index>(a)];
-      }
-      std::vector<Eigen::Vector3d> plan;
-      for (int j = 0; j <= horizon; ++j) plan.push_back(model.C * problem.PredictedState(j, w));
-      // The repair: the same plan flown slower, faces later (the root's pace
-      // ignores the boxes; the detour round them is longer).
-      *out = TimedGuideHint(problem, samples.path_ahead, std::move(plan),
-                            std::pow(kRepairPace, attempt));
-      return true;
-    };
-    solver.Solve(problem, hint, &bnb_result, shifted.size() > 0 ? &shifted : nullptr,
-                 timed ? &root_hint : nullptr);
+      // solver.time_limit bounds the whole step: from here to the end of its search.
+      const auto step_start = std::chrono::steady_clock::now();
+      const auto since = [](std::chrono::steady_clock::time_point start) {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      };
+      GuideSamples samples;
+      if (needs_guide || (settings.stall_steps > 0 && guide)) samples = guide(x, k, horizon);
+      const auto setup_start = std::chrono::steady_clock::now();
 
-    StepReport step;
-    step.k = k;
-    step.state = x;
-    step.status = bnb_result.status;
-    step.info = bnb_result.info;
-    step.setup_time_s = setup_s;
-    step.replanned = replanned;
-    step.off_guide_m = samples.off_guide_m;
-    step.hint_given = hint.has_value() || timed;
-    step.incumbent_from_warm_start = bnb_result.info.first_incumbent_from_hint;
-    if (bnb_result.status == BnbStatus::kFeasible) ++result.steps_at_limit;
-    result.total_nodes += step.info.nodes_explored;
-    result.total_qp_solves += step.info.qp_solves;
-    result.total_qp_iterations += step.info.qp_iterations;
-    result.total_solve_time_s += step.info.solve_time_s;
-    result.total_setup_time_s += step.setup_time_s;
-    const bool has_solution = HasSolution(bnb_result.status);
-    if (has_solution) {
-      step.objective = bnb_result.info.upper_bound;
-      const double constant = problem.formulation == Formulation::kAvoid
-                                  ? problem.disjunctive.constant
-                                  : problem.miqp.constant;
-      step.objective_scale = std::max({1.0, std::abs(step.objective), std::abs(constant)});
-      step.delta = bnb_result.delta;
-      step.input.resize(model.num_inputs());
-      for (int i = 0; i < model.num_inputs(); ++i) {
-        step.input[i] = bnb_result.x[problem.index.Input(0, i)];
+      // A stall (no gain along the guide nor toward the goal over stall_steps
+      // steps) or a vehicle out of the guide's corridor: plan the guide again.
+      bool replanned = false;
+      progress.push_back(samples.progress_m);
+      distances.push_back(distance);
+      const auto gained = [&](std::size_t from) {
+        const bool along = !std::isnan(progress[from]) && !std::isnan(progress.back()) &&
+                           progress.back() - progress[from] >= settings.stall_gain_m;
+        return along || distances[from] - distance >= settings.stall_gain_m;
+      };
+      if (replanned_since_gain && gained(0)) replanned_since_gain = false;
+      const bool stalled =
+          settings.stall_steps > 0 && static_cast<int>(progress.size()) > settings.stall_steps &&
+          !gained(progress.size() - 1 - static_cast<std::size_t>(settings.stall_steps));
+      const bool off_corridor = settings.reference == CostReference::kGuideProgress &&
+                                samples.off_guide_m > settings.corridor_m;
+      if (stalled || off_corridor) {
+        if (stalled && (replanned_since_gain || !replan)) {
+          result.status = ClosedLoopStatus::kStalled;
+          std::ostringstream message;
+          message << "stalled at step " << k << ", " << distance << " m from the goal: less than "
+                  << settings.stall_gain_m << " m gained in " << settings.stall_steps << " steps"
+                  << (replan ? ", and planning the guide again did not help"
+                             : " (no replanning available)");
+          result.message = message.str();
+          break;
+        }
+        if (replan && replan(x, k)) {
+          replanned = true;
+          replanned_since_gain = true;
+          ++result.replans;
+          samples = guide(x, k, horizon);
+          progress.assign(1, samples.progress_m);
+          distances.assign(1, distance);
+        } else if (stalled) {
+          result.status = ClosedLoopStatus::kStalled;
+          std::ostringstream message;
+          message << "stalled at step " << k << ", " << distance << " m from the goal: less than "
+                  << settings.stall_gain_m << " m gained in " << settings.stall_steps
+                  << " steps, and no new guide was found from there";
+          result.message = message.str();
+          break;
+        }
       }
-      for (int j = 0; j <= horizon; ++j) {
-        step.predicted_positions.push_back(model.C * problem.PredictedState(j, bnb_result.x));
+      const HybridMpcSpec step_spec = StepSpec(spec, settings, samples, x, k);
+      // The avoid steps need the disjunctive form only (FaceBranchAndBound).
+      const HybridMpcProblem problem =
+          BuildHybridMpcProblem(step_spec, x, step_spec.formulation == Formulation::kPaper);
+      const double setup_s = since(setup_start);
+      const StepReport* previous = result.steps.empty() ? nullptr : &result.steps.back();
+      // The guide timed by the root relaxation's plan, whose positions fly at the
+      // model's pace: faces that the dynamics can meet. It replaces the guide's
+      // own samples, which run at top speed ahead of a vehicle that starts from
+      // rest (their faces were infeasible in most suite steps that branch).
+      const bool timed = (settings.warm_start == WarmStartStrategy::kGuide ||
+                          settings.warm_start == WarmStartStrategy::kGuideAndShift) &&
+                         !samples.path_ahead.empty() && problem.formulation == Formulation::kAvoid;
+      const bool shifted_hint = settings.warm_start == WarmStartStrategy::kGuideAndShift &&
+                                previous != nullptr && previous->delta.size() > 0;
+      BinaryHint hint = timed && !shifted_hint
+                            ? std::nullopt
+                            : MakeHint(settings.warm_start, problem, samples, previous);
+      if (timed && !shifted_hint && settings.bnb.max_qp_solves > 0) {
+        // Under a QP budget the first QP must already give a plan, before the
+        // root can time the guide: the guide's samples, flown at kRepairPace of
+        // the pace the limits allow and timed the same way, are tried first
+        // (FaceBranchAndBound tries a full hint first under a budget).
+        hint = TimedGuideHint(problem, samples.path_ahead, samples.positions, kRepairPace);
       }
-      step.plan_inputs = bnb_result.x.head(horizon * model.num_inputs());
-    }
-    // No solution: fly the previous plan one sample on, if one is left and it
-    // starts where the vehicle is (it does: the loop applies the plans exactly).
-    if (!has_solution && settings.fallback && last != nullptr &&
-        last->plan_inputs.size() >= 2 * nu &&
-        last->predicted_positions.size() ==
-            static_cast<std::size_t>(last->plan_inputs.size() / nu + 1) &&
-        (model.C * x - last->predicted_positions[1]).norm() <=
-            1e-6 * (1.0 + last->predicted_positions[1].norm())) {
-      step.fallback = true;
-      step.input = last->plan_inputs.segment(nu, nu);
-      step.plan_inputs = last->plan_inputs.tail(last->plan_inputs.size() - nu);
-      step.predicted_positions.assign(last->predicted_positions.begin() + 1,
-                                      last->predicted_positions.end());
-      ++result.fallbacks;
-    }
-    result.steps.push_back(step);
-    if (on_step) on_step(result.steps.back());
+      const double before_search_s = since(step_start);
+      if (settings.warm_start == WarmStartStrategy::kOptimal) {
+        solver.set_time_limit(settings.bnb.time_limit_s);  // not the step's: it is not counted
+        solver.Solve(problem, std::nullopt, &bnb_result);  // the oracle's answer, not reported
+        if (bnb_result.status == BnbStatus::kOptimal) hint = bnb_result.delta;
+      }
 
-    if (!has_solution && !step.fallback) {
-      std::ostringstream message;
-      message << "step " << k << ": branch and bound ended " << ToString(bnb_result.status);
-      if (!bnb_result.info.message.empty()) message << " (" << bnb_result.info.message << ")";
-      result.message = message.str();
-      switch (bnb_result.status) {
-        case BnbStatus::kInfeasible:
-          result.status = ClosedLoopStatus::kInfeasible;
-          break;
-        case BnbStatus::kLimitNoSolution:
-          result.status =
-              settings.fallback ? ClosedLoopStatus::kNoSolution : ClosedLoopStatus::kLimit;
-          break;
-        case BnbStatus::kNotSolved:
-        case BnbStatus::kOptimal:
-        case BnbStatus::kFeasible:
-        case BnbStatus::kRelaxationFailed:
-        case BnbStatus::kInvalidInput:
-          result.status = ClosedLoopStatus::kError;
-          break;
+      // The previous plan, one sample on (its last input repeated), as the first
+      // relaxation's starting point: only the QP's work changes.
+      Eigen::VectorXd shifted;
+      const int nu = model.num_inputs();
+      const StepReport* last = result.steps.empty() ? nullptr : &result.steps.back();
+      if (last != nullptr && last->plan_inputs.size() >= nu) {
+        const int carried = static_cast<int>(last->plan_inputs.size()) / nu - 1;
+        shifted.resize(horizon * nu);
+        for (int j = 0; j < horizon; ++j) {
+          shifted.segment(j * nu, nu) =
+              last->plan_inputs.segment(std::min(j + 1, carried) * nu, nu);
+        }
       }
-      break;
+      const RootHint root_hint = [&](const Eigen::VectorXd& y, int attempt, Eigen::VectorXi* out) {
+        Eigen::VectorXd w = Eigen::VectorXd::Zero(problem.index.num_variables);
+        for (std::size_t a = 0; a < problem.disjunctive.continuous.size(); ++a) {
+          w[problem.disjunctive.continuous[a]] = y[static_cast<Eigen::Index>(a)];
+        }
+        std::vector<Eigen::Vector3d> plan;
+        for (int j = 0; j <= horizon; ++j) plan.push_back(model.C * problem.PredictedState(j, w));
+        // The repair: the same plan flown slower, faces later (the root's pace
+        // ignores the boxes; the detour round them is longer).
+        *out = TimedGuideHint(problem, samples.path_ahead, std::move(plan),
+                              std::pow(kRepairPace, attempt));
+        return true;
+      };
+      const double search_time_s = settings.bnb.time_limit_s - before_search_s;
+      if (settings.bnb.time_limit_s > 0.0 && search_time_s <= 0.0) {
+        // The set-up took the step's time: no search (the fallback flies, if it can).
+        bnb_result.status = BnbStatus::kLimitNoSolution;
+        bnb_result.info = BnbInfo{};
+        bnb_result.info.message = "time limit: the step's set-up took all of it";
+      } else {
+        // The search gets what the set-up left of the step's time.
+        if (settings.bnb.time_limit_s > 0.0) solver.set_time_limit(search_time_s);
+        solver.Solve(problem, hint, &bnb_result, shifted.size() > 0 ? &shifted : nullptr,
+                     timed ? &root_hint : nullptr);
+      }
+
+      StepReport step;
+      step.k = k;
+      step.state = x;
+      step.status = bnb_result.status;
+      step.info = bnb_result.info;
+      step.setup_time_s = setup_s;
+      step.step_time_s = before_search_s + bnb_result.info.solve_time_s;
+      step.replanned = replanned;
+      step.off_guide_m = samples.off_guide_m;
+      step.hint_given = hint.has_value() || timed;
+      step.incumbent_from_warm_start = bnb_result.info.first_incumbent_from_hint;
+      if (bnb_result.status == BnbStatus::kFeasible) ++result.steps_at_limit;
+      result.total_nodes += step.info.nodes_explored;
+      result.total_qp_solves += step.info.qp_solves;
+      result.total_qp_iterations += step.info.qp_iterations;
+      result.total_solve_time_s += step.info.solve_time_s;
+      result.total_setup_time_s += step.setup_time_s;
+      const bool has_solution = HasSolution(bnb_result.status);
+      if (has_solution) {
+        step.objective = bnb_result.info.upper_bound;
+        const double constant = problem.formulation == Formulation::kAvoid
+                                    ? problem.disjunctive.constant
+                                    : problem.miqp.constant;
+        step.objective_scale = std::max({1.0, std::abs(step.objective), std::abs(constant)});
+        step.delta = bnb_result.delta;
+        step.input.resize(model.num_inputs());
+        for (int i = 0; i < model.num_inputs(); ++i) {
+          step.input[i] = bnb_result.x[problem.index.Input(0, i)];
+        }
+        for (int j = 0; j <= horizon; ++j) {
+          step.predicted_positions.push_back(model.C * problem.PredictedState(j, bnb_result.x));
+        }
+        step.plan_inputs = bnb_result.x.head(horizon * model.num_inputs());
+      }
+      // No solution: fly the previous plan one sample on, if one is left and it
+      // starts where the vehicle is (it does: the loop applies the plans exactly).
+      if (!has_solution && settings.fallback && last != nullptr &&
+          last->plan_inputs.size() >= 2 * nu &&
+          last->predicted_positions.size() ==
+              static_cast<std::size_t>(last->plan_inputs.size() / nu + 1) &&
+          (model.C * x - last->predicted_positions[1]).norm() <=
+              1e-6 * (1.0 + last->predicted_positions[1].norm())) {
+        step.fallback = true;
+        step.input = last->plan_inputs.segment(nu, nu);
+        step.plan_inputs = last->plan_inputs.tail(last->plan_inputs.size() - nu);
+        step.predicted_positions.assign(last->predicted_positions.begin() + 1,
+                                        last->predicted_positions.end());
+        ++result.fallbacks;
+      }
+      result.steps.push_back(step);
+      if (on_step) on_step(result.steps.back());
+
+      if (!has_solution && !step.fallback) {
+        std::ostringstream message;
+        message << "step " << k << ": branch and bound ended " << ToString(bnb_result.status);
+        if (!bnb_result.info.message.empty()) message << " (" << bnb_result.info.message << ")";
+        result.message = message.str();
+        switch (bnb_result.status) {
+          case BnbStatus::kInfeasible:
+            result.status = ClosedLoopStatus::kInfeasible;
+            break;
+          case BnbStatus::kLimitNoSolution:
+            result.status =
+                settings.fallback ? ClosedLoopStatus::kNoSolution : ClosedLoopStatus::kLimit;
+            break;
+          case BnbStatus::kNotSolved:
+          case BnbStatus::kOptimal:
+          case BnbStatus::kFeasible:
+          case BnbStatus::kRelaxationFailed:
+          case BnbStatus::kInvalidInput:
+            result.status = ClosedLoopStatus::kError;
+            break;
+        }
+        break;
+      }
+      result.states.push_back(model.Ad * x + model.Bd * result.steps.back().input);
     }
-    result.states.push_back(model.Ad * x + model.Bd * result.steps.back().input);
+  } catch (const std::bad_alloc&) {
+    result.status = ClosedLoopStatus::kError;
+    result.message = "step " + std::to_string(k) + ": out of memory";
+    // Every recorded step has its next state.
+    while (!result.steps.empty() && result.states.size() <= result.steps.size()) {
+      result.steps.pop_back();
+    }
   }
   return result;
 }

@@ -66,8 +66,8 @@ enum class CostReference {
 
 /// What the guide path says for one step.
 struct GuideSamples {
-  std::vector<Eigen::Vector3d> positions;  ///< p_0..p_N on the guide, N = horizon, p_0 the
-                                           ///< point nearest the current position [m].
+  std::vector<Eigen::Vector3d> positions;  ///< p_0..p_N, N = horizon: p_0 the vehicle's
+                                           ///< position, p_1..p_N on the guide [m].
   Eigen::Vector3d reference = Eigen::Vector3d::Zero();  ///< The cost target's position
                                                         ///< for kGuideVertex [m].
   /// x_ref,0..x_ref,N for kGuideProgress (N + 1 states); empty otherwise.
@@ -133,7 +133,8 @@ struct ClosedLoopSettings {
   /// when no plan is left (kNoSolution, or kInfeasible / kError as the step
   /// ended). False: the loop ends at the first such step (kLimit for a limit).
   bool fallback = true;
-  BnbSettings bnb;  ///< Per step: node and time limits, gap.
+  BnbSettings bnb;  ///< Per step: node, QP and time limits (time_limit_s bounds the whole
+                    ///< step, StepReport::step_time_s: the search gets what is left), gap.
 
   /// std::nullopt if every field is in range; otherwise a message naming the first bad one.
   [[nodiscard]] std::optional<std::string> Validate() const;
@@ -145,7 +146,7 @@ enum class ClosedLoopStatus {
   kReached,     ///< |p − p_goal| ≤ tolerance at the last state.
   kNotReached,  ///< max_steps ran out first.
   kInfeasible,  ///< A step's MIQP was proven infeasible; the loop stopped there.
-  kLimit,       ///< A step hit its node or time limit without any feasible point (with
+  kLimit,       ///< A step hit its node, QP or time limit without any feasible point (with
                 ///< fallback off; see kNoSolution).
   kError,       ///< A step's relaxation failed or its data were invalid; see message.
   kStalled,     ///< Progress stopped and replanning the guide did not cure it (stall_steps).
@@ -162,9 +163,12 @@ struct StepReport {
   Eigen::VectorXd state;  ///< x_k, before the step.
   Eigen::VectorXd input;  ///< u_0 applied (empty if the step had no solution).
   BnbStatus status = BnbStatus::kNotSolved;
-  BnbInfo info;                  ///< Nodes, QP solves and iterations, bounds, time.
-  double setup_time_s = 0.0;     ///< Building the step's MIQP (StepSpec() and
-                                 ///< BuildHybridMpcProblem()) [s], not in info.
+  BnbInfo info;               ///< Nodes, QP solves and iterations, bounds, time.
+  double setup_time_s = 0.0;  ///< Building the step's MIQP (StepSpec() and
+                              ///< BuildHybridMpcProblem()) and any replanning [s].
+  /// The whole step [s]: the guide's samples, the set-up, the warm start's
+  /// hint and the search (info.solve_time_s); what bnb.time_limit_s bounds.
+  double step_time_s = 0.0;
   double objective = kInfinity;  ///< J at the returned solution (= info.upper_bound).
   /// max(1, |J|, |c|), c the MIQP's constant: J is the difference of terms of
   /// this size (near the reference, J is small against c), so two optima agree

@@ -94,7 +94,7 @@ namespace hmpc::mpc {
 /// How the obstacles enter the MIQP.
 enum class Formulation {
   kPaper,  ///< The seed's PWA trap model as MLD (obstacle_encoding.h).
-  kAvoid,  ///< Hard face disjunctions with big-M (point or segment-safe).
+  kAvoid,  ///< Hard face disjunctions with big-M (points, segment-safe or path-safe).
 };
 
 /// What the horizon must end in.
@@ -103,7 +103,7 @@ enum class TerminalKind {
   kCost,      ///< w_terminal ‖x_N − x_goal‖² in the cost.
 };
 
-/// Weights of J (all ≥ 0, finite; state > 0 as in SCENARIO_FORMAT.md).
+/// Weights of J (all ≥ 0, finite; state > 0 as in scenarios/FORMAT.md).
 struct HybridMpcWeights {
   double state = 1.0;     ///< Q = state·I.
   double input = 1.0;     ///< R = input·I.

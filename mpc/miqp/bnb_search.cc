@@ -67,8 +67,17 @@ bool BnbSearch::TimeUp() const {
   return settings_.time_limit_s > 0.0 && Elapsed() >= settings_.time_limit_s;
 }
 
+void BnbSearch::ReportProgress(const BnbInfo& info) {
+  const double elapsed = Elapsed();
+  if (elapsed < next_progress_s_) return;
+  next_progress_s_ = elapsed + settings_.progress_interval_s;
+  settings_.progress({info.nodes_explored, info.qp_solves,
+                      has_incumbent_ ? upper_bound_ : kInfinity, lower_seen_, elapsed});
+}
+
 void BnbSearch::Begin(double constant, BnbResult* result) {
   start_ = std::chrono::steady_clock::now();
+  next_progress_s_ = settings_.progress_interval_s;
   result->status = BnbStatus::kNotSolved;
   std::vector<BnbTraceEvent> trace = std::move(result->info.trace);  // keeps its capacity
   trace.clear();
@@ -97,6 +106,9 @@ Relaxation BnbSearch::Relax(const DenseQp& qp, const WorkingSet& warm_start, Bnb
     options.cutoff = upper_bound_ - PruneTolerance(settings_, upper_bound_) - constant_;
   }
   options.matrices_unchanged = matrices_factored_;
+  if (settings_.time_limit_s > 0.0) {  // the QP stops when the search must
+    options.time_limit_s = std::max(settings_.time_limit_s - Elapsed(), 1e-9);
+  }
   qp_solver_.Solve(qp, warm_start, options, &qp_result_);
   BnbInfo& info = result->info;
   ++info.qp_solves;

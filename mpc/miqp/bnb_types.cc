@@ -21,6 +21,9 @@ std::optional<std::string> BnbSettings::Validate() const {
   if (!(max_nodes > 0)) return Violation("max_nodes", max_nodes, "> 0");
   if (!(max_qp_solves >= 0)) return Violation("max_qp_solves", max_qp_solves, ">= 0");
   if (!(time_limit_s >= 0.0)) return Violation("time_limit_s", time_limit_s, ">= 0");
+  if (!(progress_interval_s > 0.0)) {
+    return Violation("progress_interval_s", progress_interval_s, "> 0");
+  }
   if (!(absolute_gap >= 0.0)) return Violation("absolute_gap", absolute_gap, ">= 0");
   if (!(relative_gap >= 0.0 && relative_gap < 1.0)) {
     return Violation("relative_gap", relative_gap, "in [0, 1)");

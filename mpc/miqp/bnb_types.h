@@ -14,6 +14,8 @@
 ///   gap = (upper_bound − lower_bound) / max(1, |upper_bound|),
 /// +∞ without an incumbent, 0 when the problem was proven infeasible.
 
+#include <cstddef>
+#include <functional>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -36,15 +38,31 @@ enum class BnbNodeSelection {
                         ///< proves optimality in the fewest relaxations.
 };
 
+/// A search in progress, as BnbSettings::progress sees it.
+struct BnbProgress {
+  int nodes_explored = 0;
+  int qp_solves = 0;
+  double incumbent = 0.0;  ///< The best cost found; +inf without an incumbent.
+  double bound = 0.0;      ///< The proven lower bound so far; −inf before the root.
+  double elapsed_s = 0.0;  ///< Since Solve() began [s].
+};
+
 /// Knobs of the branch-and-bound solvers. Defaults in place; Validate() checks
 /// the ranges (NaN fails every rule).
 struct BnbSettings {
-  int max_nodes = 10'000;      ///< Most node relaxations per Solve(). > 0.
-  int max_qp_solves = 0;       ///< Most QP solves per Solve(), every one counted (the hint's,
-                               ///< its repair's, polishing): the real-time budget. 0 = off.
-                               ///< >= 0.
-  double time_limit_s = 0.0;   ///< Wall-clock budget per Solve() [s], checked between nodes;
-                               ///< 0 = off. >= 0. Set it in the control loop, not in tests.
+  int max_nodes = 10'000;     ///< Most node relaxations per Solve(). > 0.
+  int max_qp_solves = 0;      ///< Most QP solves per Solve(), every one counted (the hint's,
+                              ///< its repair's, polishing): the real-time budget. 0 = off.
+                              ///< >= 0.
+  double time_limit_s = 0.0;  ///< Wall-clock budget per Solve() [s], checked between nodes
+                              ///< and by the node QPs; 0 = off. >= 0. Set it in the control
+                              ///< loop, not in tests.
+  /// Most bytes the search's own storage may hold (the open nodes, the
+  /// decisions of their paths and the working sets stored for them), checked
+  /// between nodes: past it the search stops as at a node limit, with its
+  /// incumbent. The problem's data and the solver's workspaces (linear in the
+  /// problem, sized before the search) are not counted. 0 = off.
+  std::size_t max_search_bytes = 0;
   double absolute_gap = 1e-6;  ///< Absolute pruning tolerance (cost units). >= 0.
   double relative_gap = 1e-9;  ///< Relative pruning tolerance, times max(1, |upper_bound|).
                                ///< In [0, 1).
@@ -60,6 +78,11 @@ struct BnbSettings {
                                         ///< search relaxes no node the cold one would not.
   BnbNodeSelection node_selection = BnbNodeSelection::kBestBoundAfterDive;
   QpSettings qp;  ///< Used for every node relaxation.
+  /// If set, called between nodes once every progress_interval_s of a Solve()
+  /// (the first time after one interval), for a progress display. It must not
+  /// throw; it does not change the search.
+  std::function<void(const BnbProgress&)> progress;
+  double progress_interval_s = 1.0;  ///< > 0.
 
   /// std::nullopt if every field is in range; otherwise a message naming the
   /// first bad field ("BnbSettings::max_nodes = 0; must be > 0").

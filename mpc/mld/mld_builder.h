@@ -16,17 +16,19 @@
 /// at a corner of the bounds, so every big-M below is the largest violation the
 /// bounds allow (tight) and no point within the bounds is cut off (valid).
 ///
-/// | item                               | variables | rows |
-/// |------------------------------------|-----------|---------------------------------------------------|
-/// | δ ↔ [f ≤ 0]     (AddProposition)   | δ         | f ≤ M (1 − δ);  f ≥ ε + (m − ε) δ | | δ = δ1
-/// ∧ … ∧ δn (AddAnd)           | δ         | δ ≤ δi (n rows);  δ ≥ Σ δi − (n − 1)              | |
-/// δ = δ1 ∨ … ∨ δn (AddOr)            | δ         | δ ≥ δi (n rows);  δ ≤ Σ δi | | δ = ¬δ1 (AddNot)
-/// | δ         | δ + δ1 = 1 (2 rows)                               | | z = IF δ THEN f1 ELSE f2 | z
-/// | with d = f2 − f1, D = max d, d̲ = min d:           | |     (AddIfThenElse)                | | z
-/// − f1 ≤ D (1 − δ);  f1 − z ≤ −d̲ (1 − δ);        | |                                    | | z − f2
-/// ≤ −d̲ δ;       f2 − z ≤ D δ                 | | δ = 1 → f ≤ 0   (AddImplication)   | -         |
-/// f ≤ M (1 − δ)                                     | | f ≤ 0 / f = 0   (AddInequality/Eq) | - | 1
-/// / 2 rows                                        |
+/// | item                                 | variables | rows                                 |
+/// |--------------------------------------|-----------|--------------------------------------|
+/// | δ ↔ [f ≤ 0]         (AddProposition) | δ         | f ≤ M (1 − δ);  f ≥ ε + (m − ε) δ    |
+/// | δ = δ1 ∧ … ∧ δn     (AddAnd)         | δ         | δ ≤ δi (n rows);  δ ≥ Σ δi − (n − 1) |
+/// | δ = δ1 ∨ … ∨ δn     (AddOr)          | δ         | δ ≥ δi (n rows);  δ ≤ Σ δi           |
+/// | δ = ¬δ1             (AddNot)         | δ         | δ + δ1 = 1 (2 rows)                  |
+/// | z = IF δ THEN f1 ELSE f2             | z         | with d = f2 − f1, D = max d,         |
+/// |                     (AddIfThenElse)  |           | d̲ = min d:                           |
+/// |                                      |           | z − f1 ≤ D (1 − δ);                  |
+/// |                                      |           | f1 − z ≤ −d̲ (1 − δ);                 |
+/// |                                      |           | z − f2 ≤ −d̲ δ;  f2 − z ≤ D δ         |
+/// | δ = 1 → f ≤ 0       (AddImplication) | -         | f ≤ M (1 − δ)                        |
+/// | f ≤ 0 / f = 0  (AddInequality/Eq)    | -         | 1 / 2 rows                           |
 ///
 /// ε > 0 replaces the strict f > 0 of δ = 0: points with 0 < f < ε fit neither
 /// value of δ (HYSDEL's ε has the same effect). It is MldBuilder's `epsilon`,

@@ -21,7 +21,7 @@
 ///   x+      = z
 /// For one box and the R-50 (nx = 14, nu = 4): nδ = 7, nz = 14, and
 /// 6·2 + (6 + 1) + 14·4 = 75 rows of E. The seed's Table 1 reports 26, 14, 178
-/// from HYSDEL; see the MLD note in the report for the difference.
+/// from HYSDEL; mpc/mld/MLD_DIMENSIONS.md derives the difference.
 ///
 /// Where every big-M comes from: the face propositions need bounds on the
 /// position states only; the IF-THEN-ELSE needs bounds on every state with a

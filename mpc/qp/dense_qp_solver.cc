@@ -557,6 +557,13 @@ QpStatus DenseQpSolver::Solve(const DenseQp& qp, const WorkingSet& warm_start,
   if (std::isnan(options.cutoff)) {
     return fail(QpStatus::kInvalidInput, "QpSolveOptions::cutoff is NaN");
   }
+  if (!(options.time_limit_s >= 0.0)) {
+    return fail(QpStatus::kInvalidInput, "QpSolveOptions::time_limit_s must be >= 0");
+  }
+  // The sooner of the two limits; 0 = none.
+  const double time_limit = settings_.time_limit_s > 0.0 && options.time_limit_s > 0.0
+                                ? std::min(settings_.time_limit_s, options.time_limit_s)
+                                : std::max(settings_.time_limit_s, options.time_limit_s);
 
   // --- Factorizations, reused when H (and A) are unchanged. ---
   ws.n = n;
@@ -762,11 +769,11 @@ QpStatus DenseQpSolver::Solve(const DenseQp& qp, const WorkingSet& warm_start,
                             "stopped at QpSettings::max_iterations = " +
                                 std::to_string(settings_.max_iterations));
         }
-        if (settings_.time_limit_s > 0.0 && SecondsSince(start) > settings_.time_limit_s) {
+        if (time_limit > 0.0 && SecondsSince(start) > time_limit) {
           return stop_early(QpStatus::kTimeLimit,
                             0.5 * ws.v.head(n).squaredNorm() - half_v0_norm2 - u_p * slack,
-                            "stopped at QpSettings::time_limit_s = " +
-                                ToStringWithPrecision(settings_.time_limit_s));
+                            "stopped at the time limit of " + ToStringWithPrecision(time_limit) +
+                                " s (QpSettings::time_limit_s, QpSolveOptions::time_limit_s)");
         }
         ++info.iterations;
         ws.Project(static_cast<double>(p_sign) * ws.Normal(qp, p));

@@ -162,6 +162,10 @@ struct QpSolveOptions {
   /// and their finiteness check (that solve made it); only f and the bounds may
   /// differ. A false promise gives wrong answers.
   bool matrices_unchanged = false;
+  /// Stop after this long [s] of this solve with kTimeLimit, as at
+  /// QpSettings::time_limit_s, whichever comes first (the branch and bound's
+  /// time left). 0 = only the settings' limit. Not negative, not NaN.
+  double time_limit_s = 0.0;
 };
 
 /// Dual active-set solver for DenseQp. The workspace is sized in the

@@ -29,7 +29,7 @@ Eigen::VectorXd PaperStart() {
   return x;
 }
 
-// The seed's setup (Section V) with a wide workspace (PAPER_NOTES.md 2) and
+// The seed's setup (Section V) with a wide workspace (DESIGN.md, seed note 2) and
 // weights that are not all 1, so that a misplaced weight shows.
 HybridMpcSpec MakeSpec(Formulation formulation, TerminalKind terminal, bool segment_safe) {
   HybridMpcSpec spec;
@@ -252,7 +252,7 @@ TEST(HybridMpcProblemTest, PaperPwaTrajectorySatisfiesTheRows) {
 
 // An oracle for the solvers: the seed's step-0 problem (paper_box.yaml) is
 // feasible. The minimum-norm input sequence that reaches x_f in 4 steps with the
-// free dynamics has max |u| ≈ 1.64 (PAPER_NOTES.md: 1.358 is the smallest
+// free dynamics has max |u| ≈ 1.64 (DESIGN.md, seed note 1: 1.358 is the smallest
 // max-norm), its positions stay in the workspace and never enter the box, so
 // with the consistent δ, z it satisfies every row.
 TEST(HybridMpcProblemTest, PaperBoxStepZeroHasAFeasiblePoint) {

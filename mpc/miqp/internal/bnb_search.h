@@ -135,10 +135,19 @@ class BnbSearch {
 
  private:
   [[nodiscard]] bool TimeUp() const;
+  /// Calls settings_.progress if an interval has passed since the last call.
+  void ReportProgress(const BnbInfo& info);
   [[nodiscard]] bool QpBudgetSpent(const BnbInfo& info) const {
     return settings_.max_qp_solves > 0 && info.qp_solves >= settings_.max_qp_solves;
   }
   [[nodiscard]] double Elapsed() const;
+  /// The search's own storage, open nodes, decisions and stored working sets,
+  /// holds more than settings_.max_search_bytes (BnbSettings).
+  [[nodiscard]] bool MemorySpent() const {
+    return settings_.max_search_bytes > 0 &&
+           open_.bytes() + decisions_.size() * sizeof(Decision) + warm_pool_.bytes() >
+               settings_.max_search_bytes;
+  }
   void AddTraceEvent(BnbResult* result);
 
   BnbSettings settings_;
@@ -162,6 +171,7 @@ class BnbSearch {
   bool has_incumbent_ = false;
   bool incumbent_is_hint_ = false;
   std::chrono::steady_clock::time_point start_;
+  double next_progress_s_ = 0.0;  // Elapsed() of the next progress report
 };
 
 template <typename Offer>
@@ -208,9 +218,12 @@ BnbStatus BnbSearch::Run(const DenseQp& qp, ApplyPath&& apply_path, Expand&& exp
       continue;
     }
     if (open_.best_bound()) NoteBound(node.bound, result);  // the smallest open bound
-    if (info.nodes_explored >= settings_.max_nodes || QpBudgetSpent(info) || TimeUp()) {
+    if (settings_.progress) ReportProgress(info);
+    if (info.nodes_explored >= settings_.max_nodes || QpBudgetSpent(info) || TimeUp() ||
+        MemorySpent()) {
       limit = info.nodes_explored >= settings_.max_nodes ? "node limit"
               : QpBudgetSpent(info)                      ? "QP limit"
+              : MemorySpent()                            ? "memory limit"
                                                          : "time limit";
       open_.Push(node);
       break;

@@ -47,6 +47,8 @@ class OpenNodeSet {
   }
   [[nodiscard]] bool empty() const { return nodes_.empty(); }
   [[nodiscard]] int size() const { return static_cast<int>(nodes_.size()); }
+  /// The bytes of the open nodes.
+  [[nodiscard]] std::size_t bytes() const { return nodes_.size() * sizeof(OpenNode); }
   [[nodiscard]] const std::vector<OpenNode>& nodes() const { return nodes_; }
   /// True after SwitchToBestBound(): Pop() gives the node with the smallest bound.
   [[nodiscard]] bool best_bound() const { return best_bound_; }
@@ -104,6 +106,7 @@ class WorkingSetPool {
     free_.clear();
     for (int i = static_cast<int>(slots_.size()) - 1; i >= 0; --i) free_.push_back(i);
     for (Slot& slot : slots_) slot.references = 0;
+    bytes_in_use_ = 0;
   }
   /// Stores the active entries of `set` for `references` children; returns its slot.
   int Store(const WorkingSet& set, int references) {
@@ -128,8 +131,12 @@ class WorkingSetPool {
       }
     }
     slot.references = references;
+    bytes_in_use_ += SlotBytes(slot);
     return index;
   }
+  /// The bytes of the working sets in use (the active entries of every slot
+  /// that an open node still refers to).
+  [[nodiscard]] std::size_t bytes() const { return bytes_in_use_; }
   /// The stored working set, dense; valid until the next Get().
   [[nodiscard]] const WorkingSet& Get(int slot_index) {
     const Slot& slot = slots_[static_cast<size_t>(slot_index)];
@@ -148,7 +155,10 @@ class WorkingSetPool {
   void Release(int slot) {
     if (slot < 0) return;
     Slot& entry = slots_[static_cast<size_t>(slot)];
-    if (--entry.references == 0) free_.push_back(slot);
+    if (--entry.references == 0) {
+      free_.push_back(slot);
+      bytes_in_use_ -= SlotBytes(entry);
+    }
   }
 
  private:
@@ -158,9 +168,14 @@ class WorkingSetPool {
     int num_bounds = 0;
     int references = 0;
   };
+  static std::size_t SlotBytes(const Slot& slot) {
+    return sizeof(Slot) + slot.active.size() * sizeof(slot.active[0]);
+  }
+
   std::vector<Slot> slots_;
   std::vector<int> free_;
   WorkingSet dense_;
+  std::size_t bytes_in_use_ = 0;  // Σ SlotBytes() of the slots in use
 };
 
 /// True iff |H_ij − H_ji| ≤ 1e-9 · max(1, max |H_ij|) everywhere. No allocation.

@@ -202,6 +202,84 @@ TEST(BranchAndBoundTest, MatchesEnumerationOnRandomProblems) {
   EXPECT_GE(branched, 200);
 }
 
+// The progress callback sees the search as it goes (counts that never fall, a
+// bound below the incumbent) and does not change it.
+TEST(BranchAndBoundTest, ProgressReportsTheSearchWithoutChangingIt) {
+  int reports = 0;
+  for (std::uint32_t seed = 1; seed <= 40; ++seed) {
+    SCOPED_TRACE(testing::Message() << "seed = " << seed);
+    const Miqp problem = MakeRandomMiqp(seed, RandomOptions(seed, 8));
+    BranchAndBound plain = MakeSolverFor(problem, BnbSettings{});
+    BnbResult expected;
+    plain.Solve(problem, std::nullopt, &expected);
+
+    std::vector<BnbProgress> seen;
+    BnbSettings settings;
+    settings.progress_interval_s = 1e-12;  // every node
+    settings.progress = [&seen](const BnbProgress& progress) {
+      seen.push_back(progress);
+    };
+    BranchAndBound dut = MakeSolverFor(problem, settings);
+    BnbResult result;
+    dut.Solve(problem, std::nullopt, &result);
+    EXPECT_EQ(result.status, expected.status);
+    EXPECT_EQ(result.info.nodes_explored, expected.info.nodes_explored);
+    EXPECT_EQ(result.info.qp_solves, expected.info.qp_solves);
+    if (HasSolution(expected.status)) {
+      EXPECT_EQ(result.info.upper_bound, expected.info.upper_bound);
+    }
+    for (std::size_t i = 0; i < seen.size(); ++i) {
+      EXPECT_LE(seen[i].nodes_explored, result.info.nodes_explored);
+      EXPECT_LE(seen[i].bound, seen[i].incumbent);
+      EXPECT_GE(seen[i].elapsed_s, 0.0);
+      if (i == 0) continue;
+      EXPECT_GE(seen[i].nodes_explored, seen[i - 1].nodes_explored);
+      EXPECT_GE(seen[i].qp_solves, seen[i - 1].qp_solves);
+      EXPECT_LE(seen[i].incumbent, seen[i - 1].incumbent);
+      EXPECT_GE(seen[i].bound, seen[i - 1].bound);
+    }
+    reports += static_cast<int>(seen.size());
+  }
+  EXPECT_GE(reports, 40);  // at least one a solve
+}
+
+// A memory limit stops the search as a node limit does, with its incumbent; a
+// generous one changes nothing.
+TEST(BranchAndBoundTest, MemoryLimitStopsTheSearchCleanly) {
+  int stopped = 0;
+  for (std::uint32_t seed = 1; seed <= 60; ++seed) {
+    SCOPED_TRACE(testing::Message() << "seed = " << seed);
+    const Miqp problem = MakeRandomMiqp(seed, RandomOptions(seed, 8));
+    BranchAndBound plain = MakeSolverFor(problem, BnbSettings{});
+    BnbResult expected;
+    plain.Solve(problem, std::nullopt, &expected);
+
+    BnbSettings generous;
+    generous.max_search_bytes = std::size_t{1} << 30;
+    BranchAndBound roomy = MakeSolverFor(problem, generous);
+    BnbResult same;
+    roomy.Solve(problem, std::nullopt, &same);
+    EXPECT_EQ(same.status, expected.status);
+    EXPECT_EQ(same.info.nodes_explored, expected.info.nodes_explored);
+
+    BnbSettings tight;
+    tight.max_search_bytes = 1;  // less than one open node
+    BranchAndBound cramped = MakeSolverFor(problem, tight);
+    BnbResult result;
+    cramped.Solve(problem, std::nullopt, &result);
+    if (expected.info.nodes_explored <= 1) continue;  // the root decided it
+    ++stopped;
+    EXPECT_THAT(result.status, testing::AnyOf(BnbStatus::kFeasible, BnbStatus::kLimitNoSolution));
+    EXPECT_THAT(result.info.message, HasSubstr("memory limit"));
+    EXPECT_LT(result.info.nodes_explored, expected.info.nodes_explored);
+    EXPECT_LE(result.info.lower_bound, expected.info.upper_bound + 1e-6);  // still a valid bound
+    if (result.status == BnbStatus::kFeasible) {
+      EXPECT_GE(result.info.upper_bound, expected.info.upper_bound - 1e-6);
+    }
+  }
+  EXPECT_GE(stopped, 20);
+}
+
 // Variables fixed by their bounds (continuous ones at a value, binaries at 0 or 1)
 // leave the relaxation QPs; the answer must not change. One solver, sized for
 // the largest problem, solves them all in turn, sizes going up and down, cold
@@ -573,6 +651,10 @@ TEST(BnbSettingsTest, RejectsEachFieldOutOfRange) {
       {"BnbSettings::node_selection = 7",
        [](BnbSettings* s) {
          s->node_selection = static_cast<BnbNodeSelection>(7);
+       }},
+      {"BnbSettings::progress_interval_s = 0",
+       [](BnbSettings* s) {
+         s->progress_interval_s = 0.0;
        }},
       {"BnbSettings::qp: QpSettings::max_iterations = 0",
        [](BnbSettings* s) {

@@ -458,6 +458,26 @@ TEST(DenseQpSolverTest, StopsAtTimeLimit) {
   EXPECT_THAT(result.info.message, HasSubstr("time_limit_s"));
 }
 
+TEST(DenseQpSolverTest, StopsAtTheSoonerOfTheTwoTimeLimits) {
+  const DenseQp qp = MakeQp(Eigen::MatrixXd::Identity(1, 1), Vec({0}), Eigen::MatrixXd(0, 1),
+                            Eigen::VectorXd(0), Eigen::VectorXd(0), Vec({1}), Vec({3}));
+  QpSolveOptions options;
+  options.time_limit_s = 1e-300;  // the call's limit alone
+  DenseQpSolver dut(1, 0);
+  QpResult result;
+  ASSERT_EQ(dut.Solve(qp, {}, options, &result), QpStatus::kTimeLimit);
+  EXPECT_THAT(result.info.message, HasSubstr("QpSolveOptions::time_limit_s"));
+  QpSettings settings;
+  settings.time_limit_s = 1e-300;  // the settings' sooner than the call's
+  options.time_limit_s = 1e6;
+  DenseQpSolver both(1, 0, settings);
+  ASSERT_EQ(both.Solve(qp, {}, options, &result), QpStatus::kTimeLimit);
+  options.time_limit_s = 1e6;  // a generous call's limit alone: solved
+  ASSERT_EQ(dut.Solve(qp, {}, options, &result), QpStatus::kSolved);
+  options.time_limit_s = -1.0;
+  EXPECT_EQ(dut.Solve(qp, {}, options, &result), QpStatus::kInvalidInput);
+}
+
 TEST(DenseQpSolverTest, RejectsIndefiniteHessian) {
   Eigen::MatrixXd H(2, 2);
   H << 1, 2, 2, 1;  // eigenvalues 3 and -1
