@@ -1,6 +1,5 @@
 # `cmake --install` puts the libraries, the public headers, `hmpc` and a package config in the
 # prefix, so that another project can `find_package(hmpc)` and link hmpc::query, hmpc::scenarios etc.
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 set(HMPC_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/hmpc")
@@ -19,8 +18,11 @@ install(DIRECTORY geometry planning mpc scenarios
         FILES_MATCHING PATTERN "*.h"
         PATTERN "planning/internal" EXCLUDE)
 # The query library's headers; the command-line tool's own files stay out.
-install(FILES tools/pipeline.h tools/outputs.h tools/svg_plot.h
+install(FILES tools/pipeline.h tools/comparison.h tools/outputs.h tools/svg_plot.h
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/tools")
+# The scenario suite and its format, for the README's quick start from an install.
+install(DIRECTORY scenarios/ DESTINATION "${CMAKE_INSTALL_DATADIR}/hmpc/scenarios"
+        FILES_MATCHING PATTERN "*.yaml" PATTERN "*.md")
 install(EXPORT hmpcTargets NAMESPACE hmpc:: DESTINATION "${HMPC_INSTALL_CMAKEDIR}")
 
 configure_package_config_file(cmake/hmpcConfig.cmake.in

@@ -23,7 +23,7 @@ enum class GuideAlgorithm {
   kInformedRrtStar,  ///< "informedrrtstar": informed RRT*.
 };
 
-/// The scenario-file spelling, e.g. "rrtconnect" (SCENARIO_FORMAT.md, planner.algorithm).
+/// The scenario-file spelling, e.g. "rrtconnect" (scenarios/FORMAT.md, planner.algorithm).
 [[nodiscard]] std::string_view ToString(GuideAlgorithm algorithm);
 std::ostream& operator<<(std::ostream& out, GuideAlgorithm algorithm);
 /// Inverse of ToString(); std::nullopt for any other text (case-sensitive).

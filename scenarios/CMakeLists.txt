@@ -1,4 +1,4 @@
-# hmpc::scenarios: the YAML scenario files of SCENARIO_FORMAT.md. yaml-cpp stays private to the .cc.
+# hmpc::scenarios: the YAML scenario files of scenarios/FORMAT.md. yaml-cpp stays private to the .cc.
 add_library(hmpc_scenarios
   load_scenario.cc
   scenario.cc

@@ -317,51 +317,58 @@ std::string LimitRule(const std::invalid_argument& e) {
 
 using ApplyFunction = Rule (*)(const RawValue& value, Scenario* scenario);
 
+// `text` as x,y,z [m], the hover state there (the form `position` of a start or goal).
+Rule ReadHoverPosition(const std::string& text, const Scenario& scenario, Endpoint* endpoint);
+
 struct Setting {
   const char* key;     // path in the file
   const char* option;  // command-line option without "--"
+  const char* value;   // what the option takes, for --help: INT, FLOAT, BOOL, X,Y,Z, a|b
   const char* help;
   ApplyFunction apply;
 };
 
 const std::vector<Setting>& Settings() {
   static const std::vector<Setting> kSettings = {
-      {"mpc.formulation", "formulation",
+      {"mpc.formulation", "formulation", "avoid|paper",
        "paper (the seed's PWA trap -> MLD) | avoid (face disjunctions); default avoid",
        [](const RawValue& v, Scenario* s) {
          return ReadEnum(v, ParseFormulation, {Formulation::kPaper, Formulation::kAvoid},
                          &s->mpc.formulation);
        }},
-      {"mpc.horizon", "horizon", "MPC horizon N, integer >= 1; default 4",
+      {"mpc.horizon", "horizon", "INT", "MPC horizon N, integer >= 1; default 4",
        [](const RawValue& v, Scenario* s) {
          return ReadIntegerAs(v, 1, false, &s->mpc.horizon);
        }},
-      {"mpc.terminal", "terminal", "equality (x_N = x_goal) | cost; default cost",
+      {"mpc.terminal", "terminal", "equality|cost", "equality (x_N = x_goal) | cost; default cost",
        [](const RawValue& v, Scenario* s) {
          return ReadEnum(v, ParseTerminal, {Terminal::kEquality, Terminal::kCost},
                          &s->mpc.terminal);
        }},
-      {"mpc.weights.state", "weight-state", "state weight (Q = w I), > 0; default 1",
+      {"mpc.weights.state", "weight-state", "FLOAT", "state weight (Q = w I), > 0; default 1",
        [](const RawValue& v, Scenario* s) {
          return ReadPositive(v, &s->mpc.weights.state);
        }},
-      {"mpc.weights.input", "weight-input", "input weight (R = w I), >= 0; default 1",
+      {"mpc.weights.input", "weight-input", "FLOAT", "input weight (R = w I), >= 0; default 1",
        [](const RawValue& v, Scenario* s) {
          return ReadNonNegative(v, &s->mpc.weights.input);
        }},
-      {"mpc.weights.delta", "weight-delta", "binary weight (paper formulation), >= 0; default 1",
+      {"mpc.weights.delta", "weight-delta", "FLOAT",
+       "binary weight (paper formulation), >= 0; default 1",
        [](const RawValue& v, Scenario* s) {
          return ReadNonNegative(v, &s->mpc.weights.delta);
        }},
-      {"mpc.weights.aux", "weight-aux", "auxiliary weight (paper formulation), >= 0; default 1",
+      {"mpc.weights.aux", "weight-aux", "FLOAT",
+       "auxiliary weight (paper formulation), >= 0; default 1",
        [](const RawValue& v, Scenario* s) {
          return ReadNonNegative(v, &s->mpc.weights.aux);
        }},
-      {"mpc.weights.terminal", "weight-terminal", "terminal weight (P = w I), >= 0; default 1",
+      {"mpc.weights.terminal", "weight-terminal", "FLOAT",
+       "terminal weight (P = w I), >= 0; default 1",
        [](const RawValue& v, Scenario* s) {
          return ReadNonNegative(v, &s->mpc.weights.terminal);
        }},
-      {"mpc.segment_safe", "segment-safe",
+      {"mpc.segment_safe", "segment-safe", "BOOL",
        "true | false: segments between samples stay outside every box (avoid only); default "
        "true with avoid",
        [](const RawValue& v, Scenario* s) {
@@ -369,11 +376,11 @@ const std::vector<Setting>& Settings() {
          if (!broken) s->mpc.segment_safe_given = true;
          return broken;
        }},
-      {"mpc.clearance", "clearance", "m, >= 0: every box is inflated by this; default 0",
+      {"mpc.clearance", "clearance", "FLOAT", "m, >= 0: every box is inflated by this; default 0",
        [](const RawValue& v, Scenario* s) {
          return ReadNonNegative(v, &s->mpc.clearance_m);
        }},
-      {"mpc.reference", "reference",
+      {"mpc.reference", "reference", "progress|goal|guide",
        "progress | goal | guide: what the cost pulls toward (points moving along the guide, "
        "the goal, the farthest guide vertex in sight); default progress (goal with the paper "
        "formulation)",
@@ -384,11 +391,12 @@ const std::vector<Setting>& Settings() {
          if (!broken) s->mpc.reference_given = true;
          return broken;
        }},
-      {"mpc.max_steps", "max-steps", "closed-loop steps before giving up, integer >= 1; default 50",
+      {"mpc.max_steps", "max-steps", "INT",
+       "closed-loop steps before giving up, integer >= 1; default 50",
        [](const RawValue& v, Scenario* s) {
          return ReadIntegerAs(v, 1, false, &s->mpc.max_steps);
        }},
-      {"mpc.path_safe", "path-safe",
+      {"mpc.path_safe", "path-safe", "BOOL",
        "true | false: the flown path between samples (the held-input curve) stays outside "
        "every box and within the limits, certified (avoid only); default true with avoid",
        [](const RawValue& v, Scenario* s) {
@@ -396,12 +404,12 @@ const std::vector<Setting>& Settings() {
          if (!broken) s->mpc.path_safe_given = true;
          return broken;
        }},
-      {"mpc.path_points", "path-points",
+      {"mpc.path_points", "path-points", "INT",
        "points per sample of the path-safe constraints, integer >= 1; default 6",
        [](const RawValue& v, Scenario* s) {
          return ReadIntegerAs(v, 1, false, &s->mpc.path_points);
        }},
-      {"planner.algorithm", "planner",
+      {"planner.algorithm", "planner", "rrtconnect|rrtstar|prmstar|bitstar|informedrrtstar",
        "rrtconnect | rrtstar | prmstar | bitstar | informedrrtstar; default rrtconnect",
        [](const RawValue& v, Scenario* s) {
          return ReadEnum(
@@ -410,47 +418,67 @@ const std::vector<Setting>& Settings() {
               PlannerAlgorithm::kBitStar, PlannerAlgorithm::kInformedRrtStar},
              &s->planner.algorithm);
        }},
-      {"planner.time_limit", "planner-time-limit", "guide planner time limit, s, > 0; default 1",
+      {"planner.time_limit", "planner-time-limit", "FLOAT",
+       "guide planner time limit, s, > 0; default 1",
        [](const RawValue& v, Scenario* s) {
          return ReadPositive(v, &s->planner.time_limit_s);
        }},
-      {"planner.seed", "seed", "planner seed, integer in [1, 4294967295]; default 1",
+      {"planner.seed", "seed", "INT", "planner seed, integer in [1, 4294967295]; default 1",
        [](const RawValue& v, Scenario* s) {
          return ReadIntegerAs(v, 1, true, &s->planner.seed);
        }},
-      {"planner.attempts", "planner-attempts",
+      {"planner.attempts", "planner-attempts", "INT",
        "guides planned from the seeds seed, seed + 1, ...; the fastest to fly at the velocity "
        "limits is kept; integer >= 1; default 8 with rrtconnect, 1 with the optimizing planners",
        [](const RawValue& v, Scenario* s) {
          return ReadIntegerAs(v, 1, false, &s->planner.attempts);
        }},
-      {"solver.warm_start", "warm-start", "none | guide | shift | guide+shift; default guide",
+      {"solver.warm_start", "warm-start", "none|guide|shift|guide+shift",
+       "none | guide | shift | guide+shift; default guide",
        [](const RawValue& v, Scenario* s) {
          return ReadEnum(
              v, ParseWarmStart,
              {WarmStart::kNone, WarmStart::kGuide, WarmStart::kShift, WarmStart::kGuideAndShift},
              &s->solver.warm_start);
        }},
-      {"solver.node_limit", "node-limit", "B&B nodes per MPC step, integer >= 1; default 100000",
+      {"solver.node_limit", "node-limit", "INT",
+       "B&B nodes per MPC step, integer >= 1; default 100000",
        [](const RawValue& v, Scenario* s) {
          return ReadIntegerAs(v, 1, false, &s->solver.node_limit);
        }},
-      {"solver.qp_limit", "qp-limit",
+      {"solver.qp_limit", "qp-limit", "INT",
        "QP solves per MPC step, every one counted (the warm start's too), integer >= 1; "
        "default none",
        [](const RawValue& v, Scenario* s) {
          return ReadIntegerAs(v, 1, false, &s->solver.qp_limit);
        }},
-      {"solver.time_limit", "time-limit", "B&B time limit per MPC step, s, > 0; default 10",
+      {"solver.time_limit", "time-limit", "FLOAT",
+       "B&B time limit per MPC step, s, > 0; default 10",
        [](const RawValue& v, Scenario* s) {
          return ReadPositive(v, &s->solver.time_limit_s);
        }},
-      {"solver.gap", "gap", "relative gap at which B&B may stop, >= 0 (0: prove); default 0",
+      {"solver.gap", "gap", "FLOAT",
+       "relative gap at which B&B may stop, >= 0 (0: prove); default 0",
        [](const RawValue& v, Scenario* s) {
          return ReadNonNegative(v, &s->solver.gap);
        }},
+      {"solver.memory_limit_mb", "memory-limit-mb", "FLOAT",
+       "memory of a step's search (its open nodes), MB, > 0; default half the machine's memory",
+       [](const RawValue& v, Scenario* s) {
+         return ReadPositive(v, &s->solver.memory_limit_mb);
+       }},
+      {"start.position", "start", "X,Y,Z",
+       "start position x,y,z, m, hovering there; default: the file's start",
+       [](const RawValue& v, Scenario* s) {
+         return ReadHoverPosition(v.text, *s, &s->start);
+       }},
+      {"goal.position", "goal", "X,Y,Z",
+       "goal position x,y,z, m, hovering there (its tolerance stays); default: the file's goal",
+       [](const RawValue& v, Scenario* s) {
+         return ReadHoverPosition(v.text, *s, &s->goal);
+       }},
       // Command line only: the file's `limits` is a section (Loader::ReadLimits).
-      {"limits", "limits",
+      {"limits", "limits", "none|model",
        "none | model: no state limits at all, or the model's defaults (replacing the file's "
        "limits section); default: the file's",
        [](const RawValue& v, Scenario* s) -> Rule {
@@ -539,7 +567,8 @@ std::optional<Problem> CheckCrossRules(const Scenario& scenario) {
                                                              {"goal", &scenario.goal}};
   for (const auto& [which, endpoint] : limited) {
     if (std::optional<std::string> violation = LimitViolation(scenario, *endpoint)) {
-      return Problem{EndpointKey(which, *endpoint), *violation, {"limits"}};
+      return Problem{
+          EndpointKey(which, *endpoint), *violation, {"limits", EndpointKey(which, *endpoint)}};
     }
   }
   const std::pair<const char*, const Endpoint*> endpoints[] = {{"start", &scenario.start},
@@ -553,7 +582,7 @@ std::optional<Problem> CheckCrossRules(const Scenario& scenario) {
             "position " + FormatVector(endpoint->p_W) + " is inside obstacles[" +
                 std::to_string(j) + "] \"" + obstacle.name + "\" (" + DescribeBox(obstacle.box) +
                 ") inflated by mpc.clearance = " + FormatNumber(scenario.mpc.clearance_m),
-            {"mpc.clearance"}};
+            {"mpc.clearance", EndpointKey(which, *endpoint)}};
       }
     }
   }
@@ -598,6 +627,48 @@ std::optional<std::array<Eigen::Index, 3>> PositionStates(const Eigen::MatrixXd&
     if (ones != 1) return std::nullopt;
   }
   return index;
+}
+
+// The hover state at position p: the position states p, every other state 0.
+Eigen::VectorXd HoverState(const Eigen::Vector3d& p,
+                           const std::array<Eigen::Index, 3>& position_states, int num_states) {
+  Eigen::VectorXd state = Eigen::VectorXd::Zero(num_states);
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    state[position_states[axis]] = p[static_cast<Eigen::Index>(axis)];
+  }
+  return state;
+}
+
+Rule ReadHoverPosition(const std::string& text, const Scenario& scenario, Endpoint* endpoint) {
+  const std::string must = "must be three numbers x,y,z (got \"" + text + "\")";
+  Eigen::Vector3d p;
+  std::size_t begin = 0;
+  for (Eigen::Index axis = 0; axis < 3; ++axis) {
+    const std::size_t comma = text.find(',', begin);
+    if ((axis < 2) == (comma == std::string::npos)) return must;
+    RawValue item;
+    item.text = text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    item.text.erase(0, item.text.find_first_not_of(' '));
+    item.text.erase(item.text.find_last_not_of(' ') + 1);
+    if (ReadNumber(item, &p[axis])) return must;
+    begin = comma + 1;
+  }
+  for (Eigen::Index k = 0; k < 3; ++k) {
+    if (p[k] >= scenario.workspace.min_W[k] && p[k] <= scenario.workspace.max_W[k]) continue;
+    return std::string("must be inside the workspace: ") + "xyz"[k] + " in [" +
+           FormatNumber(scenario.workspace.min_W[k]) + ", " +
+           FormatNumber(scenario.workspace.max_W[k]) + "] (got " + FormatNumber(p[k]) + ")";
+  }
+  const std::optional<std::array<Eigen::Index, 3>> states = PositionStates(scenario.model.C);
+  if (!states) {
+    return std::string(
+        "the model's C does not select three position states, so the hover state is undefined; "
+        "give the state in the file instead");
+  }
+  endpoint->form = PointForm::kPosition;
+  endpoint->p_W = p;
+  endpoint->state = HoverState(p, *states, scenario.model.num_states());
+  return std::nullopt;
 }
 
 bool IsName(const std::string& text) {
@@ -805,10 +876,7 @@ void Loader::ReadEndpoint(const Located& where, bool is_goal, Endpoint* endpoint
            "undefined; give " +
                where.path + ".state instead");
     }
-    endpoint->state = Eigen::VectorXd::Zero(nx);
-    for (std::size_t axis = 0; axis < 3; ++axis) {
-      endpoint->state[(*position_states_)[axis]] = endpoint->p_W[static_cast<Eigen::Index>(axis)];
-    }
+    endpoint->state = HoverState(endpoint->p_W, *position_states_, nx);
   } else {
     endpoint->form = PointForm::kState;
     endpoint->state = ReadVector(*state, nx, ", one per model state");
@@ -1204,7 +1272,7 @@ const std::vector<OverridableKey>& OverridableKeys() {
   static const std::vector<OverridableKey> kKeys = [] {
     std::vector<OverridableKey> keys;
     for (const Setting& setting : Settings()) {
-      keys.push_back(OverridableKey{setting.option, setting.key, setting.help});
+      keys.push_back(OverridableKey{setting.option, setting.key, setting.value, setting.help});
     }
     return keys;
   }();
@@ -1331,7 +1399,8 @@ std::string ToJson(const Scenario& scenario, int indent) {
       {"qp_limit", scenario.solver.qp_limit > 0 ? ordered_json(scenario.solver.qp_limit)
                                                 : ordered_json(nullptr)},
       {"time_limit", scenario.solver.time_limit_s},
-      {"gap", scenario.solver.gap}};
+      {"gap", scenario.solver.gap},
+      {"memory_limit_mb", EffectiveMemoryLimitMb(scenario.solver)}};
   ordered_json& overrides = config["overrides"];
   overrides = ordered_json::object();
   for (const auto& [option, value] : scenario.overrides) overrides["--" + option] = value;

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// Loading and validating scenario files (../shared/SCENARIO_FORMAT.md), and
+/// Loading and validating scenario files (scenarios/FORMAT.md), and
 /// the command-line overrides of their mpc, planner and solver keys.
 ///
 /// Every rule of the format is checked before a Scenario is returned; the first
@@ -105,10 +105,11 @@ struct LoadOptions {
 struct OverridableKey {
   std::string option;  ///< Without the leading "--", e.g. "planner-time-limit".
   std::string key;     ///< The key path in the file, e.g. "planner.time_limit".
+  std::string value;   ///< What it takes, for --help: INT, FLOAT, BOOL, X,Y,Z or the choices.
   std::string help;    ///< One line for --help: meaning, range and default.
 };
 
-/// Every overridable key, in the order of SCENARIO_FORMAT.md.
+/// Every overridable key, in the order of scenarios/FORMAT.md.
 [[nodiscard]] const std::vector<OverridableKey>& OverridableKeys();
 
 /// Applies `overrides` (option, value) in order with the rules of the file

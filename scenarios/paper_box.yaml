@@ -1,12 +1,12 @@
-# The seed's Section V query (Salmah et al., ICA 2013), as measured in ../shared/PAPER_NOTES.md.
+# The seed's Section V query (Salmah et al., ICA 2013), as measured in DESIGN.md, seed notes.
 name: paper_box
 description: >
   Salmah et al. (ICA 2013), Section V: the Yamaha R-50 from the start state to the target state
   printed there, past one box [40, 60]^3, with the seed's formulation (PWA trap -> MLD), horizon 4,
   terminal equality and all weights 1. Inputs are limited to +-30 in the model's own units, the
-  literal numbers of the seed (PAPER_NOTES.md, item 1: read as degrees the horizon-4 problem is
+  literal numbers of the seed (DESIGN.md, seed note 1: read as degrees the horizon-4 problem is
   infeasible, see paper_box_deg.yaml). The workspace [-200, 300]^3 is wide because the optimal
-  horizon-4 plan swings far outside [0, 100]^3 (PAPER_NOTES.md, item 2).
+  horizon-4 plan swings far outside [0, 100]^3 (DESIGN.md, seed note 2).
 model: r50
 sample_time: 1.0
 start:
@@ -33,7 +33,7 @@ mpc:
   horizon: 4
   terminal: equality
   weights: {state: 1, input: 1, delta: 1, aux: 1, terminal: 1}
-  segment_safe: false   # the seed constrains the samples only (PAPER_NOTES.md, item 3)
+  segment_safe: false   # the seed constrains the samples only (DESIGN.md, seed note 3)
   clearance: 0.0
   max_steps: 50
 planner:

@@ -1,10 +1,10 @@
-# paper_box.yaml with the input limits read as degrees (../shared/PAPER_NOTES.md, item 1).
+# paper_box.yaml with the input limits read as degrees (DESIGN.md, seed note 1).
 name: paper_box_deg
 description: >
   Salmah et al. (ICA 2013), Section V, as paper_box.yaml but with the inputs limited to +-30
   degrees (+-0.5236 rad in the model's units). Expected: infeasible at the first MPC step. With a
   terminal equality at horizon 4 the R-50 needs max|u| >= 1.358 to reach the target state exactly
-  (PAPER_NOTES.md, item 1), so the planner must report the query as infeasible, clearly, and must
+  (DESIGN.md, seed note 1), so the planner must report the query as infeasible, clearly, and must
   not crash or hang.
 model: r50
 sample_time: 1.0
@@ -32,7 +32,7 @@ mpc:
   horizon: 4
   terminal: equality
   weights: {state: 1, input: 1, delta: 1, aux: 1, terminal: 1}
-  segment_safe: false   # the seed constrains the samples only (PAPER_NOTES.md, item 3)
+  segment_safe: false   # the seed constrains the samples only (DESIGN.md, seed note 3)
   clearance: 0.0
   max_steps: 50
 planner:

@@ -1,5 +1,7 @@
 #include "scenarios/scenario.h"
 
+#include <unistd.h>
+
 namespace hmpc::scenarios {
 namespace {
 
@@ -164,6 +166,14 @@ std::optional<WarmStart> ParseWarmStart(std::string_view text) {
   static constexpr WarmStart kValues[] = {WarmStart::kNone, WarmStart::kGuide, WarmStart::kShift,
                                           WarmStart::kGuideAndShift};
   return ParseBySpelling(text, kValues);
+}
+
+double EffectiveMemoryLimitMb(const SolverConfig& solver) {
+  if (solver.memory_limit_mb > 0.0) return solver.memory_limit_mb;
+  const long pages = sysconf(_SC_PHYS_PAGES);
+  const long page_size = sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page_size <= 0) return 4096.0;
+  return 0.5 * static_cast<double>(pages) * static_cast<double>(page_size) / (1024.0 * 1024.0);
 }
 
 }  // namespace hmpc::scenarios

@@ -1,14 +1,14 @@
 #pragma once
 
 /// @file
-/// The validated contents of one scenario file (../shared/SCENARIO_FORMAT.md),
+/// The validated contents of one scenario file (scenarios/FORMAT.md),
 /// with every default of the format filled in. A Scenario is produced only by
 /// LoadScenario() / LoadScenarioFromString() (scenarios/load_scenario.h) and
 /// changed only by ApplyOverrides(), which validate everything, so a consumer
 /// may rely on every invariant documented here.
 ///
 /// Units: positions in m, times in s, inputs in the model's own units (the
-/// R-50's are whatever the seed's matrices use; see PAPER_NOTES.md, item 1).
+/// R-50's are whatever the seed's matrices use; see DESIGN.md, seed note 1).
 
 #include <cstdint>
 #include <map>
@@ -30,7 +30,8 @@ namespace hmpc::scenarios {
 /// mpc.formulation: how the obstacles enter the MLD model.
 enum class Formulation {
   kPaper,  ///< The seed's PWA "trap" (identity dynamics inside the box) converted to MLD.
-  kAvoid,  ///< Hard big-M face disjunctions: every sample outside every box (default).
+  kAvoid,  ///< Hard big-M face disjunctions: every sample outside every box, and with
+           ///< segment_safe / path_safe every chord / flown curve (default).
 };
 
 /// mpc.terminal: how the horizon ends.
@@ -177,7 +178,14 @@ struct SolverConfig {
   int qp_limit = 0;                  ///< QP solves per MPC step, all counted; >= 1, 0 = none.
   double time_limit_s = 10.0;        ///< Per MPC step [s]; > 0, finite.
   double gap = 0.0;                  ///< Relative gap at which B&B may stop; >= 0 (0: prove).
+  /// The search's own memory per MPC step [MB] (mpc::BnbSettings::max_search_bytes);
+  /// > 0, finite; 0 = not given: EffectiveMemoryLimitMb() takes the machine's.
+  double memory_limit_mb = 0.0;
 };
+
+/// solver.memory_limit_mb, or without one half the machine's physical memory
+/// (sysconf), or 4096 MB where the machine does not say.
+[[nodiscard]] double EffectiveMemoryLimitMb(const SolverConfig& solver);
 
 /// A start or goal: always a full model state, whichever form the file used.
 struct Endpoint {

@@ -1,15 +1,22 @@
-// `hmpc bench`: solver benchmarks on request. `bench qp` times DenseQpSolver on
-// the cases of tools/benchmarks/qp_cases.h; other engineers add `bench bnb` here.
+// `hmpc bench`: benchmarks on request. `bench qp` times DenseQpSolver on the
+// cases of tools/benchmarks/qp_cases.h; `bench plan` times a whole planning
+// query in-process, the baseline of the Python package's overhead
+// (tools/benchmarks/python_overhead.py).
 
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "scenarios/load_scenario.h"
 #include "tools/benchmarks/qp_cases.h"
 #include "tools/commands.h"
+#include "tools/outputs.h"
+#include "tools/pipeline.h"
 
 namespace hmpc::tools {
 namespace {
@@ -66,6 +73,47 @@ int RunBenchQp(const BenchQpOptions& options) {
   return all_solved ? kExitOk : kExitFailed;
 }
 
+struct BenchPlanOptions {
+  std::string file;
+  int repeats = 11;
+  bool json = false;
+};
+
+// What hmpc.plan(FILE) does in C++: load, plan, verify and the result JSON.
+int RunBenchPlan(const BenchPlanOptions& options) {
+  std::vector<double> times_ms;
+  std::string status;
+  for (int r = 0; r < options.repeats; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    nlohmann::json result;
+    try {
+      const scenarios::Scenario scenario = scenarios::LoadScenario(options.file);
+      const Query query = RunQuery(scenario);
+      result = ResultJson(scenario, query.guide, query.outcome, query.strategy);
+    } catch (const scenarios::ScenarioError& e) {
+      std::cerr << "hmpc bench plan: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    times_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
+    status = result["status"].get<std::string>();
+  }
+  if (options.json) {
+    std::cout << nlohmann::json{{"file", options.file},
+                                {"status", status},
+                                {"repeats", options.repeats},
+                                {"median_ms", Median(times_ms)},
+                                {"times_ms", times_ms}}
+                     .dump()
+              << "\n";
+  } else {
+    std::printf("%s: %s; median %.3f ms over %d plans (load, plan, verify, result JSON)\n",
+                options.file.c_str(), status.c_str(), Median(times_ms), options.repeats);
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 void RegisterBenchCommand(CLI::App& app, CommandRun* run) {
@@ -82,6 +130,20 @@ void RegisterBenchCommand(CLI::App& app, CommandRun* run) {
   qp->callback([run, options] {
     *run = [options] {
       return RunBenchQp(*options);
+    };
+  });
+  CLI::App* plan = bench->add_subcommand(
+      "plan", "A whole planning query in-process (load, plan, verify, result JSON), repeated");
+  auto plan_options = std::make_shared<BenchPlanOptions>();
+  plan->add_option("file", plan_options->file, "Scenario YAML file")->required();
+  plan->add_option("--repeats", plan_options->repeats, "Plans to time (median), >= 1")
+      ->check(CLI::Range(1, 1'000'000))
+      ->capture_default_str();
+  plan->add_flag("--json", plan_options->json,
+                 "Print {file, status, repeats, median_ms, times_ms} as one JSON line");
+  plan->callback([run, plan_options] {
+    *run = [plan_options] {
+      return RunBenchPlan(*plan_options);
     };
   });
 }

@@ -9,8 +9,11 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "scenarios/load_scenario.h"
 #include "tools/commands.h"
+#include "tools/outputs.h"
 #include "tools/pipeline.h"
 #include "tools/scenario_overrides.h"
 
@@ -36,7 +39,10 @@ void RegisterCheckCommand(CLI::App& app, CommandRun* run) {
         scenarios::Scenario scenario = scenarios::LoadScenario(options->file);
         scenarios::ApplyOverrides(&scenario, options->overrides.Given());
         (void)MakeSpec(scenario);  // the margins and fixed points, as `hmpc plan` would
-        std::cout << scenarios::ToJson(scenario) << "\n";
+        nlohmann::ordered_json settings =
+            nlohmann::ordered_json::parse(scenarios::ToJson(scenario));
+        Stamp(&settings);
+        std::cout << settings.dump(2) << "\n";
         return kExitOk;
       } catch (const scenarios::ScenarioError& e) {
         std::cerr << e.what() << "\n";

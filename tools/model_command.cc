@@ -9,6 +9,7 @@
 
 #include "mpc/model.h"
 #include "tools/commands.h"
+#include "tools/outputs.h"
 
 namespace hmpc::tools {
 namespace {
@@ -80,16 +81,17 @@ void RegisterModelCommand(CLI::App& app, CommandRun* run) {
       }
       nlohmann::json limits = nlohmann::json::object();
       for (const auto& [group, values] : source.default_limits) limits[group] = values;
-      const nlohmann::json out = {{"state_names", model.state_names},
-                                  {"input_names", model.input_names},
-                                  {"state_units", source.state_units},
-                                  {"input_units", source.input_units},
-                                  {"input_effects", InputEffects(source)},
-                                  {"limits", limits},
-                                  {"Ts", model.Ts},
-                                  {"Ad", ToJson(model.Ad)},
-                                  {"Bd", ToJson(model.Bd)},
-                                  {"C", ToJson(model.C)}};
+      nlohmann::json out = {{"state_names", model.state_names},
+                            {"input_names", model.input_names},
+                            {"state_units", source.state_units},
+                            {"input_units", source.input_units},
+                            {"input_effects", InputEffects(source)},
+                            {"limits", limits},
+                            {"Ts", model.Ts},
+                            {"Ad", ToJson(model.Ad)},
+                            {"Bd", ToJson(model.Bd)},
+                            {"C", ToJson(model.C)}};
+      Stamp(&out);
       std::cout << out.dump(options->json ? 1 : 2) << "\n";
       return kExitOk;
     };

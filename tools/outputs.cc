@@ -5,10 +5,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
+
+#include "mpc/flown_path.h"
 
 #include <unistd.h>
 
@@ -40,6 +44,36 @@ json Names(const std::vector<std::string>& names) {
 }
 
 }  // namespace
+
+std::string_view Version() {
+  return HMPC_VERSION;
+}
+
+std::string UtcNow() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
+}
+
+std::string_view GuideOutcome(planning::GuideStatus status) {
+  switch (status) {
+    case planning::GuideStatus::kFound:
+      return "solved";
+    case planning::GuideStatus::kApproximate:
+      return "approximate";
+    case planning::GuideStatus::kNotSolved:
+    case planning::GuideStatus::kNotFound:
+      return "unsolved";
+    case planning::GuideStatus::kInvalidStart:
+    case planning::GuideStatus::kInvalidGoal:
+    case planning::GuideStatus::kPlannerError:
+      break;
+  }
+  return "error";
+}
 
 json MaxFlownJson(const scenarios::Scenario& scenario, const FlownPathCheck& flown) {
   json out = json::object();
@@ -108,13 +142,15 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                 const LoopOutcome& outcome, mpc::WarmStartStrategy warm_start) {
   const mpc::ClosedLoopResult& loop = outcome.loop;
   json result;
+  Stamp(&result);
   result["scenario"] = scenario.name;
   result["status"] = std::string(mpc::ToString(loop.status));
   result["message"] = loop.message;
   result["config"] = json::parse(scenarios::ToJson(scenario, -1));
   result["guide"] = {{"planner", std::string(scenarios::ToString(scenario.planner.algorithm))},
                      {"solved", planning::HasSolution(guide.status)},
-                     {"status", std::string(planning::ToString(guide.status))},
+                     {"status", std::string(GuideOutcome(guide.status))},
+                     {"detail", std::string(planning::ToString(guide.status))},
                      {"time_ms", 1e3 * guide.time_s},
                      {"length", guide.length_m},
                      {"attempts", guide.attempts},
@@ -123,7 +159,8 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
   json replans = json::array();
   for (const auto& [k, fresh] : outcome.replanned_guides) {
     replans.push_back({{"before_step", k},
-                       {"status", std::string(planning::ToString(fresh.status))},
+                       {"status", std::string(GuideOutcome(fresh.status))},
+                       {"detail", std::string(planning::ToString(fresh.status))},
                        {"time_ms", 1e3 * fresh.time_s},
                        {"length", fresh.length_m},
                        {"waypoints", Points(fresh.waypoints)}});
@@ -134,7 +171,13 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
   for (std::size_t i = 0; i < loop.steps.size(); ++i) {
     const mpc::StepReport& step = loop.steps[i];
     const bool flew = i < flown.step_depth.size();
+    json predicted_inputs = json::array();
+    const Eigen::Index nu = scenario.model.num_inputs();
+    for (Eigen::Index j = 0; nu > 0 && j + nu <= step.plan_inputs.size(); j += nu) {
+      predicted_inputs.push_back(Vector(step.plan_inputs.segment(j, nu)));
+    }
     steps.push_back({{"k", step.k},
+                     {"t", step.k * scenario.sample_time_s},
                      {"state", Vector(step.state)},
                      {"input", Vector(step.input)},
                      {"objective", Number(step.objective)},
@@ -146,12 +189,14 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                      {"qp_iterations", step.info.qp_iterations},
                      {"solve_time_ms", 1e3 * step.info.solve_time_s},
                      {"setup_ms", 1e3 * step.setup_time_s},
+                     {"step_ms", 1e3 * step.step_time_s},
                      {"warm_start", std::string(mpc::ToString(warm_start))},
                      {"incumbent_from_warm_start", step.incumbent_from_warm_start},
                      {"fallback", step.fallback},
                      {"replanned", step.replanned},
                      {"off_guide_m", Number(step.off_guide_m)},
                      {"predicted_positions", Points(step.predicted_positions)},
+                     {"predicted_inputs", std::move(predicted_inputs)},
                      {"path_depth", flew ? json(flown.step_depth[i]) : json(nullptr)},
                      {"limit_violations", flew ? Names(flown.step_violations[i]) : json::array()}});
     steps.back().update(AnytimeJson(step.info, /*with_trace=*/false));
@@ -164,6 +209,9 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                           Number(p.y()), Number(p.z())});
   }
   result["trajectory"] = std::move(trajectory);
+  result["distance_to_goal"] = outcome.executed.empty()
+                                   ? json(nullptr)
+                                   : Number((outcome.executed.back() - scenario.goal.p_W).norm());
   const geometry::TrajectoryCheck& check = outcome.check;
   result["verification"] = {{"sample_collisions", check.sample_collisions},
                             {"segment_collisions", check.segment_collisions},
@@ -207,6 +255,20 @@ json AnytimeJson(const mpc::BnbInfo& info, bool with_trace) {
     out["trace"] = std::move(trace);
   }
   return out;
+}
+
+nlohmann::ordered_json SolveJson(const mpc::BnbResult& result, double time_ms) {
+  const mpc::BnbInfo& info = result.info;
+  nlohmann::ordered_json line = {
+      {"status", std::string(mpc::ToString(result.status))},
+      {"objective", mpc::HasSolution(result.status) ? Number(info.upper_bound) : json(nullptr)},
+      {"bound", Number(info.lower_bound)},
+      {"nodes", info.nodes_explored},
+      {"qp_solves", info.qp_solves},
+      {"qp_iterations", info.qp_iterations},
+      {"time_ms", time_ms}};
+  Stamp(&line);
+  return line;
 }
 
 std::string TrajectoryCsv(const scenarios::Scenario& scenario, const LoopOutcome& outcome) {
@@ -256,8 +318,28 @@ PlotData MakePlotData(const scenarios::Scenario& scenario, const planning::Guide
       data.inflated.push_back(obstacle.box.Inflated(scenario.mpc.clearance_m));
     }
   }
+  data.workspace = scenario.workspace;
   data.guide = guide.waypoints;
   data.executed = outcome.executed;
+  const std::vector<mpc::StepReport>& steps = outcome.loop.steps;
+  if (scenario.model.is_continuous && !steps.empty()) {
+    // The held-input curve of every executed sample, at kPoints points per sample.
+    constexpr int kPoints = 16;
+    const mpc::SampleFlow flow(scenario.model.A, scenario.model.B, scenario.sample_time_s);
+    std::vector<Eigen::MatrixXd> Phi(kPoints + 1), Gamma(kPoints + 1);
+    for (int j = 0; j <= kPoints; ++j) {
+      flow.Transition(scenario.sample_time_s * j / kPoints, &Phi[j], &Gamma[j]);
+    }
+    data.flown.push_back(outcome.executed.front());
+    for (std::size_t k = 0; k < steps.size() && k + 1 < outcome.loop.states.size(); ++k) {
+      const Eigen::VectorXd& x = outcome.loop.states[k];
+      const Eigen::VectorXd& u = steps[k].input;
+      if (u.size() != scenario.model.num_inputs()) break;
+      for (int j = 1; j <= kPoints; ++j) {
+        data.flown.push_back(scenario.model.C * (Phi[j] * x + Gamma[j] * u));
+      }
+    }
+  }
   for (const mpc::StepReport& step : outcome.loop.steps) {
     if (!step.predicted_positions.empty()) data.predicted.push_back(step.predicted_positions);
     if (step.input.size() > 0) data.inputs.push_back(step.input);
@@ -282,37 +364,100 @@ double Max(const std::vector<double>& values) {
   return values.empty() ? 0.0 : *std::max_element(values.begin(), values.end());
 }
 
-std::optional<std::string> CheckWritable(const std::string& path) {
-  namespace fs = std::filesystem;
-  const fs::path file(path);
-  if (file.filename().empty()) return path + ": is a directory, not a file name";
+namespace {
+
+namespace fs = std::filesystem;
+
+// Where WriteOutput() puts the bytes for `path`.
+struct OutputTarget {
+  enum class Kind { kStdout, kInPlace, kReplace } kind;
+  fs::path path;  // kInPlace: as given; kReplace: the final target of its symbolic links
+};
+
+OutputTarget ResolveOutput(const std::string& path) {
+  if (path == "-") return {OutputTarget::Kind::kStdout, path};
   std::error_code error;
+  // Through every link, as the kernel sees it (also /dev/stdout -> /proc/self/fd/1 -> a pipe).
+  const fs::file_status followed = fs::status(path, error);
+  if (fs::exists(followed) && !fs::is_regular_file(followed)) {
+    return {OutputTarget::Kind::kInPlace, path};
+  }
+  // A regular file or nothing yet: follow the links by hand, so that a dangling link's target
+  // is created and a link's target (not the link) is replaced.
+  fs::path target(path);
+  for (int hops = 0; hops < 40 && fs::is_symlink(fs::symlink_status(target, error)); ++hops) {
+    const fs::path next = fs::read_symlink(target, error);
+    if (error) break;
+    target = next.is_absolute() ? next : target.parent_path() / next;
+  }
+  return {OutputTarget::Kind::kReplace, target};
+}
+
+}  // namespace
+
+std::optional<std::string> CheckWritable(const std::string& path) {
+  if (path.empty()) return std::string("an empty path is not a file name");
+  const OutputTarget target = ResolveOutput(path);
+  std::error_code error;
+  switch (target.kind) {
+    case OutputTarget::Kind::kStdout:
+      return std::nullopt;
+    case OutputTarget::Kind::kInPlace:
+      if (fs::is_directory(target.path, error)) return path + ": is a directory";
+      if (access(target.path.c_str(), W_OK) != 0) return path + ": is not writable";
+      return std::nullopt;
+    case OutputTarget::Kind::kReplace:
+      break;
+  }
+  const fs::path& file = target.path;
+  const std::string shown = file == fs::path(path) ? path : path + " (-> " + file.string() + ")";
+  if (file.filename().empty()) return shown + ": is a directory, not a file name";
   const fs::path directory = file.has_parent_path() ? file.parent_path() : fs::path(".");
   if (!fs::is_directory(directory, error)) {
-    return path + ": directory " + directory.string() + " does not exist";
+    return shown + ": directory " + directory.string() + " does not exist";
   }
-  if (fs::is_directory(file, error)) return path + ": is a directory";
   if (access(directory.c_str(), W_OK) != 0) {
-    return path + ": directory " + directory.string() + " is not writable";
+    return shown + ": directory " + directory.string() + " is not writable";
   }
   return std::nullopt;
 }
 
-void WriteFileAtomically(const std::string& path, const std::string& content) {
-  const std::string temporary = path + ".tmp" + std::to_string(getpid());
+void WriteOutput(const std::string& path, const std::string& content) {
+  const OutputTarget target = ResolveOutput(path);
+  const auto fail = [&path](const std::string& reason) {
+    throw std::runtime_error(path + ": cannot be written (" + reason + ")");
+  };
+  switch (target.kind) {
+    case OutputTarget::Kind::kStdout:
+      std::cout << content << std::flush;
+      if (!std::cout) fail("standard output is closed");
+      return;
+    case OutputTarget::Kind::kInPlace: {
+      std::ofstream out(target.path, std::ios::binary);
+      out << content;
+      out.flush();
+      if (!out) fail(std::strerror(errno));
+      return;
+    }
+    case OutputTarget::Kind::kReplace:
+      break;
+  }
+  const std::string file = target.path.string();
+  const std::string temporary = file + ".tmp" + std::to_string(getpid());
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     out << content;
     out.flush();
     if (!out) {
+      const std::string reason = std::strerror(errno);
       std::remove(temporary.c_str());
-      throw std::runtime_error(path + ": cannot be written (" + std::strerror(errno) + ")");
+      fail(reason);
     }
   }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+  if (std::rename(temporary.c_str(), file.c_str()) != 0) {
     const std::string reason = std::strerror(errno);
     std::remove(temporary.c_str());
-    throw std::runtime_error(path + ": cannot be written (" + reason + ")");
+    fail(reason);
   }
 }
 

@@ -278,6 +278,8 @@ mpc::ClosedLoopSettings MakeLoopSettings(const scenarios::Scenario& scenario,
       std::min<std::int64_t>(scenario.solver.node_limit, std::numeric_limits<int>::max()));
   settings.bnb.time_limit_s = scenario.solver.time_limit_s;
   settings.bnb.max_qp_solves = scenario.solver.qp_limit;
+  settings.bnb.max_search_bytes = static_cast<std::size_t>(
+      scenarios::EffectiveMemoryLimitMb(scenario.solver) * 1024.0 * 1024.0);
   settings.bnb.relative_gap = std::max(settings.bnb.relative_gap, scenario.solver.gap);
   return settings;
 }
@@ -539,9 +541,11 @@ planning::GuidePath UsableGuide(const scenarios::Scenario& scenario,
 LoopOutcome RunLoop(const scenarios::Scenario& scenario,
                     const std::shared_ptr<const geometry::CollisionWorld>& world,
                     const planning::GuidePath& guide, mpc::WarmStartStrategy warm_start,
-                    const std::function<void(const mpc::StepReport&)>& on_step) {
+                    const std::function<void(const mpc::StepReport&)>& on_step,
+                    const std::function<void(const mpc::BnbProgress&)>& on_search) {
   const mpc::HybridMpcSpec spec = MakeSpec(scenario);
-  const mpc::ClosedLoopSettings settings = MakeLoopSettings(scenario, warm_start);
+  mpc::ClosedLoopSettings settings = MakeLoopSettings(scenario, warm_start);
+  settings.bnb.progress = on_search;
   LoopOutcome outcome;
   const GuideFollower follower =
       MakeGuideFollower(UsableGuide(scenario, guide), spec, world, MakeGuidePace(scenario));
@@ -665,6 +669,60 @@ FlownPathCheck CheckFlownPath(const scenarios::Scenario& scenario,
     }
   }
   return out;
+}
+
+Query RunQuery(const scenarios::Scenario& scenario,
+               const std::function<void(const mpc::StepReport&)>& on_step,
+               const std::function<void(const mpc::BnbProgress&)>& on_search) {
+  Query query;
+  query.strategy = ToStrategy(scenario.solver.warm_start);
+  const auto world = MakeWorld(scenario);
+  query.guide = PlanGuide(scenario, world);
+  query.outcome = RunLoop(scenario, world, query.guide, query.strategy, on_step, on_search);
+  return query;
+}
+
+mpc::HybridMpcProblem StepProblem(const scenarios::Scenario& scenario, int step) {
+  const std::string name = "step " + std::to_string(step);
+  if (step < 0) throw std::invalid_argument(name + ": must be >= 0");
+  const mpc::HybridMpcSpec spec = MakeSpec(scenario);  // first: it rejects what the margins cannot
+  const mpc::ClosedLoopSettings settings =
+      MakeLoopSettings(scenario, ToStrategy(scenario.solver.warm_start));
+  if (mpc::StepHorizon(spec, settings, step) < 1) {
+    throw std::invalid_argument(name + ": the terminal equality's arrival step " +
+                                std::to_string(spec.horizon) + " has passed, so step " +
+                                std::to_string(step) + " has no MIQP");
+  }
+  const std::shared_ptr<const geometry::CollisionWorld> world = MakeWorld(scenario);
+  const planning::GuidePath guide = PlanGuide(scenario, world);
+  // The states x_0..x_step of the closed loop, and the guides it planned again
+  // up to and with step `step` (the step itself, with its replanning, runs too).
+  scenarios::Scenario upto = scenario;
+  upto.mpc.max_steps = step + 1;
+  const LoopOutcome outcome = RunLoop(upto, world, guide, ToStrategy(upto.solver.warm_start));
+  const std::vector<Eigen::VectorXd>& states = outcome.loop.states;
+  if (static_cast<int>(states.size()) <= step) {
+    throw StepNotReached(name + ": the closed loop stopped after " +
+                         std::to_string(states.size() - 1) + " steps (" + outcome.loop.message +
+                         "), so step " + std::to_string(step) + " has no state");
+  }
+  // The guide's samples as the closed loop takes them at every step up to this
+  // one, for the cost's reference.
+  const GuideFollower follower =
+      MakeGuideFollower(UsableGuide(scenario, guide), spec, world, MakeGuidePace(scenario));
+  mpc::GuideSamples samples;
+  for (int k = 0; k <= step; ++k) {
+    const Eigen::VectorXd& x = states[static_cast<std::size_t>(k)];
+    const int horizon = mpc::StepHorizon(spec, settings, k);
+    samples = follower.sample(x, k, horizon);
+    for (const auto& [at, fresh] : outcome.replanned_guides) {
+      if (at != k) continue;
+      follower.replace(fresh);
+      samples = follower.sample(x, k, horizon);
+    }
+  }
+  const Eigen::VectorXd& x = states[static_cast<std::size_t>(step)];
+  return mpc::BuildHybridMpcProblem(mpc::StepSpec(spec, settings, samples, x, step), x);
 }
 
 }  // namespace hmpc::tools

@@ -9,6 +9,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -225,10 +226,48 @@ struct LoopOutcome {
 /// guide sampler's line of sight; the check builds its own world of the raw
 /// boxes.
 /// @param on_step as in mpc::RunClosedLoop.
-[[nodiscard]] LoopOutcome RunLoop(const scenarios::Scenario& scenario,
-                                  const std::shared_ptr<const geometry::CollisionWorld>& world,
-                                  const planning::GuidePath& guide,
-                                  mpc::WarmStartStrategy warm_start,
-                                  const std::function<void(const mpc::StepReport&)>& on_step = {});
+/// @param on_search called once a second while a step's branch and bound runs
+///        (mpc::BnbSettings::progress).
+[[nodiscard]] LoopOutcome RunLoop(
+    const scenarios::Scenario& scenario,
+    const std::shared_ptr<const geometry::CollisionWorld>& world, const planning::GuidePath& guide,
+    mpc::WarmStartStrategy warm_start,
+    const std::function<void(const mpc::StepReport&)>& on_step = {},
+    const std::function<void(const mpc::BnbProgress&)>& on_search = {});
+
+/// One planning query end to end, as `hmpc plan` runs it.
+struct Query {
+  mpc::WarmStartStrategy strategy = mpc::WarmStartStrategy::kGuide;  ///< solver.warm_start's.
+  planning::GuidePath guide;                                         ///< PlanGuide()'s.
+  LoopOutcome outcome;                                               ///< RunLoop()'s.
+};
+
+/// MakeWorld(), PlanGuide() and RunLoop() with the scenario's warm start.
+/// @param on_step as in mpc::RunClosedLoop; an exception it throws stops the
+///        query and propagates.
+/// @param on_search as in RunLoop().
+/// @throws scenarios::ScenarioError as RunLoop().
+[[nodiscard]] Query RunQuery(const scenarios::Scenario& scenario,
+                             const std::function<void(const mpc::StepReport&)>& on_step = {},
+                             const std::function<void(const mpc::BnbProgress&)>& on_search = {});
+
+/// A step whose MIQP cannot be had because the closed loop stops before it.
+class StepNotReached : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The MIQP that the closed loop of `hmpc plan` solves at step `step`, as
+/// `hmpc export` writes it: the spec of MakeSpec() and mpc::StepSpec(), with
+/// the cost's reference the loop has there (its progress along the guide and
+/// its guides planned again). Step 0 starts from the scenario's start state;
+/// step k > 0 runs the closed loop (same guide, warm start and solver
+/// settings) k steps first, so it costs the first k steps' solves (OMPL is
+/// seeded: the run is reproducible).
+/// @throws scenarios::ScenarioError as MakeSpec().
+/// @throws std::invalid_argument if step < 0 or, under a terminal equality,
+///         step is past the arrival step (the step has no MIQP).
+/// @throws StepNotReached if the closed loop stops before step.
+[[nodiscard]] mpc::HybridMpcProblem StepProblem(const scenarios::Scenario& scenario, int step);
 
 }  // namespace hmpc::tools

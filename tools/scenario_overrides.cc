@@ -14,6 +14,7 @@ void ScenarioOverrideOptions::AddTo(CLI::App* cmd, const std::vector<std::string
     if (std::find(skip.begin(), skip.end(), keys[i].option) != skip.end()) continue;
     options_[i] = cmd->add_option("--" + keys[i].option, values_[i],
                                   keys[i].help + " (overrides " + keys[i].key + ")")
+                      ->type_name(keys[i].value)
                       ->group("Scenario overrides");
   }
 }

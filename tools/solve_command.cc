@@ -7,18 +7,15 @@
 // are the same every time: the solver is deterministic). Exit status: 0 optimal, 1 any other
 // outcome, 2 bad input (command line, file, or values the solver rejects as kInvalidInput).
 
-#include <algorithm>
-#include <cmath>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "mpc/miqp/branch_and_bound.h"
 #include "mpc/miqp/qps.h"
 #include "tools/commands.h"
+#include "tools/outputs.h"
 
 namespace hmpc::tools {
 namespace {
@@ -31,10 +28,6 @@ struct SolveOptions {
   int node_limit = mpc::BnbSettings{}.max_nodes;
   double time_limit_s = 0.0;
 };
-
-nlohmann::json FiniteOrNull(double value) {
-  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
-}
 
 int RunSolve(const SolveOptions& options) {
   mpc::Miqp problem;
@@ -56,22 +49,10 @@ int RunSolve(const SolveOptions& options) {
     solver.Solve(problem, std::nullopt, &result);
     times_s.push_back(result.info.solve_time_s);
   }
-  std::sort(times_s.begin(), times_s.end());
-  const size_t half = times_s.size() / 2;
-  const double median_s =
-      times_s.size() % 2 == 1 ? times_s[half] : 0.5 * (times_s[half - 1] + times_s[half]);
+  const double median_s = Median(times_s);
   const mpc::BnbInfo& info = result.info;
-  const bool solved = mpc::HasSolution(result.status);
   if (options.json) {
-    const nlohmann::ordered_json line = {
-        {"status", std::string(mpc::ToString(result.status))},
-        {"objective", solved ? FiniteOrNull(info.upper_bound) : nlohmann::json(nullptr)},
-        {"bound", FiniteOrNull(info.lower_bound)},
-        {"nodes", info.nodes_explored},
-        {"qp_solves", info.qp_solves},
-        {"qp_iterations", info.qp_iterations},
-        {"time_ms", median_s * 1e3}};
-    std::cout << line.dump() << "\n";
+    std::cout << SolveJson(result, median_s * 1e3).dump() << "\n";
   } else {
     std::cout << options.file << ": " << mpc::ToString(result.status) << "; " << info.BriefReport()
               << "; median time " << median_s * 1e3 << " ms over " << options.repeat

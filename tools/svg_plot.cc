@@ -22,6 +22,13 @@ std::string Number(double v) {
   return buffer;
 }
 
+// For labels: at most 4 significant digits, no trailing zeros ("-5", "12.5").
+std::string Short(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.4g", v);
+  return buffer;
+}
+
 // A "nice" tick step for a range: 1, 2 or 5 times a power of ten, about 6 ticks.
 double TickStep(double range) {
   const double raw = range / 6.0;
@@ -153,28 +160,52 @@ std::vector<Eigen::Vector2d> Project(const std::vector<Eigen::Vector3d>& points,
 }
 
 // One geometric view (axes a, b of the world frame).
+// Whether the flown path's projection on x-y enters the box's footprint.
+bool CrossesFootprint(const std::vector<Eigen::Vector3d>& path, const geometry::Box& box) {
+  return std::any_of(path.begin(), path.end(), [&box](const Eigen::Vector3d& p) {
+    return p.x() >= box.min_W.x() && p.x() <= box.max_W.x() && p.y() >= box.min_W.y() &&
+           p.y() <= box.max_W.y();
+  });
+}
+
+// Boxes are labeled with their height range in the top view when there are at most this many.
+constexpr std::size_t kLabelAllBoxes = 12;
+
+// One geometric view (axes a, b of the world frame); `top` labels the boxes' heights.
 void DrawView(std::ostringstream& svg, const PlotData& data, const Panel& panel, int a, int b,
-              const std::string& id) {
+              const std::string& id, bool top) {
   panel.ClipStart(svg, id);
+  if (data.workspace) {
+    const geometry::Box& w = *data.workspace;
+    panel.Rect(svg, w.min_W[a], w.min_W[b], w.max_W[a], w.max_W[b],
+               "fill='none' stroke='#212529' stroke-width='1.5' stroke-dasharray='8 4'");
+  }
   for (const geometry::Box& box : data.inflated) {
     panel.Rect(svg, box.min_W[a], box.min_W[b], box.max_W[a], box.max_W[b],
                "fill='none' stroke='#adb5bd' stroke-dasharray='4 3'");
   }
+  const std::vector<Eigen::Vector3d>& path = data.flown.empty() ? data.executed : data.flown;
   for (const geometry::Box& box : data.obstacles) {
     panel.Rect(svg, box.min_W[a], box.min_W[b], box.max_W[a], box.max_W[b],
                std::string("fill='") + kBoxColor + "' fill-opacity='0.45' stroke='#495057'");
-  }
-  for (const std::vector<Eigen::Vector3d>& plan : data.predicted) {
-    panel.Polyline(svg, Project(plan, a, b),
-                   std::string("stroke='") + kPredictedColor +
-                       "' stroke-width='1' stroke-opacity='0.55' stroke-dasharray='3 2'");
+    if (top && (data.obstacles.size() <= kLabelAllBoxes || CrossesFootprint(path, box))) {
+      svg << "<text x='" << Number(panel.X(box.min_W[a]) + 3) << "' y='"
+          << Number(panel.Y(box.max_W[b]) + 12) << "' font-size='10' fill='#212529'>z "
+          << Short(box.min_W.z()) << "&#8211;" << Short(box.max_W.z()) << " m</text>\n";
+    }
   }
   panel.Polyline(svg, Project(data.guide, a, b),
                  std::string("stroke='") + kGuideColor + "' stroke-width='2'");
   panel.Dots(svg, Project(data.guide, a, b), 2.5, kGuideColor);
-  panel.Polyline(svg, Project(data.executed, a, b),
+  panel.Polyline(svg, Project(path, a, b),
                  std::string("stroke='") + kExecutedColor + "' stroke-width='2.5'");
   panel.Dots(svg, Project(data.executed, a, b), 3, kExecutedColor);
+  // On top, thin: each step's plan starts on the trajectory and would be hidden under it.
+  for (const std::vector<Eigen::Vector3d>& plan : data.predicted) {
+    panel.Polyline(svg, Project(plan, a, b),
+                   std::string("stroke='") + kPredictedColor +
+                       "' stroke-width='1.2' stroke-opacity='0.8' stroke-dasharray='4 3'");
+  }
   panel.Dots(svg, {Eigen::Vector2d(data.start[a], data.start[b])}, 6, "#212529");
   panel.Dots(svg, {Eigen::Vector2d(data.goal[a], data.goal[b])}, 6, "#c92a2a");
   svg << "</g>\n";
@@ -197,12 +228,26 @@ std::string RenderSvg(const PlotData& data) {
   }
   for (const Eigen::Vector3d& p : data.guide) grow(p);
   for (const Eigen::Vector3d& p : data.executed) grow(p);
+  for (const Eigen::Vector3d& p : data.flown) grow(p);
   for (const auto& plan : data.predicted) {
     for (const Eigen::Vector3d& p : plan) grow(p);
   }
   const Eigen::Vector3d pad = ((hi - lo) * 0.06).cwiseMax(Eigen::Vector3d::Constant(1.0));
-  lo -= pad;
-  hi += pad;
+  if (data.workspace) {
+    // Nothing lies outside the workspace, so the views stop just past it; a face
+    // near what is drawn (a low ceiling) is brought into view.
+    const geometry::Box& w = *data.workspace;
+    for (int axis = 0; axis < 3; ++axis) {
+      const double near = 0.3 * (hi[axis] - lo[axis]) + pad[axis];
+      if (w.min_W[axis] >= lo[axis] - near) lo[axis] = std::min(lo[axis], w.min_W[axis]);
+      if (w.max_W[axis] <= hi[axis] + near) hi[axis] = std::max(hi[axis], w.max_W[axis]);
+    }
+    lo = (lo - pad).cwiseMax(w.min_W - pad);
+    hi = (hi + pad).cwiseMin(w.max_W + pad);
+  } else {
+    lo -= pad;
+    hi += pad;
+  }
 
   std::ostringstream svg;
   svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kWidth << "' height='" << kHeight
@@ -214,10 +259,10 @@ std::string RenderSvg(const PlotData& data) {
 
   const Panel top(70, 70, 500, 420, lo.x(), hi.x(), lo.y(), hi.y(), true);
   top.Frame(svg, "Top view (x-y)", "x [m]", "y [m]");
-  DrawView(svg, data, top, 0, 1, "top");
+  DrawView(svg, data, top, 0, 1, "top", /*top=*/true);
   const Panel side(670, 70, 500, 420, lo.x(), hi.x(), lo.z(), hi.z(), true);
   side.Frame(svg, "Side view (x-z)", "x [m]", "z [m]");
-  DrawView(svg, data, side, 0, 2, "side");
+  DrawView(svg, data, side, 0, 2, "side", /*top=*/false);
 
   // Legend.
   const double ly = 540;
@@ -225,18 +270,20 @@ std::string RenderSvg(const PlotData& data) {
     const char* label;
     const char* color;
     const char* dash;
-  } entries[] = {{"executed trajectory", kExecutedColor, ""},
+  } entries[] = {{data.flown.empty() ? "executed (samples, chords)" : "executed (samples, flown)",
+                  kExecutedColor, ""},
                  {"guide path (OMPL)", kGuideColor, ""},
-                 {"predicted plans", kPredictedColor, "3 2"},
-                 {"obstacle", kBoxColor, ""}};
+                 {"predicted plans", kPredictedColor, "4 3"},
+                 {"obstacle", kBoxColor, ""},
+                 {"workspace", "#212529", "8 4"}};
   double lx = 80;
   for (const auto& e : entries) {
     svg << "<line x1='" << lx << "' y1='" << ly << "' x2='" << lx + 28 << "' y2='" << ly
         << "' stroke='" << e.color << "' stroke-width='"
-        << (std::string(e.label) == "obstacle" ? 8 : 2.5) << "' stroke-dasharray='" << e.dash
+        << (std::string(e.label) == "obstacle" ? 8 : 2) << "' stroke-dasharray='" << e.dash
         << "'/>\n<text x='" << lx + 34 << "' y='" << ly + 4 << "' font-size='12'>" << e.label
         << "</text>\n";
-    lx += 190;
+    lx += std::string(e.label).size() > 20 ? 215 : 160;
   }
   svg << "<circle cx='" << lx + 6 << "' cy='" << ly << "' r='6' fill='#212529'/><text x='"
       << lx + 16 << "' y='" << ly + 4 << "' font-size='12'>start</text>\n"

@@ -2,10 +2,14 @@
 
 /// @file
 /// An SVG picture of one planning query, in the manner of the seed's Figures 3
-/// and 4: the boxes, the guide path, the executed trajectory and the predicted
-/// plans in a top (x-y) and a side (x-z) view, and each input over time with
-/// its limits. Plain data in, so it does not depend on how the plan was made.
+/// and 4: the workspace, the boxes, the guide path, the executed samples with
+/// the path flown between them, and the predicted plans in a top (x-y) and a
+/// side (x-z) view, and each input over time with its limits. In the top view a
+/// box is labeled with its height range where the flown path crosses its
+/// footprint (it passes over or under it), and every box is when there are few.
+/// Plain data in, so it does not depend on how the plan was made.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,11 +21,15 @@ namespace hmpc::tools {
 
 /// What to draw. Positions in the world frame [m].
 struct PlotData {
-  std::string title;                      ///< Shown at the top.
-  std::vector<geometry::Box> obstacles;   ///< As given (not inflated).
-  std::vector<geometry::Box> inflated;    ///< Drawn dashed when clearance > 0; may be empty.
-  std::vector<Eigen::Vector3d> guide;     ///< The guide path's waypoints; may be empty.
-  std::vector<Eigen::Vector3d> executed;  ///< p(0), p(1), ... of the closed loop.
+  std::string title;                       ///< Shown at the top.
+  std::vector<geometry::Box> obstacles;    ///< As given (not inflated).
+  std::vector<geometry::Box> inflated;     ///< Drawn dashed when clearance > 0; may be empty.
+  std::vector<Eigen::Vector3d> guide;      ///< The guide path's waypoints; may be empty.
+  std::optional<geometry::Box> workspace;  ///< Drawn as a frame; the views stop at it.
+  std::vector<Eigen::Vector3d> executed;   ///< p(0), p(1), ... of the closed loop.
+  /// The flown path through the samples (the held-input curve), finely
+  /// sampled; empty draws the chords between the samples instead.
+  std::vector<Eigen::Vector3d> flown;
   std::vector<std::vector<Eigen::Vector3d>> predicted;  ///< Each step's plan p_0..p_N.
   Eigen::Vector3d start = Eigen::Vector3d::Zero();
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();

@@ -46,7 +46,7 @@ std::vector<Eigen::VectorXd> Inputs(const LoopOutcome& outcome) {
 
 // What each scenario must end in when it is not "reached" (the README explains each).
 const std::map<std::string, mpc::ClosedLoopStatus> kExpectedStatus = {
-    // ±30° read as radians: the horizon-4 terminal equality cannot be met (PAPER_NOTES.md, 1).
+    // ±30° read as radians: the horizon-4 terminal equality cannot be met (DESIGN.md, seed note 1).
     {"paper_box_deg", mpc::ClosedLoopStatus::kInfeasible},
 };
 

@@ -105,7 +105,7 @@ TEST(LoadScenarioTest, ValidTextLoads) {
 TEST(LoadScenarioTest, LoadsPaperBox) {
   const Scenario dut = LoadScenario(SourcePath("scenarios/paper_box.yaml"));
   EXPECT_EQ(dut.name, "paper_box");
-  EXPECT_THAT(dut.description, HasSubstr("PAPER_NOTES.md"));
+  EXPECT_THAT(dut.description, HasSubstr("DESIGN.md, seed note 1"));
   EXPECT_EQ(dut.model_id, "r50");
   EXPECT_EQ(dut.model.num_states(), 14);
   EXPECT_EQ(dut.sample_time_s, 1.0);
@@ -378,7 +378,7 @@ TEST(LoadScenarioTest, RejectsUnknownKeysAtEveryLevel) {
       "attempts");
   EXPECT_EQ(ErrorOf(kValid + "solver: {gaps: 1}\n"),
             "test.yaml:18: solver.gaps: unknown key; expected one of warm_start, node_limit, "
-            "qp_limit, time_limit, gap");
+            "qp_limit, time_limit, gap, memory_limit_mb");
   EXPECT_EQ(ErrorOf(With("    max: [60, 60, 60]\n", "    max: [60, 60, 60]\n    colour: red\n")),
             "test.yaml:18: obstacles[0].colour: unknown key; expected one of name, min, max");
   EXPECT_EQ(ErrorOf(With("  position: [5, 5, 5]\n", "  position: [5, 5, 5]\n  tolerance: 1\n")),
@@ -991,6 +991,19 @@ TEST(ApplyOverridesTest, EveryOverridableKeyIsAKeyOfTheFile) {
   for (const OverridableKey& key : OverridableKeys()) {
     EXPECT_TRUE(options.insert(key.option).second) << key.option;
     EXPECT_FALSE(key.help.empty()) << key.option;
+    EXPECT_FALSE(key.value.empty()) << key.option;
+    if (key.key == "start.position" || key.key == "goal.position") {
+      // The file's start and goal are maps read whole (ReadEndpoint); the option takes x,y,z.
+      Scenario scenario = Load(kValid);
+      try {
+        ApplyOverride(&scenario, key.option, "1,2");
+        ADD_FAILURE() << key.option << " took two numbers";
+      } catch (const ScenarioError& e) {
+        EXPECT_EQ(e.key(), "--" + key.option);
+        EXPECT_THAT(e.rule(), HasSubstr("must be three numbers x,y,z"));
+      }
+      continue;
+    }
     // The key path, written into the file, is read by the same rule: a bad value is
     // rejected at that path.
     const std::size_t dot = key.key.rfind('.');
@@ -1005,7 +1018,7 @@ TEST(ApplyOverridesTest, EveryOverridableKeyIsAKeyOfTheFile) {
     yaml += indent + key.key.substr(dot + 1) + ": [bad]\n";
     EXPECT_THAT(ErrorOf(kValid + yaml), HasSubstr(": " + key.key + ": must be")) << yaml;
   }
-  EXPECT_EQ(options.size(), 24u);
+  EXPECT_EQ(options.size(), 27u);
 }
 
 // ----------------------------------------------------------------------------

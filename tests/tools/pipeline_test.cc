@@ -323,6 +323,50 @@ TEST(MakeGuideSamplerTest, RejectsAnEmptyGuideOrNoWorld) {
 // distances to the inflated boxes, the closest segment would be at ~0.1 mm).
 // min_clearance and min_segment_clearance are recomputed independently of FCL
 // in closed form.
+// solver.time_limit bounds the whole step: a limit shorter than any set-up
+// leaves no step a search (deterministic: a set-up takes far more than 100 ns).
+TEST(RunLoopTest, TheTimeLimitCoversTheSetUp) {
+  scenarios::Scenario scenario =
+      scenarios::LoadScenario(std::string(HMPC_SOURCE_DIR) + "/scenarios/box.yaml");
+  scenarios::ApplyOverride(&scenario, "time-limit", "1e-7");
+  const Query query = RunQuery(scenario);
+  const mpc::ClosedLoopResult& loop = query.outcome.loop;
+  ASSERT_FALSE(loop.steps.empty());
+  for (const mpc::StepReport& step : loop.steps) {
+    EXPECT_EQ(step.status, mpc::BnbStatus::kLimitNoSolution);
+    EXPECT_EQ(step.info.nodes_explored, 0);
+    EXPECT_EQ(step.info.qp_solves, 0);
+    EXPECT_GT(step.step_time_s, 1e-7);
+    EXPECT_GE(step.step_time_s, step.setup_time_s + step.info.solve_time_s);
+  }
+  // Step 0 has no previous plan to fall back on.
+  EXPECT_EQ(loop.status, mpc::ClosedLoopStatus::kNoSolution);
+  EXPECT_EQ(loop.steps.size(), 1u);
+}
+
+// Out of memory in a step ends the loop as an outcome that names the step; the
+// steps before it stand, each with its next state.
+TEST(RunLoopTest, OutOfMemoryInAStepIsAnErrorNamingTheStep) {
+  const scenarios::Scenario scenario =
+      scenarios::LoadScenario(std::string(HMPC_SOURCE_DIR) + "/scenarios/box.yaml");
+  const auto world = MakeWorld(scenario);
+  const planning::GuidePath guide = PlanGuide(scenario, world);
+  const mpc::HybridMpcSpec spec = MakeSpec(scenario);
+  const mpc::GuideSampler sample =
+      MakeGuideSampler(UsableGuide(scenario, guide), spec, world, MakeGuidePace(scenario));
+  const mpc::GuideSampler failing = [&](const Eigen::VectorXd& x, int k, int horizon) {
+    if (k == 2) throw std::bad_alloc();
+    return sample(x, k, horizon);
+  };
+  const mpc::ClosedLoopResult loop = mpc::RunClosedLoop(
+      spec, scenario.start.state,
+      MakeLoopSettings(scenario, ToStrategy(scenario.solver.warm_start)), failing);
+  EXPECT_EQ(loop.status, mpc::ClosedLoopStatus::kError);
+  EXPECT_EQ(loop.message, "step 2: out of memory");
+  EXPECT_EQ(loop.steps.size(), 2u);
+  EXPECT_EQ(loop.states.size(), 3u);
+}
+
 TEST(RunLoopTest, VerificationMeasuresTheRawBoxes) {
   scenarios::Scenario scenario =
       scenarios::LoadScenario(std::string(HMPC_SOURCE_DIR) + "/scenarios/l_shape.yaml");

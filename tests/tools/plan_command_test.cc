@@ -1,5 +1,5 @@
 // `hmpc plan` and `hmpc compare` as a user runs them: exit statuses, the
-// result file's fields (SCENARIO_FORMAT.md), and nothing written on bad input.
+// result file's fields (scenarios/FORMAT.md), and nothing written on bad input.
 
 #include <filesystem>
 #include <fstream>
