@@ -9,6 +9,8 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The static libraries are linked into the Python package's shared module too.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(HMPC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HMPC_BUILD_BENCHMARKS "Build the Google Benchmark programs in tools/benchmarks" ON)
@@ -17,6 +19,7 @@ option(HMPC_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 set(HMPC_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)  # CMAKE_INSTALL_LIBDIR etc., which the folders' install rules use
 include(HmpcWarnings)
 include(HmpcDependencies)
 

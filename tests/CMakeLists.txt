@@ -77,12 +77,15 @@ target_compile_definitions(tools_export_solve_command_test PRIVATE
   HMPC_EXECUTABLE="$<TARGET_FILE:hmpc>")
 add_dependencies(tools_export_solve_command_test hmpc)
 hmpc_add_test(tools/pipeline_test.cc hmpc_query GTest::gmock_main)
+hmpc_add_test(tools/cli_outputs_test.cc nlohmann_json::nlohmann_json GTest::gmock_main)
+target_compile_definitions(tools_cli_outputs_test PRIVATE HMPC_EXECUTABLE="$<TARGET_FILE:hmpc>")
+add_dependencies(tools_cli_outputs_test hmpc)
 
 # The install works for another project: find_package(hmpc) on an installed tree (not a unit test:
 # it installs and configures a second project, so it is left out of the sanitizer run).
 add_test(NAME cmake_export
          COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/cmake_export/run_export_test.sh"
-                 "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}")
+                 "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}" "${Python3_EXECUTABLE}")
 set_tests_properties(cmake_export PROPERTIES LABELS export TIMEOUT 600)
 
 # The scenario suite end to end (not in the sanitizer run: it is the slowest test and its code
@@ -122,3 +125,22 @@ target_compile_definitions(integration_reference_and_segment_safety_test PRIVATE
   HMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(integration_reference_and_segment_safety_test PROPERTIES TIMEOUT 900
                      LABELS scenario DISCOVERY_TIMEOUT 60)
+
+# The Python package under pytest (tests/python), one ctest test per file, with the build tree's
+# package on PYTHONPATH. Left out of the sanitizer run, which builds no Python package.
+if(HMPC_WITH_PYTHON)
+  execute_process(COMMAND "${Python3_EXECUTABLE}" -c "import numpy, pytest"
+                  RESULT_VARIABLE python_test_modules_missing OUTPUT_QUIET ERROR_QUIET)
+  if(python_test_modules_missing)
+    message(WARNING "hmpc: the Python tests are not registered: ${Python3_EXECUTABLE} cannot "
+                    "import numpy and pytest (Debian: python3-numpy, python3-pytest)")
+  else()
+    foreach(name plan inputs_and_tools runtime readme)
+      add_test(NAME python_${name}
+               COMMAND "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider
+                       "${CMAKE_CURRENT_SOURCE_DIR}/python/test_${name}.py")
+      set_tests_properties(python_${name} PROPERTIES LABELS python TIMEOUT 900
+        ENVIRONMENT "PYTHONPATH=${HMPC_PYTHON_BUILD_DIR};HMPC_SOURCE_DIR=${PROJECT_SOURCE_DIR};HMPC_EXECUTABLE=$<TARGET_FILE:hmpc>")
+    endforeach()
+  endif()
+endif()

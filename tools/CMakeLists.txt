@@ -3,12 +3,14 @@
 # tests, and installed for other projects (README, "Use it from C++").
 add_library(hmpc_query
   pipeline.cc
+  comparison.cc
   outputs.cc
   svg_plot.cc
 )
 add_library(hmpc::query ALIAS hmpc_query)
 set_target_properties(hmpc_query PROPERTIES EXPORT_NAME query)
 target_compile_features(hmpc_query PUBLIC cxx_std_17)
+target_compile_definitions(hmpc_query PRIVATE HMPC_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hmpc_query
   PUBLIC hmpc::scenarios hmpc::planning hmpc::geometry hmpc::mpc nlohmann_json::nlohmann_json
   PRIVATE hmpc::warnings)
@@ -36,4 +38,8 @@ if(HMPC_BUILD_BENCHMARKS)
   target_link_libraries(qp_benchmark PRIVATE hmpc::mpc benchmark::benchmark hmpc::warnings)
   add_executable(bnb_benchmark benchmarks/bnb_benchmark.cc)
   target_link_libraries(bnb_benchmark PRIVATE hmpc::mpc benchmark::benchmark hmpc::warnings)
+endif()
+
+if(HMPC_WITH_PYTHON)
+  add_subdirectory(python)
 endif()

@@ -11,7 +11,8 @@ shift || true
 
 packages=(cmake g++ libeigen3-dev libompl-dev libboost-serialization-dev libboost-filesystem-dev
           libboost-system-dev libfcl-dev libccd-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-          libgtest-dev libgmock-dev libbenchmark-dev)
+          libgtest-dev libgmock-dev libbenchmark-dev python3-dev pybind11-dev python3-numpy
+          python3-pytest)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -26,6 +27,11 @@ if ((${#missing[@]})); then
 fi
 
 if [ ! -f "$build_dir/CMakeCache.txt" ] || (($#)); then
-  cmake -S "$root" -B "$build_dir" "$@"
+  # The Python package is built for Debian's interpreter, the one that python3-numpy and
+  # python3-pytest belong to (a python3 earlier on PATH, from pyenv or a venv, may not see them).
+  python=()
+  [[ -x /usr/bin/python3 && " $* " != *" -DPython3_EXECUTABLE="* ]] &&
+    python=(-DPython3_EXECUTABLE=/usr/bin/python3)
+  cmake -S "$root" -B "$build_dir" "${python[@]}" "$@"
 fi
 cmake --build "$build_dir" -j"$(nproc)"

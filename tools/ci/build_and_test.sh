@@ -7,6 +7,11 @@ cd "$root"
 
 echo "== build with warnings as errors, run the whole test suite"
 tools/setup.sh build-ci -DCMAKE_BUILD_TYPE=Release -DHMPC_WARNINGS_AS_ERRORS=ON
+# The README's plotting example is tested too; it needs Matplotlib, which the build does not.
+dpkg-query -W -f='${Status}' python3-matplotlib 2>/dev/null | grep -q "install ok installed" ||
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends python3-matplotlib
+# The Python package's tests must be there (setup.sh installs what they need).
+ctest --test-dir build-ci -N -L python | grep -q "Total Tests: [1-9]"
 ctest --test-dir build-ci --output-on-failure -j2
 
 echo "== layering and format checks"
