@@ -36,6 +36,7 @@ add_library(hmpc_mpc
   miqp/bnb_types.cc
   miqp/bnb_search.cc
   miqp/branch_and_bound.cc
+  miqp/internal/binary_groups.cc
   miqp/face_branch_and_bound.cc
 )
 add_library(hmpc::mpc ALIAS hmpc_mpc)

@@ -134,6 +134,8 @@ struct BnbInfo {
   int nodes_infeasible = 0;       ///< Node relaxations proven infeasible.
   int incumbent_updates = 0;      ///< Times a better integer-feasible point was found.
   int max_depth = 0;              ///< Deepest node relaxed (the root has depth 0).
+  int binary_groups = 0;          ///< Groups BranchAndBound found in the rows and branched
+                                  ///< on as groups (branch_and_bound.h); 0 elsewhere.
   bool hint_feasible = false;     ///< A full hint (given, or a FaceBranchAndBound RootHint's)
                                   ///< was tried and its QP was feasible: it gave an incumbent.
   bool hint_repaired = false;     ///< The full hint's QP was infeasible and its repair

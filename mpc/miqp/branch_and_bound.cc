@@ -41,18 +41,61 @@ void BranchAndBound::set_settings(const BnbSettings& settings) {
 }
 
 void BranchAndBound::ApplyPath(int decision) {
-  for (size_t k = 0; k < binary_slot_.size(); ++k) {
-    const int i = binary_slot_[k];
+  const int nb = static_cast<int>(binary_slot_.size());
+  for (int k = 0; k < nb; ++k) {
+    const int i = binary_slot_[static_cast<size_t>(k)];
     if (i < 0) continue;
-    qp_.x_lower[i] = binary_lower_[static_cast<Eigen::Index>(k)];
-    qp_.x_upper[i] = binary_upper_[static_cast<Eigen::Index>(k)];
+    qp_.x_lower[i] = binary_lower_[k];
+    qp_.x_upper[i] = binary_upper_[k];
+  }
+  if (!groups_.groups.empty()) {
+    std::fill(decided_.begin(), decided_.end(), 0);
+    std::fill(member_value_.begin(), member_value_.end(), 0.0);
   }
   const std::vector<internal::Decision>& decisions = search_.decisions();
   for (int d = decision; d >= 0; d = decisions[static_cast<size_t>(d)].parent) {
     const internal::Decision& fix = decisions[static_cast<size_t>(d)];
-    const int i = binary_slot_[static_cast<size_t>(fix.item)];
-    qp_.x_lower[i] = fix.choice;
-    qp_.x_upper[i] = fix.choice;
+    if (fix.item < nb) {
+      const int i = binary_slot_[static_cast<size_t>(fix.item)];
+      qp_.x_lower[i] = fix.choice;
+      qp_.x_upper[i] = fix.choice;
+    } else {  // a group's member is 1, the others 0
+      const int g = fix.item - nb;
+      decided_[static_cast<size_t>(g)] = 1;
+      const int j = groups_.groups[static_cast<size_t>(g)].first_member + fix.choice;
+      member_value_[static_cast<size_t>(j)] = 1.0;
+    }
+  }
+  if (groups_.groups.empty()) return;
+  row_drops_ = groups_.base_drops;
+  for (int g = 0; g < groups_.num_groups(); ++g) {
+    if (!decided_[static_cast<size_t>(g)]) continue;
+    const internal::BinaryGroup& group = groups_.groups[static_cast<size_t>(g)];
+    for (int e = group.first_row; e < group.first_row + group.num_rows; ++e) {
+      --row_drops_[static_cast<size_t>(groups_.rows[static_cast<size_t>(e)])];
+    }
+  }
+  ApplyGroupRows();
+}
+
+void BranchAndBound::ApplyGroupRows() {
+  for (const int r : groups_.rows) group_shift_[r] = 0.0;
+  for (int g = 0; g < groups_.num_groups(); ++g) {
+    const internal::BinaryGroup& group = groups_.groups[static_cast<size_t>(g)];
+    for (int j = group.first_member; j < group.first_member + group.num_members; ++j) {
+      if (member_value_[static_cast<size_t>(j)] == 0.0) continue;
+      group_shift_[group.row] += group.coefficient;
+      const int first = groups_.member_first[static_cast<size_t>(j)];
+      for (int e = first; e < first + groups_.member_count[static_cast<size_t>(j)]; ++e) {
+        group_shift_[groups_.member_rows[static_cast<size_t>(e)]] +=
+            groups_.member_coefficients[static_cast<size_t>(e)];
+      }
+    }
+  }
+  for (const int r : groups_.rows) {
+    const bool dropped = row_drops_[static_cast<size_t>(r)] > 0;
+    qp_.lower[r] = dropped ? -kInfinity : row_lower_[r] - group_shift_[r];
+    qp_.upper[r] = dropped ? kInfinity : row_upper_[r] - group_shift_[r];
   }
 }
 
@@ -61,12 +104,20 @@ void BranchAndBound::ExpandToScratch(int n, const Eigen::VectorXd& reduced_x) {
   for (size_t r = 0; r < kept_.size(); ++r) {
     scratch_[kept_[r]] = reduced_x[static_cast<Eigen::Index>(r)];
   }
+  for (size_t j = 0; j < groups_.members.size(); ++j) {
+    scratch_[groups_.member_column[j]] = member_value_[j];
+  }
 }
 
-void BranchAndBound::OfferIncumbent(const Miqp& problem, bool from_hint, BnbResult* result) {
+void BranchAndBound::OfferIncumbent(const Miqp& problem, const Eigen::VectorXd& reduced_x,
+                                    bool from_hint, BnbResult* result) {
+  ExpandToScratch(problem.num_variables(), reduced_x);
+  OfferScratch(problem, from_hint, result);
+}
+
+void BranchAndBound::OfferScratch(const Miqp& problem, bool from_hint, BnbResult* result) {
   // The workspaces keep the constructor's sizes (a later problem may be larger): heads only.
   const int n = problem.num_variables();
-  ExpandToScratch(n, search_.qp_result().x);
   auto x = scratch_.head(n);
   for (const int i : problem.binary_indices) x[i] = x[i] >= 0.5 ? 1.0 : 0.0;
   // The original objective, without the temporary that Miqp::Objective() allocates.
@@ -99,8 +150,11 @@ internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint
       branch = k;
     }
   }
+  if (branch < 0 && std::find(decided_.begin(), decided_.end(), 0) != decided_.end()) {
+    return ExpandGroups(problem, hint, node, cost, result);
+  }
   if (branch < 0 && exactly_integral) {
-    OfferIncumbent(problem, /*from_hint=*/false, result);
+    OfferIncumbent(problem, search_.qp_result().x, /*from_hint=*/false, result);
     return internal::Expansion::kNext;
   }
   const WorkingSet* children_warm = &relaxed.working_set;
@@ -121,7 +175,7 @@ internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint
     }
     switch (search_.Relax(qp_, polish_warm_, result)) {
       case internal::Relaxation::kSolved:
-        OfferIncumbent(problem, /*from_hint=*/false, result);
+        OfferIncumbent(problem, search_.qp_result().x, /*from_hint=*/false, result);
         return internal::Expansion::kNext;
       case internal::Relaxation::kPruned:  // the node's best is no improvement
         return internal::Expansion::kNext;
@@ -164,6 +218,104 @@ internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint
   return internal::Expansion::kNext;
 }
 
+double BranchAndBound::MemberViolation(int j, const Eigen::VectorXd& x) const {
+  const int first = groups_.member_first[static_cast<size_t>(j)];
+  double worst = 0.0;
+  for (int e = first; e < first + groups_.member_count[static_cast<size_t>(j)]; ++e) {
+    const int r = groups_.member_rows[static_cast<size_t>(e)];
+    // The node's rows with this member's 1 added to the decided members' values.
+    const double value =
+        qp_.A.row(r).dot(x) + group_shift_[r] + groups_.member_coefficients[static_cast<size_t>(e)];
+    worst = std::max(worst, (value - row_upper_[r]) / (1.0 + std::abs(row_upper_[r])));
+    worst = std::max(worst, (row_lower_[r] - value) / (1.0 + std::abs(row_lower_[r])));
+  }
+  return worst;
+}
+
+double BranchAndBound::RowViolation(const Miqp& problem,
+                                    const Eigen::Ref<const Eigen::VectorXd>& x) {
+  double worst = 0.0;
+  for (Eigen::Index r = 0; r < problem.A.rows(); ++r) {
+    const double value = problem.A.row(r).dot(x);
+    worst = std::max(worst, (value - problem.upper[r]) / (1.0 + std::abs(problem.upper[r])));
+    worst = std::max(worst, (problem.lower[r] - value) / (1.0 + std::abs(problem.lower[r])));
+  }
+  return worst;
+}
+
+internal::Expansion BranchAndBound::ExpandGroups(const Miqp& problem, const BinaryHint& hint,
+                                                 const internal::OpenNode& node, double cost,
+                                                 BnbResult* result) {
+  const QpResult& relaxed = search_.qp_result();
+  const Eigen::VectorXd& x = relaxed.x;
+  const double tolerance = settings_.qp.primal_tolerance;
+  // Per undecided group the member that holds best; the first group none holds.
+  int branch = -1;
+  int first_undecided = -1;
+  for (int g = 0; g < groups_.num_groups() && branch < 0; ++g) {
+    if (decided_[static_cast<size_t>(g)]) continue;
+    if (first_undecided < 0) first_undecided = g;
+    const internal::BinaryGroup& group = groups_.groups[static_cast<size_t>(g)];
+    double least = kInfinity;
+    for (int j = group.first_member; j < group.first_member + group.num_members; ++j) {
+      const double violation = MemberViolation(j, x);
+      member_violation_[static_cast<size_t>(j)] = violation;
+      if (violation < least) {
+        least = violation;
+        chosen_[static_cast<size_t>(g)] = j - group.first_member;
+      }
+    }
+    if (least > tolerance) branch = g;
+  }
+  if (branch < 0) {
+    // Every group holds: the node's point with each group's member at 1 and the
+    // other binaries rounded is a candidate; if it costs no more than the node's
+    // bound, the node is done.
+    const int n = problem.num_variables();
+    node_values_ = member_value_;
+    for (int g = 0; g < groups_.num_groups(); ++g) {
+      if (decided_[static_cast<size_t>(g)]) continue;
+      const internal::BinaryGroup& group = groups_.groups[static_cast<size_t>(g)];
+      member_value_[static_cast<size_t>(group.first_member + chosen_[static_cast<size_t>(g)])] =
+          1.0;
+    }
+    ExpandToScratch(n, x);
+    member_value_ = node_values_;
+    auto point = scratch_.head(n);
+    for (const int i : problem.binary_indices) point[i] = point[i] >= 0.5 ? 1.0 : 0.0;
+    if (RowViolation(problem, point) <= tolerance) {
+      OfferScratch(problem, /*from_hint=*/false, result);
+      if (search_.Beaten(cost)) return internal::Expansion::kNext;
+    }
+    branch = first_undecided;  // a costlier or infeasible completion: decide a group
+  }
+
+  // Children: the members, the hint's first (unless the hint gave the
+  // incumbent), then by violation at this point (ties: the lowest member).
+  const internal::BinaryGroup& group = groups_.groups[static_cast<size_t>(branch)];
+  int hinted = -1;
+  if (settings_.hint_child_first && !result->info.hint_feasible && hint) {
+    for (int j = 0; j < group.num_members; ++j) {
+      if ((*hint)[groups_.members[static_cast<size_t>(group.first_member + j)]] == 1) {
+        hinted = j;
+        break;
+      }
+    }
+  }
+  children_.resize(static_cast<size_t>(group.num_members));
+  for (int j = 0; j < group.num_members; ++j) children_[static_cast<size_t>(j)] = j;
+  const auto violation = [&](int j) {
+    return member_violation_[static_cast<size_t>(group.first_member + j)];
+  };
+  std::stable_sort(children_.begin(), children_.end(), [&](int a, int b) {
+    if ((a == hinted) != (b == hinted)) return a == hinted;
+    return violation(a) < violation(b);
+  });
+  search_.PushChildren(node, cost, problem.num_binaries() + branch, children_.data(),
+                       group.num_members, relaxed.working_set);
+  return internal::Expansion::kNext;
+}
+
 bool BranchAndBound::FormRelaxation(const Miqp& problem, double* constant, BnbResult* result) {
   const int n = problem.num_variables();
   const int m = problem.num_constraints();
@@ -190,14 +342,45 @@ bool BranchAndBound::FormRelaxation(const Miqp& problem, double* constant, BnbRe
     lower[i] = lo;
     upper[i] = up;
   }
-  kept_.clear();
   fixed_x_.head(n).setZero();
   for (int i = 0; i < n; ++i) {
-    if (lower[i] == upper[i]) {
-      fixed_x_[i] = lower[i];
-    } else {
-      kept_.push_back(i);
-    }
+    if (lower[i] == upper[i]) fixed_x_[i] = lower[i];
+  }
+  // The rows' bounds lose A_F x_F (the fixed variables' part).
+  const Eigen::VectorXd& x_fixed = fixed_x_;
+  row_lower_ = problem.lower;
+  row_upper_ = problem.upper;
+  if (m > 0) {
+    row_shift_.head(m).noalias() = problem.A * x_fixed.head(n);
+    row_lower_ -= row_shift_.head(m);
+    row_upper_ -= row_shift_.head(m);
+  }
+  // Groups, over these rows; their members are not variables of the QP.
+  column_binary_.assign(static_cast<size_t>(n), -1);
+  for (int i = 0; i < n; ++i) {
+    if (lower[i] == upper[i]) column_binary_[static_cast<size_t>(i)] = -2;
+  }
+  costless_.assign(static_cast<size_t>(nb), 0);
+  for (int k = 0; k < nb; ++k) {
+    const int i = binaries[static_cast<size_t>(k)];
+    if (column_binary_[static_cast<size_t>(i)] == -1) column_binary_[static_cast<size_t>(i)] = k;
+    costless_[static_cast<size_t>(k)] =
+        problem.f[i] == 0.0 && (problem.H.col(i).array() == 0.0).all();
+  }
+  internal::FindBinaryGroups(problem.A, row_lower_, row_upper_, column_binary_, costless_,
+                             &groups_);
+  const size_t num_groups = groups_.groups.size();
+  decided_.assign(num_groups, 0);
+  chosen_.assign(num_groups, 0);
+  member_value_.assign(groups_.members.size(), 0.0);
+  member_violation_.assign(groups_.members.size(), 0.0);
+  group_shift_.setZero(m);
+  row_drops_.assign(static_cast<size_t>(m), 0);
+  kept_.clear();
+  for (int i = 0; i < n; ++i) {
+    const int k = column_binary_[static_cast<size_t>(i)];
+    if (k == -2 || (k >= 0 && groups_.group_of[static_cast<size_t>(k)] >= 0)) continue;
+    kept_.push_back(i);
   }
   // binary_indices ascend (CheckShapes), as kept_ does: one merge pass.
   binary_slot_.assign(static_cast<size_t>(nb), -1);
@@ -216,9 +399,8 @@ bool BranchAndBound::FormRelaxation(const Miqp& problem, double* constant, BnbRe
     qp_.x_lower[r] = lower[kept_[static_cast<size_t>(r)]];
     qp_.x_upper[r] = upper[kept_[static_cast<size_t>(r)]];
   }
-  // ½ wᵀHw + fᵀw with w = (kept x, fixed x_F): the kept part's f gains H_kF x_F, the
-  // rows' bounds lose A_F x_F, and ½ x_Fᵀ H_FF x_F + f_Fᵀ x_F joins the constant.
-  const Eigen::VectorXd& x_fixed = fixed_x_;
+  // ½ wᵀHw + fᵀw with w = (kept x, fixed x_F): the kept part's f gains H_kF x_F and
+  // ½ x_Fᵀ H_FF x_F + f_Fᵀ x_F joins the constant.
   hx_.head(n).noalias() = problem.H * x_fixed.head(n);
   *constant =
       problem.constant + 0.5 * x_fixed.head(n).dot(hx_.head(n)) + problem.f.dot(x_fixed.head(n));
@@ -232,13 +414,8 @@ bool BranchAndBound::FormRelaxation(const Miqp& problem, double* constant, BnbRe
     qp_.f[c] = problem.f[j] + hx_[j];
     if (m > 0) qp_.A.col(c) = problem.A.col(j);  // CheckShapes lets m = 0 have 0 columns
   }
-  qp_.lower = problem.lower;
-  qp_.upper = problem.upper;
-  if (m > 0) {
-    row_shift_.head(m).noalias() = problem.A * x_fixed.head(n);
-    qp_.lower -= row_shift_.head(m);
-    qp_.upper -= row_shift_.head(m);
-  }
+  qp_.lower = row_lower_;
+  qp_.upper = row_upper_;
   // Regularize the free binaries (see the header).
   for (int k = 0; k < nb; ++k) {
     const int r = binary_slot_[static_cast<size_t>(k)];
@@ -298,6 +475,7 @@ BnbStatus BranchAndBound::Solve(const Miqp& problem, const BinaryHint& hint, Bnb
   double constant = 0.0;
   if (!FormRelaxation(problem, &constant, result)) return finish(BnbStatus::kInfeasible);
   search_.set_constant(constant);
+  result->info.binary_groups = groups_.num_groups();
 
   if (hint && nb > 0 && (hint->array() >= 0).all()) {
     bool conflict = false;
@@ -309,11 +487,18 @@ BnbStatus BranchAndBound::Solve(const Miqp& problem, const BinaryHint& hint, Bnb
       qp_.x_lower[i] = value;
       qp_.x_upper[i] = value;
     }
+    if (!groups_.groups.empty()) {  // the members' values into their rows, none dropped
+      for (size_t j = 0; j < groups_.members.size(); ++j) {
+        member_value_[j] = (*hint)[groups_.members[j]];
+      }
+      std::fill(row_drops_.begin(), row_drops_.end(), 0);
+      ApplyGroupRows();
+    }
     if (!conflict) {
       const std::optional<BnbStatus> stop = search_.TryHint(
           qp_,
           [&] {
-            OfferIncumbent(problem, /*from_hint=*/true, result);
+            OfferIncumbent(problem, search_.qp_result().x, /*from_hint=*/true, result);
           },
           result);
       if (stop) {

@@ -26,11 +26,26 @@
 /// H must be positive definite on the continuous variables (the hybrid MPC
 /// problems are); otherwise the status is kInvalidInput.
 ///
-/// Search (the ideas of DAQP's branch and bound, Arnström et al. 2022):
-/// - Branching: the most fractional binary, max min(x_i, 1 − x_i); ties by the
-///   lowest position in binary_indices (the earliest time step when binaries are
-///   ordered by step). The child that agrees with the hint is explored first;
-///   without an opinion, the one x_i rounds to (x_i ≥ 0.5 → 1).
+/// Search (the ideas of DAQP's branch and bound, Arnström et al. 2022, with
+/// group branching):
+/// - Groups: at-least-one and exactly-one rows over costless binaries that only
+///   loosen their other rows (internal/binary_groups.h; the avoid formulation's
+///   faces) are found in the problem's own rows. While a group is undecided its
+///   binaries are 0 and its rows are out of the node's QP, which is then still
+///   a lower bound and carries no regularization; branching on it opens one
+///   child per member (that member 1, the others 0), which between them hold an
+///   optimum of the parent. A node whose point satisfies every undecided group
+///   with one member each, every row checked (QpSettings::primal_tolerance,
+///   relative to 1 + |bound|), offers that point as an incumbent and is done if
+///   it costs no more than the node's bound; otherwise, or if some group has no
+///   member that holds, it branches on the first such group in row order (the
+///   earliest step when rows are ordered by step). Children: the hint's member
+///   first, then by increasing violation at the node's point.
+/// - Binaries outside groups: the most fractional, max min(x_i, 1 − x_i); ties
+///   by the lowest position in binary_indices (the earliest time step when
+///   binaries are ordered by step). They are branched before the groups. The
+///   child that agrees with the hint is explored first; without an opinion, the
+///   one x_i rounds to (x_i ≥ 0.5 → 1).
 /// - Node selection: BnbSettings::node_selection (depth-first until the first
 ///   incumbent, then best bound, by default).
 /// - Warm start: every node starts from its parent's final working set; the
@@ -58,6 +73,7 @@
 #include <Eigen/Core>
 
 #include "mpc/miqp/bnb_types.h"
+#include "mpc/miqp/internal/binary_groups.h"
 #include "mpc/miqp/internal/bnb_search.h"
 #include "mpc/miqp/miqp.h"
 #include "mpc/qp/dense_qp.h"
@@ -95,16 +111,33 @@ class BranchAndBound {
   // the row bounds and the returned constant; regularizes and rounds the binaries.
   // Returns false, with a message, if a binary has no integer value.
   bool FormRelaxation(const Miqp& problem, double* constant, BnbResult* result);
-  // Sets the binaries' bounds of qp_ for the path ending at `decision`.
+  // Sets the binaries' bounds of qp_ for the path ending at `decision`, and
+  // drops the rows of the groups the path leaves undecided (decided_).
   void ApplyPath(int decision);
-  // The problem's point (n) of a relaxation's point, fixed variables inserted, into scratch_.
+  // The problem's point (n) of a relaxation's point, fixed variables and group
+  // members (member_value_) inserted, into scratch_.
   void ExpandToScratch(int n, const Eigen::VectorXd& reduced_x);
-  // Offers the last relaxation's point, binaries rounded, as an incumbent.
-  void OfferIncumbent(const Miqp& problem, bool from_hint, BnbResult* result);
+  // Offers a relaxation's point (reduced), binaries rounded, as an incumbent.
+  void OfferIncumbent(const Miqp& problem, const Eigen::VectorXd& reduced_x, bool from_hint,
+                      BnbResult* result);
+  // Offers scratch_'s head (the problem's point), binaries rounded.
+  void OfferScratch(const Miqp& problem, bool from_hint, BnbResult* result);
   // Branches the relaxed `node` (cost with the constant), or polishes a point
   // integral within the tolerance and offers it.
   internal::Expansion Expand(const Miqp& problem, const BinaryHint& hint,
                              const internal::OpenNode& node, double cost, BnbResult* result);
+  // Expands a node whose binaries outside groups are integral within the
+  // tolerance while some group is undecided (see the file comment).
+  internal::Expansion ExpandGroups(const Miqp& problem, const BinaryHint& hint,
+                                   const internal::OpenNode& node, double cost, BnbResult* result);
+  // The largest relative violation of member j's rows (groups_) at the reduced
+  // point x with member j at 1 and its group's other members at 0.
+  [[nodiscard]] double MemberViolation(int j, const Eigen::VectorXd& x) const;
+  // The largest relative violation of the problem's rows at its point x.
+  [[nodiscard]] static double RowViolation(const Miqp& problem,
+                                           const Eigen::Ref<const Eigen::VectorXd>& x);
+  // Sets the bounds of the groups' rows of qp_ from member_value_ and row_drops_.
+  void ApplyGroupRows();
   // Writes x and delta of the incumbent (NaN / -1 without one) into *result.
   void WriteSolution(const Miqp& problem, BnbResult* result) const;
 
@@ -129,6 +162,20 @@ class BranchAndBound {
   Eigen::VectorXd node_x_;
   Eigen::VectorXd hx_;
   WorkingSet polish_warm_;
+  // Groups (internal/binary_groups.h) of the current problem.
+  internal::BinaryGroups groups_;
+  std::vector<int> column_binary_;  // per variable: binary k, -1 continuous, -2 fixed
+  std::vector<char> costless_;      // per binary: zero column of H, zero f
+  Eigen::VectorXd row_lower_;       // the rows' bounds less the fixed variables' part
+  Eigen::VectorXd row_upper_;
+  Eigen::VectorXd group_shift_;           // per row: the decided members' part at this node
+  std::vector<int> row_drops_;            // per row: undecided groups that drop it at this node
+  std::vector<char> decided_;             // per group: decided on the current node's path
+  std::vector<int> chosen_;               // per group: the member that holds at the node's point
+  std::vector<double> member_value_;      // per member: its value at the current node
+  std::vector<double> node_values_;       // member_value_ kept while a candidate is formed
+  std::vector<double> member_violation_;  // per member, at the node's point
+  std::vector<int> children_;
 };
 
 }  // namespace hmpc::mpc

@@ -202,6 +202,111 @@ TEST(BranchAndBoundTest, MatchesEnumerationOnRandomProblems) {
   EXPECT_GE(branched, 200);
 }
 
+// How a random disjunctive problem's groups are written (MakeDisjunctiveMiqp).
+enum class GroupForm {
+  kAtLeastOne,      // Σ δ ≥ 1: groups
+  kExactlyOne,      // Σ δ = 1: groups
+  kMemberWithCost,  // as kAtLeastOne, but one member of group 0 costs: group 0 is none
+  kTwoSidedRow,     // as kAtLeastOne, but one face row of group 0 has a lower side: none
+};
+
+// Two points p, q in the plane (x = (p, q), then the binaries) near random
+// targets, with ½‖p − t_p‖² + ½‖q − t_q‖² + ½ w ‖p − q‖², each outside two
+// random boxes (one group per point and box, of 4 face binaries, big-M rows
+// a·p + M δ ≤ b + M), the points within [−5, 5]². 16 binaries; the groups'
+// form as `form` says.
+Miqp MakeDisjunctiveMiqp(std::uint32_t seed, GroupForm form) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  constexpr int kPoints = 2, kBoxes = 2, kFaces = 4, kContinuous = 2 * kPoints;
+  constexpr int kGroups = kPoints * kBoxes, kBinaries = kGroups * kFaces;
+  constexpr double kBigM = 30.0;  // |a·p − b| ≤ 10 + 6 within the bounds
+  const int n = kContinuous + kBinaries;
+  const int m = kGroups * (kFaces + 1);
+  Miqp p;
+  const double w = 0.5 + 0.5 * (unit(rng) + 1.0);
+  p.H = Eigen::MatrixXd::Zero(n, n);
+  p.f = Eigen::VectorXd::Zero(n);
+  for (int d = 0; d < 2; ++d) {
+    p.H(d, d) = p.H(2 + d, 2 + d) = 1.0 + w;
+    p.H(d, 2 + d) = p.H(2 + d, d) = -w;
+    p.f[d] = -3.0 * unit(rng);
+    p.f[2 + d] = -3.0 * unit(rng);
+  }
+  p.A = Eigen::MatrixXd::Zero(m, n);
+  p.lower = Eigen::VectorXd::Constant(m, -kInfinity);
+  p.upper = Eigen::VectorXd::Constant(m, kInfinity);
+  p.x_lower = Eigen::VectorXd::Zero(n);
+  p.x_upper = Eigen::VectorXd::Ones(n);
+  p.x_lower.head(kContinuous).setConstant(-5.0);
+  p.x_upper.head(kContinuous).setConstant(5.0);
+  for (int i = kContinuous; i < n; ++i) p.binary_indices.push_back(i);
+  std::vector<Eigen::Vector2d> centres(kBoxes);
+  std::vector<Eigen::Vector2d> halves(kBoxes);
+  for (int b = 0; b < kBoxes; ++b) {
+    centres[static_cast<size_t>(b)] = Eigen::Vector2d(3.0 * unit(rng), 3.0 * unit(rng));
+    halves[static_cast<size_t>(b)] = Eigen::Vector2d(1.0 + 0.8 * unit(rng), 1.0 + 0.8 * unit(rng));
+  }
+  int row = 0;
+  for (int point = 0; point < kPoints; ++point) {
+    for (int b = 0; b < kBoxes; ++b) {
+      const int g = point * kBoxes + b;
+      for (int face = 0; face < kFaces; ++face) {
+        // Face (axis d, side s): s·p_d ≥ s·c_d + h_d, i.e. −s·p_d ≤ −(s·c_d + h_d).
+        const int d = face / 2;
+        const double side = face % 2 == 0 ? 1.0 : -1.0;
+        const int binary = kContinuous + g * kFaces + face;
+        p.A(row, 2 * point + d) = -side;
+        p.A(row, binary) = kBigM;
+        p.upper[row] =
+            -(side * centres[static_cast<size_t>(b)][d] + halves[static_cast<size_t>(b)][d]) +
+            kBigM;
+        if (form == GroupForm::kTwoSidedRow && g == 0 && face == 0) p.lower[row] = -100.0;
+        ++row;
+      }
+      for (int face = 0; face < kFaces; ++face) p.A(row, kContinuous + g * kFaces + face) = 1.0;
+      p.lower[row] = 1.0;
+      p.upper[row] = form == GroupForm::kExactlyOne ? 1.0 : kInfinity;
+      ++row;
+    }
+  }
+  if (form == GroupForm::kMemberWithCost) p.f[kContinuous] = 0.25;
+  return p;
+}
+
+// Group branching (branch_and_bound.h) finds exactly the groups that qualify
+// and agrees with enumeration, with and without a hint, in either node order.
+TEST(BranchAndBoundTest, GroupBranchingMatchesEnumeration) {
+  int branched = 0;
+  for (std::uint32_t seed = 1; seed <= 16; ++seed) {
+    const auto form = static_cast<GroupForm>(seed % 4);
+    SCOPED_TRACE(testing::Message() << "seed = " << seed << ", form " << static_cast<int>(form));
+    const Miqp problem = MakeDisjunctiveMiqp(seed, form);
+    const EnumerationResult expected = SolveByEnumeration(problem);
+    ASSERT_EQ(expected.qp_failures, 0);
+    ASSERT_TRUE(expected.feasible);
+    const int groups =
+        form == GroupForm::kMemberWithCost || form == GroupForm::kTwoSidedRow ? 3 : 4;
+    Eigen::VectorXi hint(problem.num_binaries());
+    std::mt19937 rng(seed);
+    for (int k = 0; k < hint.size(); ++k) hint[k] = static_cast<int>(rng() % 2);
+    for (const BnbNodeSelection selection :
+         {BnbNodeSelection::kBestBoundAfterDive, BnbNodeSelection::kDepthFirst}) {
+      for (const BinaryHint& given : {BinaryHint{}, BinaryHint{hint}, BinaryHint{expected.delta}}) {
+        BnbSettings settings;
+        settings.node_selection = selection;
+        BranchAndBound dut = MakeSolverFor(problem, settings);
+        BnbResult result;
+        dut.Solve(problem, given, &result);
+        ExpectMatchesOracle(problem, expected, result);
+        EXPECT_EQ(result.info.binary_groups, groups);
+        if (result.info.nodes_explored > 1) ++branched;
+      }
+    }
+  }
+  EXPECT_GE(branched, 40);  // most of them branch: the targets sit in boxes
+}
+
 // The progress callback sees the search as it goes (counts that never fall, a
 // bound below the incumbent) and does not change it.
 TEST(BranchAndBoundTest, ProgressReportsTheSearchWithoutChangingIt) {

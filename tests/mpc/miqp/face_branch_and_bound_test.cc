@@ -158,8 +158,8 @@ TEST(FaceBranchAndBoundTest, MatchesEnumerationOnSmallR50Instances) {
 }
 
 // Up to 3 boxes and horizon 6: the face branch and bound proves the same
-// optimum as the generic one (the reference), in far fewer nodes. (3 boxes at
-// horizon 3 already takes the generic search beyond 10^5 nodes.)
+// optimum as the generic one on the big-M MIQP (the reference), in the same
+// nodes: the generic search branches on the groups it finds in the rows.
 TEST(FaceBranchAndBoundTest, MatchesGenericBranchAndBoundOnR50Instances) {
   struct Size {
     int boxes;
@@ -178,7 +178,10 @@ TEST(FaceBranchAndBoundTest, MatchesGenericBranchAndBoundOnR50Instances) {
       ASSERT_EQ(solved.face.status, BnbStatus::kOptimal) << solved.face.info.message;
       EXPECT_NEAR(solved.face.info.upper_bound, solved.generic.info.upper_bound,
                   Relative(solved.generic.info.upper_bound));
-      EXPECT_LT(solved.face.info.nodes_explored, solved.generic.info.nodes_explored);
+      // The generic branch and bound finds the face groups in the big-M rows and
+      // branches on them as the face branch and bound does: the same tree.
+      EXPECT_EQ(solved.generic.info.binary_groups, static_cast<int>(problem.groups.size()));
+      EXPECT_EQ(solved.face.info.nodes_explored, solved.generic.info.nodes_explored);
       ExpectValidPoint(problem, solved.face);
       // One face per group, and it holds at the solution.
       ASSERT_EQ(solved.faces.size(), static_cast<Eigen::Index>(problem.groups.size()));
