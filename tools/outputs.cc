@@ -263,10 +263,19 @@ nlohmann::ordered_json SolveJson(const mpc::BnbResult& result, double time_ms) {
       {"status", std::string(mpc::ToString(result.status))},
       {"objective", mpc::HasSolution(result.status) ? Number(info.upper_bound) : json(nullptr)},
       {"bound", Number(info.lower_bound)},
+      {"gap", Number(info.gap)},
       {"nodes", info.nodes_explored},
       {"qp_solves", info.qp_solves},
       {"qp_iterations", info.qp_iterations},
       {"time_ms", time_ms}};
+  const json anytime = AnytimeJson(info, /*with_trace=*/false);
+  for (const char* key : {"first_incumbent_qp_solves", "first_incumbent_ms",
+                          "first_incumbent_objective", "qp_solves_to_gap_1pct"}) {
+    line[key] = anytime.at(key);
+  }
+  line["binary_groups"] = info.binary_groups;
+  line["cold_restarts"] = info.cold_restarts;
+  if (!info.message.empty()) line["message"] = info.message;
   Stamp(&line);
   return line;
 }

@@ -113,6 +113,21 @@ Relaxation BnbSearch::Relax(const DenseQp& qp, const WorkingSet& warm_start, Bnb
   BnbInfo& info = result->info;
   ++info.qp_solves;
   info.qp_iterations += qp_result_.info.iterations;
+  const bool stuck = qp_result_.status == QpStatus::kIterationLimit ||
+                     qp_result_.status == QpStatus::kNumericalError;
+  if (stuck && warm_start.num_active() > 0 && !QpBudgetSpent(info)) {
+    // A warm start can lead the active-set method into a cycle of degenerate
+    // steps that a cold start does not take (the seed's MLD, big-Ms near 1e5):
+    // once, from cold, counted as a QP of its own.
+    cold_start_.Clear();
+    if (settings_.time_limit_s > 0.0) {
+      options.time_limit_s = std::max(settings_.time_limit_s - Elapsed(), 1e-9);
+    }
+    qp_solver_.Solve(qp, cold_start_, options, &qp_result_);
+    ++info.qp_solves;
+    ++info.cold_restarts;
+    info.qp_iterations += qp_result_.info.iterations;
+  }
   switch (qp_result_.status) {
     case QpStatus::kSolved:
       matrices_factored_ = true;

@@ -76,6 +76,9 @@ struct BnbSettings {
                                         ///< unless a full hint already gave the incumbent:
                                         ///< its leaf is then evaluated, and depth-first, the
                                         ///< search relaxes no node the cold one would not.
+  bool root_rounding = true;            ///< BranchAndBound: at a root that branches without an
+                              ///< incumbent, one QP with the binaries rounded and repaired
+                              ///< (branch_and_bound.h). FaceBranchAndBound ignores it.
   BnbNodeSelection node_selection = BnbNodeSelection::kBestBoundAfterDive;
   QpSettings qp;  ///< Used for every node relaxation.
   /// If set, called between nodes once every progress_interval_s of a Solve()
@@ -127,19 +130,24 @@ struct BnbTraceEvent {
 
 /// What happened in Solve(); filled for every status.
 struct BnbInfo {
-  int nodes_explored = 0;         ///< Node relaxations solved (the hint's QP not included).
-  int qp_solves = 0;              ///< Every QP solved: nodes, the hint's, integral polishing.
-  long long qp_iterations = 0;    ///< Summed over all QP solves.
-  int nodes_pruned_by_bound = 0;  ///< Nodes cut off by the incumbent (QP cutoff or before it).
-  int nodes_infeasible = 0;       ///< Node relaxations proven infeasible.
-  int incumbent_updates = 0;      ///< Times a better integer-feasible point was found.
-  int max_depth = 0;              ///< Deepest node relaxed (the root has depth 0).
-  int binary_groups = 0;          ///< Groups BranchAndBound found in the rows and branched
-                                  ///< on as groups (branch_and_bound.h); 0 elsewhere.
-  bool hint_feasible = false;     ///< A full hint (given, or a FaceBranchAndBound RootHint's)
-                                  ///< was tried and its QP was feasible: it gave an incumbent.
-  bool hint_repaired = false;     ///< The full hint's QP was infeasible and its repair
-                                  ///< (FaceBranchAndBound) gave the first incumbent.
+  int nodes_explored = 0;           ///< Node relaxations solved (the hint's QP not included).
+  int qp_solves = 0;                ///< Every QP solved: nodes, the hint's, integral polishing.
+  long long qp_iterations = 0;      ///< Summed over all QP solves.
+  int nodes_pruned_by_bound = 0;    ///< Nodes cut off by the incumbent (QP cutoff or before it).
+  int nodes_infeasible = 0;         ///< Node relaxations proven infeasible.
+  int incumbent_updates = 0;        ///< Times a better integer-feasible point was found.
+  int max_depth = 0;                ///< Deepest node relaxed (the root has depth 0).
+  int cold_restarts = 0;            ///< Node QPs that stopped at the iteration limit or a
+                                    ///< numerical error from a warm start and were solved again
+                                    ///< from cold (each counted in qp_solves).
+  int rounding_attempts = 0;        ///< Rounding heuristic QPs (BranchAndBound::root_rounding).
+  bool rounding_incumbent = false;  ///< The rounding heuristic gave an incumbent.
+  int binary_groups = 0;            ///< Groups BranchAndBound found in the rows and branched
+                                    ///< on as groups (branch_and_bound.h); 0 elsewhere.
+  bool hint_feasible = false;       ///< A full hint (given, or a FaceBranchAndBound RootHint's)
+                                    ///< was tried and its QP was feasible: it gave an incumbent.
+  bool hint_repaired = false;       ///< The full hint's QP was infeasible and its repair
+                                    ///< (FaceBranchAndBound) gave the first incumbent.
   bool first_incumbent_from_hint = false;  ///< The first incumbent came from the hint: its
                                            ///< QP (hint_feasible) or its repair.
   bool incumbent_from_hint = false;        ///< The final incumbent is the hint's point.

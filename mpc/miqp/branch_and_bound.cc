@@ -131,6 +131,93 @@ void BranchAndBound::OfferScratch(const Miqp& problem, bool from_hint, BnbResult
 internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint& hint,
                                            const internal::OpenNode& node, double cost,
                                            BnbResult* result) {
+  // Not on problems whose binaries are all in groups: there the search dives to
+  // good incumbents by itself, and measured, an early rounded one only made the
+  // best-bound phase start sooner with a worse incumbent.
+  // With a hint's incumbent too: the search then knows all the cold one does,
+  // so depth-first a feasible hint still never adds nodes.
+  const bool round = node.depth == 0 && settings_.root_rounding &&
+                     std::any_of(binary_slot_.begin(), binary_slot_.end(), [](int i) {
+                       return i >= 0;
+                     });
+  if (round) root_x_ = search_.qp_result().x;
+  branched_ = false;
+  const internal::Expansion next = Branch(problem, hint, node, cost, result);
+  if (!round || next != internal::Expansion::kNext || !branched_) return next;
+  return RoundRoot(problem, result);
+}
+
+internal::Expansion BranchAndBound::RoundRoot(const Miqp& problem, BnbResult* result) {
+  // The root's point, every binary rounded, then binaries flipped one at a
+  // time while a flip lowers the rows' summed violation (each row's relative
+  // to its norm), in at most three passes; then its QP with the binaries fixed.
+  const int n = problem.num_variables();
+  const int m = problem.num_constraints();
+  ExpandToScratch(n, root_x_);
+  auto point = scratch_.head(n);
+  for (const int i : problem.binary_indices) point[i] = point[i] >= 0.5 ? 1.0 : 0.0;
+  if (m > 0) activity_.head(m).noalias() = problem.A * point;
+  const auto violation = [&](int r, double value) {
+    const double over = std::max(0.0, value - problem.upper[r]);
+    const double under = std::max(0.0, problem.lower[r] - value);
+    return (over + under) / row_norm_[r];
+  };
+  for (int pass = 0; pass < 3; ++pass) {
+    bool changed = false;
+    for (int k = 0; k < problem.num_binaries(); ++k) {
+      if (binary_lower_[k] == binary_upper_[k]) continue;
+      const int i = problem.binary_indices[static_cast<size_t>(k)];
+      const double step = 1.0 - 2.0 * point[i];  // to the other value
+      double change = 0.0;
+      for (int r = 0; r < m; ++r) {
+        const double a = problem.A(r, i);
+        if (a != 0.0) change += violation(r, activity_[r] + a * step) - violation(r, activity_[r]);
+      }
+      if (change >= -1e-12) continue;
+      point[i] += step;
+      if (m > 0) activity_.head(m) += step * problem.A.col(i);
+      changed = true;
+    }
+    if (!changed) break;
+  }
+  for (size_t k = 0; k < binary_slot_.size(); ++k) {
+    const int i = binary_slot_[k];
+    if (i < 0) continue;
+    const double value = point[problem.binary_indices[k]];
+    qp_.x_lower[i] = value;
+    qp_.x_upper[i] = value;
+  }
+  if (!groups_.groups.empty()) {  // the members' values into their rows, none dropped
+    for (size_t j = 0; j < groups_.members.size(); ++j) {
+      member_value_[j] = point[groups_.member_column[j]];
+    }
+    std::fill(row_drops_.begin(), row_drops_.end(), 0);
+    ApplyGroupRows();
+  }
+  ++result->info.rounding_attempts;
+  const int updates = result->info.incumbent_updates;
+  // The next node's ApplyPath() restores qp_ and the members' values.
+  switch (search_.Relax(qp_, search_.qp_result().working_set, result)) {
+    case internal::Relaxation::kSolved:
+      OfferIncumbent(problem, search_.qp_result().x, /*from_hint=*/false, result);
+      result->info.rounding_incumbent = result->info.incumbent_updates > updates;
+      return internal::Expansion::kNext;
+    case internal::Relaxation::kPruned:
+    case internal::Relaxation::kInfeasible:
+      return internal::Expansion::kNext;
+    case internal::Relaxation::kTimeLimit:
+      return internal::Expansion::kTimeLimit;
+    case internal::Relaxation::kQpLimit:
+      return internal::Expansion::kQpLimit;
+    case internal::Relaxation::kFailed:
+      return internal::Expansion::kFailed;
+  }
+  return internal::Expansion::kFailed;
+}
+
+internal::Expansion BranchAndBound::Branch(const Miqp& problem, const BinaryHint& hint,
+                                           const internal::OpenNode& node, double cost,
+                                           BnbResult* result) {
   const int nb = problem.num_binaries();
   const double tol = settings_.integrality_tolerance;
   const QpResult& relaxed = search_.qp_result();
@@ -215,6 +302,7 @@ internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint
   }
   const int choices[2] = {first, 1 - first};
   search_.PushChildren(node, cost, branch, choices, 2, *children_warm);
+  branched_ = true;
   return internal::Expansion::kNext;
 }
 
@@ -313,6 +401,7 @@ internal::Expansion BranchAndBound::ExpandGroups(const Miqp& problem, const Bina
   });
   search_.PushChildren(node, cost, problem.num_binaries() + branch, children_.data(),
                        group.num_members, relaxed.working_set);
+  branched_ = true;
   return internal::Expansion::kNext;
 }
 
@@ -367,6 +456,9 @@ bool BranchAndBound::FormRelaxation(const Miqp& problem, double* constant, BnbRe
     costless_[static_cast<size_t>(k)] =
         problem.f[i] == 0.0 && (problem.H.col(i).array() == 0.0).all();
   }
+  row_norm_.resize(m);
+  for (int r = 0; r < m; ++r) row_norm_[r] = std::max(problem.A.row(r).norm(), 1e-300);
+  activity_.resize(m);
   internal::FindBinaryGroups(problem.A, row_lower_, row_upper_, column_binary_, costless_,
                              &groups_);
   const size_t num_groups = groups_.groups.size();

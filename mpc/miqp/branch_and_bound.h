@@ -46,6 +46,16 @@
 ///   binaries are ordered by step). They are branched before the groups. The
 ///   child that agrees with the hint is explored first; without an opinion, the
 ///   one x_i rounds to (x_i ≥ 0.5 → 1).
+/// - Rounding at the root (BnbSettings::root_rounding): when the root branches
+///   on a binary outside groups, its point with every binary rounded, then
+///   flipped one binary at a time while a flip lowers the rows' summed
+///   violation (each row's relative to its norm; at most three passes), is
+///   solved with the binaries fixed: one QP, an incumbent if it is feasible. On
+///   the seed's MLD with the trap eliminated it gives the optimum at the second
+///   QP (the dive's first leaf cost 21 times the optimum). Skipped when every
+///   free binary is in a group: measured on the R-50 avoid MIQPs, its incumbent
+///   only started the best-bound phase sooner (6 boxes, N = 12: gap 13% instead
+///   of 3.6% at 20,000 nodes).
 /// - Node selection: BnbSettings::node_selection (depth-first until the first
 ///   incumbent, then best bound, by default).
 /// - Warm start: every node starts from its parent's final working set; the
@@ -126,6 +136,14 @@ class BranchAndBound {
   // integral within the tolerance and offers it.
   internal::Expansion Expand(const Miqp& problem, const BinaryHint& hint,
                              const internal::OpenNode& node, double cost, BnbResult* result);
+  // Branches the relaxed `node` as Branch() does; at a root that gives no
+  // incumbent, then tries RoundRoot() (BnbSettings::root_rounding).
+  // Branch: the relaxed `node` (cost with the constant) is branched, or polished
+  // or completed into an incumbent (see the file comment).
+  internal::Expansion Branch(const Miqp& problem, const BinaryHint& hint,
+                             const internal::OpenNode& node, double cost, BnbResult* result);
+  // The rounding heuristic at the root (see the file comment): one QP.
+  internal::Expansion RoundRoot(const Miqp& problem, BnbResult* result);
   // Expands a node whose binaries outside groups are integral within the
   // tolerance while some group is undecided (see the file comment).
   internal::Expansion ExpandGroups(const Miqp& problem, const BinaryHint& hint,
@@ -176,6 +194,10 @@ class BranchAndBound {
   std::vector<double> node_values_;       // member_value_ kept while a candidate is formed
   std::vector<double> member_violation_;  // per member, at the node's point
   std::vector<int> children_;
+  Eigen::VectorXd root_x_;    // the root's relaxed point (reduced), for RoundRoot()
+  bool branched_ = false;     // Branch() pushed children
+  Eigen::VectorXd row_norm_;  // per row: ‖A_r‖
+  Eigen::VectorXd activity_;  // per row: A_r x at RoundRoot()'s point
 };
 
 }  // namespace hmpc::mpc

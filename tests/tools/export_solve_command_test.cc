@@ -2,10 +2,13 @@
 // solved by the generic big-M branch and bound, must have the optimum that
 // `hmpc plan` (the face branch and bound on the in-memory problem) reports.
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -41,7 +44,9 @@ TEST(ExportSolveCommandTest, ExportedStepSolvesToThePlannedOptimum) {
   ASSERT_EQ(run.exit_status, 0) << run.out << run.err;
   const nlohmann::json solved = nlohmann::json::parse(run.out);
   for (const char* key :
-       {"status", "objective", "bound", "nodes", "qp_solves", "qp_iterations", "time_ms"}) {
+       {"status", "objective", "bound", "gap", "nodes", "qp_solves", "qp_iterations", "time_ms",
+        "first_incumbent_qp_solves", "first_incumbent_ms", "first_incumbent_objective",
+        "qp_solves_to_gap_1pct", "binary_groups", "cold_restarts", "hmpc_version", "created"}) {
     EXPECT_TRUE(solved.contains(key)) << key;
   }
   EXPECT_EQ(solved["status"], "optimal");
@@ -55,6 +60,67 @@ TEST(ExportSolveCommandTest, ExportedStepSolvesToThePlannedOptimum) {
   const double expected = planned["steps"][0]["objective"].get<double>();
   EXPECT_NEAR(solved["objective"].get<double>(), expected,
               kObjectiveTolerance * std::max(1.0, std::abs(expected)));
+  fs::remove_all(dir);
+}
+
+// Step 0 of every scenario of the suite, exported and solved by the generic
+// branch and bound, has the optimum `hmpc plan` proves with the face branch and
+// bound (or the seed's MLD), in no more QP solves than the plan's plus one
+// (the plan's hint); the avoid files' face groups are found in the rows. With
+// the paper formulation on trap_overhang (the seed's MLD with its trap, cost
+// terminal) warm-started node QPs stop at the iteration limit; solved again
+// cold, the search ends optimal. (`hmpc plan` on that case still fails: one of
+// its nodes' QPs stops at the limit from cold too. Not compared.)
+TEST(ExportSolveCommandTest, EverySuiteStepZeroSolvesToThePlannedOptimum) {
+  const fs::path dir = fs::temp_directory_path() / "hmpc_export_solve_suite_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  struct Case {
+    std::string file;
+    std::string flags;
+  };
+  std::vector<Case> cases;
+  for (const fs::directory_entry& entry :
+       fs::directory_iterator(std::string(HMPC_SOURCE_DIR) + "/scenarios")) {
+    if (entry.path().extension() == ".yaml") cases.push_back({entry.path().string(), ""});
+  }
+  std::sort(cases.begin(), cases.end(), [](const Case& a, const Case& b) {
+    return a.file < b.file;
+  });
+  cases.push_back(
+      {std::string(HMPC_SOURCE_DIR) + "/scenarios/trap_overhang.yaml", " --formulation paper"});
+  int compared = 0, grouped = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.file + c.flags);
+    const std::string qps = (dir / "step0.qps").string();
+    const std::string result = (dir / "result.json").string();
+    test::CommandOutput run =
+        test::RunCommand(kHmpc + " export " + c.file + c.flags + " --out " + qps);
+    ASSERT_EQ(run.exit_status, 0) << run.err;
+    run = test::RunCommand(kHmpc + " solve " + qps + " --json");
+    const nlohmann::json solved = nlohmann::json::parse(run.out);
+    if (!c.flags.empty()) {
+      EXPECT_EQ(solved["status"], "optimal");
+      EXPECT_GE(solved["cold_restarts"].get<int>(), 1);
+      continue;
+    }
+    run = test::RunCommand(kHmpc + " plan " + c.file + c.flags + " --max-steps 1 --quiet --out " +
+                           result);
+    const nlohmann::json step = [&] {
+      std::ifstream in(result);
+      return nlohmann::json::parse(in)["steps"][0];
+    }();
+    ASSERT_EQ(solved["status"], step["status"]);
+    if (step["status"] != "optimal") continue;  // paper_box_deg: infeasible, both say so
+    const double expected = step["objective"].get<double>();
+    EXPECT_NEAR(solved["objective"].get<double>(), expected,
+                kObjectiveTolerance * std::max(1.0, std::abs(expected)));
+    EXPECT_LE(solved["qp_solves"].get<int>(), step["qp_solves"].get<int>() + 1);
+    grouped += solved["binary_groups"].get<int>() > 0 ? 1 : 0;
+    ++compared;
+  }
+  EXPECT_GE(compared, 17);
+  EXPECT_GE(grouped, 14);
   fs::remove_all(dir);
 }
 

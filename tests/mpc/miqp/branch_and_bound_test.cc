@@ -10,6 +10,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/mpc/miqp/r50_instances.h"
 #include "tests/test_utilities/brute_force_miqp.h"
 #include "tests/test_utilities/random_miqp.h"
 
@@ -305,6 +306,56 @@ TEST(BranchAndBoundTest, GroupBranchingMatchesEnumeration) {
     }
   }
   EXPECT_GE(branched, 40);  // most of them branch: the targets sit in boxes
+}
+
+// The seed's step 0 (paper_box, as `hmpc plan` and `hmpc export` build it: the
+// trap eliminated; no groups in its MLD): the root's rounding gives the first
+// incumbent within 10% of the optimum, the search proves it in at most 30 QP
+// solves, and under a 20-node limit the incumbent is as good; with the rounding
+// off, the same optimum. On the seed's full MLD (the trap's z rows) the
+// rounded point's QP is infeasible: the rounding costs its one QP and changes
+// nothing else.
+TEST(BranchAndBoundTest, RootRoundingGivesTheSeedsOptimumEarly) {
+  for (const bool eliminate_trap : {true, false}) {
+    SCOPED_TRACE(eliminate_trap ? "trap eliminated" : "the seed's MLD");
+    r50::InstanceOptions options;
+    options.formulation = Formulation::kPaper;
+    options.terminal = TerminalKind::kEquality;
+    options.seed_box = true;
+    options.eliminate_trap = eliminate_trap;
+    const Miqp problem = r50::MakeProblem(options).miqp;
+    BnbSettings off;
+    off.root_rounding = false;
+    BranchAndBound plain = MakeSolverFor(problem, off);
+    BnbResult reference;
+    ASSERT_EQ(plain.Solve(problem, std::nullopt, &reference), BnbStatus::kOptimal);
+    const double optimum = reference.info.upper_bound;
+    EXPECT_GT(reference.info.first_incumbent_objective, 1.1 * optimum);  // the dive's
+
+    BranchAndBound dut = MakeSolverFor(problem);
+    BnbResult result;
+    ASSERT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
+    EXPECT_EQ(result.info.binary_groups, 0);
+    EXPECT_NEAR(result.info.upper_bound, optimum, 1e-9 * optimum);
+    EXPECT_EQ(result.info.rounding_attempts, 1);
+    if (!eliminate_trap) {
+      EXPECT_FALSE(result.info.rounding_incumbent);
+      EXPECT_EQ(result.info.qp_solves, reference.info.qp_solves + 1);
+      continue;
+    }
+    EXPECT_TRUE(result.info.rounding_incumbent);
+    EXPECT_LE(result.info.first_incumbent_objective, 1.1 * optimum);
+    EXPECT_LE(result.info.qp_solves, 30);
+    EXPECT_LT(result.info.qp_solves, reference.info.qp_solves);
+
+    BnbSettings limited;
+    limited.max_nodes = 20;
+    BranchAndBound budget = MakeSolverFor(problem, limited);
+    BnbResult early;
+    budget.Solve(problem, std::nullopt, &early);
+    ASSERT_TRUE(HasSolution(early.status));
+    EXPECT_LE(early.info.upper_bound, 1.1 * optimum);
+  }
 }
 
 // The progress callback sees the search as it goes (counts that never fall, a
