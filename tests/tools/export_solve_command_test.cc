@@ -50,6 +50,12 @@ TEST(ExportSolveCommandTest, ExportedStepSolvesToThePlannedOptimum) {
     EXPECT_TRUE(solved.contains(key)) << key;
   }
   EXPECT_EQ(solved["status"], "optimal");
+  // --verbose: the problem's size and the first incumbent on stderr, stdout unchanged.
+  test::CommandOutput verbose = test::RunCommand(kHmpc + " solve " + qps + " --json --verbose");
+  ASSERT_EQ(verbose.exit_status, 0) << verbose.err;
+  EXPECT_THAT(verbose.err, HasSubstr("binary), "));
+  EXPECT_THAT(verbose.err, HasSubstr("first incumbent"));
+  EXPECT_EQ(nlohmann::json::parse(verbose.out)["nodes"], solved["nodes"]);
 
   run = test::RunCommand(kHmpc + " plan " + kBox + " --horizon 3 --max-steps 1 --quiet --out " +
                          result);
