@@ -8,7 +8,6 @@ target_compile_features(hmpc_geometry_types INTERFACE cxx_std_17)
 target_link_libraries(hmpc_geometry_types INTERFACE Eigen3::Eigen)
 
 # hmpc::geometry: collision queries against the boxes; FCL stays private to the .cc files.
-# GEOMETRY-SOURCES (owned by the geometry work)
 add_library(hmpc_geometry
   collision_world.cc
   curve_check.cc

@@ -1,6 +1,5 @@
 # hmpc::mpc_qp: the dense QP solver, usable alone (Eigen only).
 add_library(hmpc_mpc_qp
-  # QP-SOURCES (owned by the QP solver work)
   qp/dense_qp.cc
   qp/dense_qp_solver.cc
   qp/qp_settings.cc
@@ -16,7 +15,8 @@ file(READ "${CMAKE_CURRENT_SOURCE_DIR}/models/r50.json" HMPC_R50_MODEL_JSON)
 configure_file(models/builtin_models.cc.in "${CMAKE_CURRENT_BINARY_DIR}/builtin_models.cc" @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS models/r50.json)
 
-# hmpc::mpc: models, MLD, hybrid MPC, branch and bound. Eigen only: no OMPL, no FCL, no planning/.
+# hmpc::mpc: models, MLD, hybrid MPC, branch and bound. Eigen, and nlohmann-json privately to read
+# the model files: no OMPL, no FCL, no planning/.
 add_library(hmpc_mpc
   model.cc
   state_limits.cc
@@ -31,8 +31,6 @@ add_library(hmpc_mpc
   mld/obstacle_encoding.cc
   hybrid_mpc_problem.cc
   miqp/qps.cc
-  # MLD-SOURCES (owned by the MLD work)
-  # BNB-SOURCES (owned by the branch-and-bound work)
   miqp/bnb_types.cc
   miqp/bnb_search.cc
   miqp/branch_and_bound.cc

@@ -142,7 +142,7 @@ struct ClosedLoopSettings {
 
 /// How a closed loop ended (the result file's "status").
 enum class ClosedLoopStatus {
-  kNotRun,      ///< Run() has not been called.
+  kNotRun,      ///< No loop has run (the default of a ClosedLoopResult).
   kReached,     ///< |p − p_goal| ≤ tolerance at the last state.
   kNotReached,  ///< max_steps ran out first.
   kInfeasible,  ///< A step's MIQP was proven infeasible; the loop stopped there.

@@ -24,7 +24,7 @@ target_link_libraries(hmpc_test_utilities PUBLIC Eigen3::Eigen hmpc::geometry_ty
 
 hmpc_add_test(mpc/model_test.cc hmpc::mpc nlohmann_json::nlohmann_json GTest::gmock_main)
 hmpc_add_test(mpc/miqp_test.cc hmpc::mpc GTest::gmock_main)
-# QP-TESTS (owned by the QP solver work)
+# The QP solver.
 hmpc_add_test(mpc/qp/dense_qp_solver_test.cc hmpc::mpc_qp GTest::gmock_main)
 hmpc_add_test(mpc/qp/qp_settings_test.cc hmpc::mpc_qp GTest::gmock_main)
 hmpc_add_test(mpc/qp/dense_qp_solver_allocation_test.cc hmpc::mpc_qp GTest::gmock_main)
@@ -36,18 +36,17 @@ hmpc_add_test(mpc/mld/obstacle_encoding_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/hybrid_mpc_problem_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/flown_path_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/miqp/qps_test.cc hmpc::mpc GTest::gmock_main)
-# MLD-TESTS (owned by the MLD work)
-# BNB-TESTS (owned by the branch-and-bound work)
+# The branch and bound searches.
 hmpc_add_test(mpc/miqp/branch_and_bound_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/miqp/face_branch_and_bound_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/miqp/branch_and_bound_allocation_test.cc hmpc::mpc GTest::gtest_main)
 target_sources(mpc_miqp_branch_and_bound_allocation_test PRIVATE test_utilities/counting_new.cc)
-# GEOMETRY-TESTS (owned by the geometry and planning work)
+# Geometry.
 hmpc_add_test(geometry/box_test.cc hmpc::geometry_types GTest::gmock_main)
 hmpc_add_test(geometry/path_checks_test.cc hmpc::geometry GTest::gmock_main)
 hmpc_add_test(geometry/curve_check_test.cc hmpc::geometry GTest::gmock_main)
 hmpc_add_test(geometry/collision_world_test.cc hmpc::geometry GTest::gmock_main)
-# PLANNING-TESTS (owned by the geometry and planning work)
+# Planning.
 # main() for OMPL tests: seeds OMPL and sets its log level before RUN_ALL_TESTS().
 add_library(hmpc_ompl_test_main STATIC test_utilities/ompl_test_main.cc)
 add_library(hmpc::ompl_test_main ALIAS hmpc_ompl_test_main)
@@ -56,13 +55,13 @@ hmpc_add_test(planning/guide_settings_test.cc hmpc::planning GTest::gmock_main)
 hmpc_add_test(planning/resample_test.cc hmpc::planning GTest::gmock_main)
 hmpc_add_test(planning/guide_path_planner_test.cc hmpc::planning hmpc::ompl_test_main)
 hmpc_add_test(planning/ompl_adapters_test.cc hmpc::planning hmpc_ompl hmpc::ompl_test_main)
-# SCENARIO-TESTS (owned by the scenario work)
+# Scenario files.
 hmpc_add_test(scenarios/load_scenario_test.cc hmpc::scenarios nlohmann_json::nlohmann_json
               GTest::gmock_main)
 if(HMPC_BUILD_FUZZERS)
   add_subdirectory(fuzz)  # libFuzzer targets, run by tools/fuzz_scenario.sh
 endif()
-# CLI-TESTS (tests that run the hmpc executable)
+# The command line (tests that run the hmpc executable)
 hmpc_add_test(tools/check_command_test.cc nlohmann_json::nlohmann_json GTest::gmock_main)
 target_compile_definitions(tools_check_command_test PRIVATE HMPC_EXECUTABLE="$<TARGET_FILE:hmpc>")
 add_dependencies(tools_check_command_test hmpc)

@@ -12,7 +12,7 @@ shift || true
 packages=(cmake g++ libeigen3-dev libompl-dev libboost-serialization-dev libboost-filesystem-dev
           libboost-system-dev libfcl-dev libccd-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
           libgtest-dev libgmock-dev libbenchmark-dev python3-dev pybind11-dev python3-numpy
-          python3-pytest)
+          python3-pytest clang-format)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

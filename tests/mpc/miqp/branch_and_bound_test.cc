@@ -27,7 +27,7 @@ using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
 constexpr double kCostTolerance = 1e-8;         // the fixtures are well scaled
-constexpr double kOracleTolerance = 1e-6;       // relative, per the issue: both sides solve QPs
+constexpr double kOracleTolerance = 1e-6;       // relative: both sides solve QPs
 constexpr double kFeasibilityTolerance = 1e-5;  // QP primal tolerance 1e-6 times row norms
 
 // minimize ½x² − x + 2δ  subject to  x − 3δ ≤ 0,  δ ∈ {0, 1}.

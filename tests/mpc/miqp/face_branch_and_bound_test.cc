@@ -24,7 +24,7 @@ using test::MaxViolation;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
-constexpr double kOracleTolerance = 1e-6;       // relative, per the issue
+constexpr double kOracleTolerance = 1e-6;       // relative: both sides solve QPs
 constexpr double kFeasibilityTolerance = 1e-4;  // QP primal tolerance 1e-6 times row norms ~100
 constexpr double kCostTolerance = 1e-6;         // relative: Objective(x) vs reported cost
 
@@ -197,7 +197,7 @@ TEST(FaceBranchAndBoundTest, MatchesGenericBranchAndBoundOnR50Instances) {
   }
 }
 
-// The issue's claim: with every face free, the big-M relaxation is nearly
+// With every face free, the big-M relaxation is nearly
 // vacuous. The generic root bound is within 0.1% of the obstacle-free optimum
 // (the QP without any box), far below the true optimum, while the face
 // relaxation with no face decided is that obstacle-free QP exactly.
