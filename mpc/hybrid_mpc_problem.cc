@@ -20,8 +20,7 @@ constexpr double kCurrentPositionTolerance_m = 1e-5;
 // further 1e-4 m (tools/pipeline.cc): such a sample is on a face, not inside.
 constexpr double kGuideFaceTolerance_m = 1e-3;
 
-constexpr std::array<const char*, 6> kFaceNames = {"x_min", "x_max", "y_min",
-                                                   "y_max", "z_min", "z_max"};
+using geometry::kBoxFaceNames;
 
 std::string Number(double v) {
   std::ostringstream out;
@@ -472,7 +471,7 @@ void BuildAvoid(Build* bp, bool with_miqp) {
             if (with_miqp) {
               const std::string where =
                   P.path_safe ? std::to_string(k) + "." + std::to_string(e) : std::to_string(k + e);
-              face_names.push_back(tag + "_" + kFaceNames[static_cast<std::size_t>(f)] + "_p" +
+              face_names.push_back(tag + "_" + kBoxFaceNames[static_cast<std::size_t>(f)] + "_p" +
                                    where);
             }
           }
@@ -687,9 +686,9 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
       b.x_upper[v] = 1.0;
       q.binary_indices.push_back(v);
       P.binaries.push_back(BinaryLabel{k, d});
-      const std::string what =
-          paper ? P.paper->mld.binary_names[static_cast<std::size_t>(d)]
-                : "box" + std::to_string(d / 6) + "_" + kFaceNames[static_cast<std::size_t>(d % 6)];
+      const std::string what = paper ? P.paper->mld.binary_names[static_cast<std::size_t>(d)]
+                                     : "box" + std::to_string(d / 6) + "_" +
+                                           kBoxFaceNames[static_cast<std::size_t>(d % 6)];
       b.names[static_cast<std::size_t>(v)] = "d" + std::to_string(k) + "_" + what;
     }
     for (int a = 0; a < nz; ++a) {

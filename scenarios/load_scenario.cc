@@ -23,6 +23,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "geometry/contract.h"
+#include "mpc/mld/obstacle_encoding.h"
 
 namespace hmpc::scenarios {
 namespace {
@@ -609,29 +610,9 @@ void ResolveSegmentSafe(MpcConfig* mpc, bool continuous_model) {
   }
 }
 
-// The states that the rows of C select (C(r, i) == 1, the rest of row r 0), if
-// C is such a selection: then position p = (x[i0], x[i1], x[i2]).
-std::optional<std::array<Eigen::Index, 3>> PositionStates(const Eigen::MatrixXd& C) {
-  if (C.rows() != 3) return std::nullopt;
-  std::array<Eigen::Index, 3> index{};
-  for (Eigen::Index r = 0; r < 3; ++r) {
-    int ones = 0;
-    for (Eigen::Index c = 0; c < C.cols(); ++c) {
-      if (C(r, c) == 1.0) {
-        ++ones;
-        index[static_cast<std::size_t>(r)] = c;
-      } else if (C(r, c) != 0.0) {
-        return std::nullopt;
-      }
-    }
-    if (ones != 1) return std::nullopt;
-  }
-  return index;
-}
-
 // The hover state at position p: the position states p, every other state 0.
-Eigen::VectorXd HoverState(const Eigen::Vector3d& p,
-                           const std::array<Eigen::Index, 3>& position_states, int num_states) {
+Eigen::VectorXd HoverState(const Eigen::Vector3d& p, const std::array<int, 3>& position_states,
+                           int num_states) {
   Eigen::VectorXd state = Eigen::VectorXd::Zero(num_states);
   for (std::size_t axis = 0; axis < 3; ++axis) {
     state[position_states[axis]] = p[static_cast<Eigen::Index>(axis)];
@@ -659,7 +640,7 @@ Rule ReadHoverPosition(const std::string& text, const Scenario& scenario, Endpoi
            FormatNumber(scenario.workspace.min_W[k]) + ", " +
            FormatNumber(scenario.workspace.max_W[k]) + "] (got " + FormatNumber(p[k]) + ")";
   }
-  const std::optional<std::array<Eigen::Index, 3>> states = PositionStates(scenario.model.C);
+  const std::optional<std::array<int, 3>> states = mpc::FindPositionStates(scenario.model.C);
   if (!states) {
     return std::string(
         "the model's C does not select three position states, so the hover state is undefined; "
@@ -737,7 +718,7 @@ class Loader {
   std::string base_dir_;
   const LoadOptions& options_;
   Scenario scenario_;
-  std::optional<std::array<Eigen::Index, 3>> position_states_;
+  std::optional<std::array<int, 3>> position_states_;
   std::map<std::string, int> obstacle_lines_;  // obstacles[i] -> line
 };
 
@@ -851,7 +832,7 @@ void Loader::ReadModel(const Located& where) {
   } catch (const std::exception& e) {
     Fail(where.line, where.path, std::string("cannot load the model: ") + e.what());
   }
-  position_states_ = PositionStates(scenario_.model.C);
+  position_states_ = mpc::FindPositionStates(scenario_.model.C);
 }
 
 void Loader::ReadEndpoint(const Located& where, bool is_goal, Endpoint* endpoint) {

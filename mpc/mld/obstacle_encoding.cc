@@ -15,8 +15,7 @@ std::string Describe(const geometry::Box& b) {
   return out.str();
 }
 
-constexpr std::array<const char*, 6> kFaceNames = {"x_min", "x_max", "y_min",
-                                                   "y_max", "z_min", "z_max"};
+using geometry::kBoxFaceNames;
 
 void CheckModel(const DiscreteModel& model) {
   const int nx = model.num_states();
@@ -33,22 +32,29 @@ void CheckModel(const DiscreteModel& model) {
 
 }  // namespace
 
-std::array<int, 3> PositionStates(const Eigen::MatrixXd& C) {
-  HMPC_THROW_UNLESS(C.rows() == 3, "C has " + std::to_string(C.rows()) + " rows; expected 3");
+std::optional<std::array<int, 3>> FindPositionStates(const Eigen::MatrixXd& C) {
+  if (C.rows() != 3) return std::nullopt;
   std::array<int, 3> index{};
   for (int r = 0; r < 3; ++r) {
     int found = -1;
     for (int i = 0; i < C.cols(); ++i) {
       if (C(r, i) == 0.0) continue;
-      HMPC_THROW_UNLESS(
-          C(r, i) == 1.0 && found < 0,
-          "row " + std::to_string(r) + " of C must select one state (a single 1, zeros elsewhere)");
+      if (C(r, i) != 1.0 || found >= 0) return std::nullopt;
       found = i;
     }
-    HMPC_THROW_UNLESS(found >= 0, "row " + std::to_string(r) + " of C selects no state");
+    if (found < 0) return std::nullopt;
     index[static_cast<std::size_t>(r)] = found;
   }
   return index;
+}
+
+std::array<int, 3> PositionStates(const Eigen::MatrixXd& C) {
+  const std::optional<std::array<int, 3>> index = FindPositionStates(C);
+  HMPC_THROW_UNLESS(index.has_value(), "C (" + std::to_string(C.rows()) + "x" +
+                                           std::to_string(C.cols()) +
+                                           ") must have 3 rows, each selecting one state (a "
+                                           "single 1, zeros elsewhere)");
+  return *index;
 }
 
 void CheckObstacles(const std::vector<geometry::Box>& obstacles, const geometry::Box& workspace) {
@@ -172,7 +178,7 @@ PaperObstacleModel BuildPaperObstacleModel(const DiscreteModel& model,
       Eigen::VectorXd a = Eigen::VectorXd::Zero(nx);
       for (int r = 0; r < 3; ++r) a[p[static_cast<std::size_t>(r)]] = -faces[f].g[r];
       face_binaries[static_cast<std::size_t>(f)] =
-          b.AddProposition(region.name + "_in_" + kFaceNames[static_cast<std::size_t>(f)],
+          b.AddProposition(region.name + "_in_" + kBoxFaceNames[static_cast<std::size_t>(f)],
                            MldExpression::Affine(a, {}, faces[f].h));
       region.Hx.row(f) = a.transpose();
       region.K[f] = -faces[f].h;
@@ -244,7 +250,7 @@ MldSystem BuildAvoidMld(const DiscreteModel& model, const std::vector<geometry::
       Eigen::VectorXd a = Eigen::VectorXd::Zero(nx);
       for (int r = 0; r < 3; ++r) a[p[static_cast<std::size_t>(r)]] = faces[f].g[r];
       const std::string name =
-          "box" + std::to_string(j) + "_beyond_" + kFaceNames[static_cast<std::size_t>(f)];
+          "box" + std::to_string(j) + "_beyond_" + kBoxFaceNames[static_cast<std::size_t>(f)];
       const int delta = b.AddFreeBinary(name);
       b.AddImplication(name, delta, MldExpression::Affine(a, {}, -faces[f].h));
       at_least_one.delta.emplace_back(delta, -1.0);

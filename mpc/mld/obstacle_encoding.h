@@ -30,6 +30,7 @@
 /// the trajectory within them with rows, so the big-Ms stay valid.
 
 #include <array>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -54,7 +55,10 @@ struct StateBounds {
 using geometry::BoxFaces;
 using geometry::FaceHalfSpace;
 
-/// The index of the state that row r of C selects, for r = 0, 1, 2.
+/// The index of the state that row r of C selects, for r = 0, 1, 2, if C is
+/// 3×nx with a single 1 per row and zeros elsewhere; std::nullopt otherwise.
+[[nodiscard]] std::optional<std::array<int, 3>> FindPositionStates(const Eigen::MatrixXd& C);
+/// FindPositionStates(C), for a C that must be such a selection.
 /// @throws std::invalid_argument unless C is 3×nx with one 1 per row and zeros elsewhere.
 [[nodiscard]] std::array<int, 3> PositionStates(const Eigen::MatrixXd& C);
 
