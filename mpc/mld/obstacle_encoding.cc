@@ -226,43 +226,4 @@ PaperObstacleModel BuildPaperObstacleModel(const DiscreteModel& model,
   return out;
 }
 
-MldSystem BuildAvoidMld(const DiscreteModel& model, const std::vector<geometry::Box>& obstacles,
-                        const geometry::Box& workspace) {
-  CheckModel(model);
-  CheckObstacles(obstacles, workspace);
-  const int nx = model.num_states();
-  const std::array<int, 3> p = PositionStates(model.C);
-  // Only the positions need bounds: the rows involve nothing else.
-  Eigen::VectorXd lower = Eigen::VectorXd::Constant(nx, -kInfinity);
-  Eigen::VectorXd upper = Eigen::VectorXd::Constant(nx, kInfinity);
-  for (int r = 0; r < 3; ++r) {
-    lower[p[static_cast<std::size_t>(r)]] = workspace.min_W[r];
-    upper[p[static_cast<std::size_t>(r)]] = workspace.max_W[r];
-  }
-  const int nu = model.num_inputs();
-  MldBuilder b(model.state_names, model.input_names, lower, upper,
-               Eigen::VectorXd::Constant(nu, -kInfinity), Eigen::VectorXd::Constant(nu, kInfinity));
-  for (std::size_t j = 0; j < obstacles.size(); ++j) {
-    const std::array<FaceHalfSpace, 6> faces = BoxFaces(obstacles[j]);
-    MldExpression at_least_one;
-    at_least_one.constant = 1.0;  // 1 − Σ δ ≤ 0
-    for (int f = 0; f < 6; ++f) {
-      Eigen::VectorXd a = Eigen::VectorXd::Zero(nx);
-      for (int r = 0; r < 3; ++r) a[p[static_cast<std::size_t>(r)]] = faces[f].g[r];
-      const std::string name =
-          "box" + std::to_string(j) + "_beyond_" + kBoxFaceNames[static_cast<std::size_t>(f)];
-      const int delta = b.AddFreeBinary(name);
-      b.AddImplication(name, delta, MldExpression::Affine(a, {}, -faces[f].h));
-      at_least_one.delta.emplace_back(delta, -1.0);
-    }
-    b.AddInequality("box" + std::to_string(j) + "_some_face", at_least_one);
-  }
-  for (int i = 0; i < nx; ++i) {
-    b.SetStateUpdate(
-        i, MldExpression::Affine(model.Ad.row(i).transpose(), model.Bd.row(i).transpose(), 0.0));
-  }
-  b.SetOutput(model.C);
-  return b.Build();
-}
-
 }  // namespace hmpc::mpc

@@ -122,14 +122,4 @@ struct PaperObstacleModel {
     const StateBounds& state_bounds, const Eigen::VectorXd& u_lower, const Eigen::VectorXd& u_upper,
     double epsilon = 1e-6);
 
-/// The avoid encoding (point form) as an MLD: x+ = Ad x + Bd u; per box j six
-/// face binaries δ_{j,f} with the big-M row δ_{j,f} = 1 → g_f·p ≤ h_f
-/// (M = max of g_f·p − h_f over the workspace: the largest violation possible
-/// in it) and Σ_f δ_{j,f} ≥ 1. Its rows constrain x[k]; the MPC applies them to
-/// p_1..p_N (hybrid_mpc_problem.h). Binaries are ordered 6 j + f.
-/// @throws std::invalid_argument on bad obstacles or shapes.
-[[nodiscard]] MldSystem BuildAvoidMld(const DiscreteModel& model,
-                                      const std::vector<geometry::Box>& obstacles,
-                                      const geometry::Box& workspace);
-
 }  // namespace hmpc::mpc

@@ -298,34 +298,5 @@ TEST(ReachableStateBoundsTest, ContainsSimulatedTrajectories) {
   }
 }
 
-// The avoid encoding's MLD: per box 6 free face binaries, 6 big-M rows and one
-// "some face" row. A point outside the box satisfies the rows with the face it
-// is beyond; a point strictly inside satisfies none.
-TEST(AvoidMldTest, RowsSeparateInsideFromOutside) {
-  const DiscreteModel model = R50();
-  const MldSystem dut = BuildAvoidMld(model, {kBox}, kWorkspace);
-  EXPECT_EQ(dut.num_binaries(), 6);
-  EXPECT_EQ(dut.num_auxiliaries(), 0);
-  EXPECT_EQ(dut.num_rows(), 7);
-  EXPECT_TRUE(dut.A.isApprox(model.Ad));
-  const Eigen::VectorXd u = Eigen::VectorXd::Zero(4);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(14);
-  x.head<3>() = Eigen::Vector3d(70, 50, 50);  // beyond face 1 (x ≥ 60) only
-  for (int f = 0; f < 6; ++f) {
-    const Eigen::VectorXd d = Eigen::VectorXd::Unit(6, f);
-    EXPECT_EQ(SatisfiesRows(dut, x, u, d, Eigen::VectorXd(), 1e-9), f == 1) << "face " << f;
-  }
-  // Tight M: at the workspace corner farthest from face 0 (x = 300) the row is active.
-  x.head<3>() = Eigen::Vector3d(300, 50, 50);
-  const Eigen::VectorXd r = RowResiduals(dut, x, u, Eigen::VectorXd::Zero(6), Eigen::VectorXd());
-  EXPECT_NEAR(r[0], 0.0, 1e-9);
-  x.head<3>() = Eigen::Vector3d(50, 50, 50);
-  for (int mask = 1; mask < 64; ++mask) {
-    Eigen::VectorXd d(6);
-    for (int i = 0; i < 6; ++i) d[i] = (mask >> i) & 1;
-    EXPECT_FALSE(SatisfiesRows(dut, x, u, d, Eigen::VectorXd(), 1e-9));
-  }
-}
-
 }  // namespace
 }  // namespace hmpc::mpc
