@@ -395,10 +395,16 @@ internal::Expansion BranchAndBound::ExpandGroups(const Miqp& problem, const Bina
   const auto violation = [&](int j) {
     return member_violation_[static_cast<size_t>(group.first_member + j)];
   };
-  std::stable_sort(children_.begin(), children_.end(), [&](int a, int b) {
+  const auto before = [&](int a, int b) {
     if ((a == hinted) != (b == hinted)) return a == hinted;
     return violation(a) < violation(b);
-  });
+  };
+  for (size_t c = 1; c < children_.size(); ++c) {  // insertion sort: stable, no allocation
+    const int member = children_[c];
+    size_t d = c;
+    for (; d > 0 && before(member, children_[d - 1]); --d) children_[d] = children_[d - 1];
+    children_[d] = member;
+  }
   search_.PushChildren(node, cost, problem.num_binaries() + branch, children_.data(),
                        group.num_members, relaxed.working_set);
   branched_ = true;

@@ -33,6 +33,34 @@ TEST(BranchAndBoundAllocationTest, SecondSolveDoesNotAllocate) {
   }
 }
 
+// The generic search on the big-M MIQP of the avoid formulation, which it
+// branches on as groups (found again at every Solve()), and on the seed's MLD,
+// where it rounds the root.
+TEST(BranchAndBoundAllocationTest, SecondSolveWithGroupsOrRoundingDoesNotAllocate) {
+  r50::InstanceOptions avoid;
+  avoid.num_boxes = 3;
+  avoid.horizon = 4;
+  r50::InstanceOptions paper;
+  paper.formulation = Formulation::kPaper;
+  paper.terminal = TerminalKind::kEquality;
+  paper.seed_box = true;
+  paper.eliminate_trap = true;
+  for (const r50::InstanceOptions& options : {avoid, paper}) {
+    const Miqp problem = r50::MakeProblem(options).miqp;
+    BranchAndBound dut(problem.num_variables(), problem.num_constraints(), problem.num_binaries());
+    BnbResult result;
+    ASSERT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
+    ASSERT_TRUE(result.info.binary_groups > 0 || result.info.rounding_attempts > 0);
+    ASSERT_GT(result.info.nodes_explored, 1);
+    const Eigen::VectorXi hint = result.delta;
+    ASSERT_EQ(dut.Solve(problem, hint, &result), BnbStatus::kOptimal);
+    const long before = test::AllocationCount();
+    EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
+    EXPECT_EQ(dut.Solve(problem, hint, &result), BnbStatus::kOptimal);
+    EXPECT_EQ(test::AllocationCount() - before, 0);
+  }
+}
+
 TEST(FaceBranchAndBoundAllocationTest, SecondSolveDoesNotAllocate) {
   r50::InstanceOptions options;
   options.num_boxes = 3;
