@@ -196,8 +196,11 @@ internal::Expansion BranchAndBound::RoundRoot(const Miqp& problem, BnbResult* re
   }
   ++result->info.rounding_attempts;
   const int updates = result->info.incumbent_updates;
+  // Relax() writes the result the root's working set is in: start from a copy.
+  polish_warm_.rows = search_.qp_result().working_set.rows;
+  polish_warm_.bounds = search_.qp_result().working_set.bounds;
   // The next node's ApplyPath() restores qp_ and the members' values.
-  switch (search_.Relax(qp_, search_.qp_result().working_set, result)) {
+  switch (search_.Relax(qp_, polish_warm_, result)) {
     case internal::Relaxation::kSolved:
       OfferIncumbent(problem, search_.qp_result().x, /*from_hint=*/false, result);
       result->info.rounding_incumbent = result->info.incumbent_updates > updates;
@@ -209,8 +212,9 @@ internal::Expansion BranchAndBound::RoundRoot(const Miqp& problem, BnbResult* re
       return internal::Expansion::kTimeLimit;
     case internal::Relaxation::kQpLimit:
       return internal::Expansion::kQpLimit;
-    case internal::Relaxation::kFailed:
-      return internal::Expansion::kFailed;
+    case internal::Relaxation::kFailed:  // a heuristic's QP: the search goes on without it
+      result->info.message.clear();
+      return internal::Expansion::kNext;
   }
   return internal::Expansion::kFailed;
 }
@@ -311,22 +315,35 @@ double BranchAndBound::MemberViolation(int j, const Eigen::VectorXd& x) const {
   double worst = 0.0;
   for (int e = first; e < first + groups_.member_count[static_cast<size_t>(j)]; ++e) {
     const int r = groups_.member_rows[static_cast<size_t>(e)];
-    // The node's rows with this member's 1 added to the decided members' values.
-    const double value =
-        qp_.A.row(r).dot(x) + group_shift_[r] + groups_.member_coefficients[static_cast<size_t>(e)];
-    worst = std::max(worst, (value - row_upper_[r]) / (1.0 + std::abs(row_upper_[r])));
-    worst = std::max(worst, (row_lower_[r] - value) / (1.0 + std::abs(row_lower_[r])));
+    // The row as a QP with the members fixed would hold it: the decided members'
+    // values and this member's 1 moved into its bounds, the violation relative
+    // to those bounds (not to a bound that still holds a big-M).
+    const double shift = group_shift_[r] + groups_.member_coefficients[static_cast<size_t>(e)];
+    const double value = qp_.A.row(r).dot(x);
+    const double upper = row_upper_[r] - shift;
+    const double lower = row_lower_[r] - shift;
+    worst = std::max(worst, (value - upper) / (1.0 + std::abs(upper)));
+    worst = std::max(worst, (lower - value) / (1.0 + std::abs(lower)));
   }
   return worst;
 }
 
 double BranchAndBound::RowViolation(const Miqp& problem,
                                     const Eigen::Ref<const Eigen::VectorXd>& x) {
+  // Relative to each row's bounds with the binaries' part moved into them, as
+  // the QP with every binary fixed would hold the row.
+  const int m = problem.num_constraints();
+  activity_.head(m).setZero();
+  for (const int i : problem.binary_indices) {
+    if (x[i] != 0.0) activity_.head(m) += x[i] * problem.A.col(i);
+  }
   double worst = 0.0;
-  for (Eigen::Index r = 0; r < problem.A.rows(); ++r) {
-    const double value = problem.A.row(r).dot(x);
-    worst = std::max(worst, (value - problem.upper[r]) / (1.0 + std::abs(problem.upper[r])));
-    worst = std::max(worst, (problem.lower[r] - value) / (1.0 + std::abs(problem.lower[r])));
+  for (int r = 0; r < m; ++r) {
+    const double value = problem.A.row(r).dot(x) - activity_[r];
+    const double upper = problem.upper[r] - activity_[r];
+    const double lower = problem.lower[r] - activity_[r];
+    worst = std::max(worst, (value - upper) / (1.0 + std::abs(upper)));
+    worst = std::max(worst, (lower - value) / (1.0 + std::abs(lower)));
   }
   return worst;
 }

@@ -36,7 +36,9 @@
 ///   child per member (that member 1, the others 0), which between them hold an
 ///   optimum of the parent. A node whose point satisfies every undecided group
 ///   with one member each, every row checked (QpSettings::primal_tolerance,
-///   relative to 1 + |bound|), offers that point as an incumbent and is done if
+///   relative to 1 + |the row's bound with the binaries' part moved into it|, as
+///   the QP with the binaries fixed would hold it, never to a bound that still
+///   holds a big-M), offers that point as an incumbent and is done if
 ///   it costs no more than the node's bound; otherwise, or if some group has no
 ///   member that holds, it branches on the first such group in row order (the
 ///   earliest step when rows are ordered by step). Children: the hint's member
@@ -149,11 +151,13 @@ class BranchAndBound {
   internal::Expansion ExpandGroups(const Miqp& problem, const BinaryHint& hint,
                                    const internal::OpenNode& node, double cost, BnbResult* result);
   // The largest relative violation of member j's rows (groups_) at the reduced
-  // point x with member j at 1 and its group's other members at 0.
+  // point x with member j at 1 and its group's other members at 0, relative to
+  // the rows' bounds with the members' values moved into them.
   [[nodiscard]] double MemberViolation(int j, const Eigen::VectorXd& x) const;
-  // The largest relative violation of the problem's rows at its point x.
-  [[nodiscard]] static double RowViolation(const Miqp& problem,
-                                           const Eigen::Ref<const Eigen::VectorXd>& x);
+  // The largest relative violation of the problem's rows at its point x, each
+  // relative to its bound with the binaries' part moved into it (uses activity_).
+  [[nodiscard]] double RowViolation(const Miqp& problem,
+                                    const Eigen::Ref<const Eigen::VectorXd>& x);
   // Sets the bounds of the groups' rows of qp_ from member_value_ and row_drops_.
   void ApplyGroupRows();
   // Writes x and delta of the incumbent (NaN / -1 without one) into *result.

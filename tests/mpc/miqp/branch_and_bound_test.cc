@@ -308,6 +308,41 @@ TEST(BranchAndBoundTest, GroupBranchingMatchesEnumeration) {
   EXPECT_GE(branched, 40);  // most of them branch: the targets sit in boxes
 }
 
+// A group's completion is checked against each row as the QP with its
+// binaries fixed would hold it, not relative to a bound that still holds the
+// big-M: with M = 100 a point 1e-4 beyond a face is not on it (the problem is
+// infeasible), and with M = 1e6 the point between two faces is not a solution.
+TEST(BranchAndBoundTest, GroupCompletionIsCheckedWithoutTheBigM) {
+  // y ∈ [1.0001, 10], δ1 + δ2 ≥ 1, δ1 → y ≤ 1, δ2 → y ≤ −3: infeasible.
+  Miqp p;
+  p.H = Eigen::Matrix3d(Eigen::Vector3d(2, 0, 0).asDiagonal());
+  p.f = Eigen::Vector3d::Zero();
+  p.A.resize(3, 3);
+  p.A << 0, 1, 1, 1, 100, 0, 1, 0, 100;
+  p.lower = Eigen::Vector3d(1, -kInfinity, -kInfinity);
+  p.upper = Eigen::Vector3d(kInfinity, 101, 97);
+  p.x_lower = Eigen::Vector3d(1.0001, 0, 0);
+  p.x_upper = Eigen::Vector3d(10, 1, 1);
+  p.binary_indices = {1, 2};
+  BranchAndBound dut = MakeSolverFor(p);
+  BnbResult result;
+  EXPECT_EQ(dut.Solve(p, std::nullopt, &result), BnbStatus::kInfeasible);
+  EXPECT_EQ(result.info.binary_groups, 1);
+
+  // minimize (y − 2)² with y ≤ 1 or y ≥ 3 (M = 1e6), y ∈ [−10, 10]: optimum 1.
+  constexpr double kBigM = 1e6;
+  Miqp q = p;
+  q.f = Eigen::Vector3d(-4, 0, 0);
+  q.constant = 4.0;
+  q.A << 0, 1, 1, 1, kBigM, 0, -1, 0, kBigM;
+  q.upper = Eigen::Vector3d(kInfinity, 1 + kBigM, -3 + kBigM);
+  q.x_lower[0] = -10;
+  BranchAndBound second = MakeSolverFor(q);
+  ASSERT_EQ(second.Solve(q, std::nullopt, &result), BnbStatus::kOptimal);
+  EXPECT_NEAR(result.info.upper_bound, 1.0, 1e-6);
+  EXPECT_LE(MaxViolation(q, result.x), kFeasibilityTolerance);
+}
+
 // The seed's step 0 (paper_box, as `hmpc plan` and `hmpc export` build it: the
 // trap eliminated; no groups in its MLD): the root's rounding gives the first
 // incumbent within 10% of the optimum, the search proves it in at most 30 QP
