@@ -50,6 +50,10 @@ struct FaceHalfSpace {
   double h = 0.0;                               ///< Offset [m]: ±(the face's coordinate).
 };
 
+/// The names of BoxFaces()' faces, in its order: face f is the side beyond x_min, x_max, ...
+inline constexpr std::array<const char*, 6> kBoxFaceNames = {"x_min", "x_max", "y_min",
+                                                             "y_max", "z_min", "z_max"};
+
 /// The six faces f = 0..5 of `box` as half-spaces g_f·p ≤ h_f, in the order
 ///
 ///   0: p_x ≤ min_x,  1: p_x ≥ max_x,  2: p_y ≤ min_y,
@@ -61,10 +65,6 @@ struct FaceHalfSpace {
 /// it is in the open interior iff none does. No check on `box`: an invalid box
 /// gives half-spaces of the same formulas. The big-M encodings of mpc/mld/ use
 /// these faces and their order (a binary per face, 6 j + f for box j).
-/// The names of BoxFaces()' faces, in its order: face f is the side beyond x_min, x_max, ...
-inline constexpr std::array<const char*, 6> kBoxFaceNames = {"x_min", "x_max", "y_min",
-                                                             "y_max", "z_min", "z_max"};
-
 [[nodiscard]] inline std::array<FaceHalfSpace, 6> BoxFaces(const Box& box) {
   std::array<FaceHalfSpace, 6> faces;
   for (int axis = 0; axis < 3; ++axis) {
