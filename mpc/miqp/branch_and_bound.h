@@ -57,7 +57,7 @@
 ///   QP (the dive's first leaf cost 21 times the optimum). Skipped when every
 ///   free binary is in a group: measured on the R-50 avoid MIQPs, its incumbent
 ///   only started the best-bound phase sooner (6 boxes, N = 12: gap 13% instead
-///   of 3.6% at 20,000 nodes).
+///   of 2.9% at 20,000 nodes).
 /// - Node selection: BnbSettings::node_selection (depth-first until the first
 ///   incumbent, then best bound, by default).
 /// - Warm start: every node starts from its parent's final working set; the
