@@ -52,8 +52,17 @@ class StepSolver {
       const int rows = d.base.num_constraints() + d.num_face_rows();
       if (!face_ || face_->max_continuous() < d.num_continuous() ||
           face_->max_constraints() < rows || face_->max_binaries() < d.num_binaries()) {
-        face_ = std::make_unique<FaceBranchAndBound>(d.num_continuous(), rows, d.num_binaries(),
-                                                     settings_);
+        // The rows and groups change from step to step as boxes come within
+        // reach: grow by half again, so that a loop sizes its workspaces a few
+        // times, not once per new box.
+        const auto grown = [](int have, int need) {
+          return need <= have ? have : std::max(need, have + have / 2);
+        };
+        const bool had = face_ != nullptr;
+        face_ = std::make_unique<FaceBranchAndBound>(
+            had ? grown(face_->max_continuous(), d.num_continuous()) : d.num_continuous(),
+            had ? grown(face_->max_constraints(), rows) : rows,
+            had ? grown(face_->max_binaries(), d.num_binaries()) : d.num_binaries(), settings_);
       }
       return face_->Solve(d, hint, result, nullptr, initial_point, root_hint);
     }

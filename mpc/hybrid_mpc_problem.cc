@@ -28,24 +28,39 @@ std::string Number(double v) {
   return out.str();
 }
 
-// Rows of the Miqp as they are made; assembled once at the end. A row is its
-// leading coefficients (over w's first entries; the rest 0) plus a few single
-// entries further on (a face's binary, the binaries of an at-least-one row).
-struct Rows {
-  std::vector<Eigen::VectorXd> a;
-  std::vector<std::vector<std::pair<int, double>>> extra;
-  std::vector<double> lower, upper;
-  std::vector<std::string> names;
+// Rows of a QP as they are made: their leading coefficients (over w's first
+// `width` entries; the rest 0) in one row-major block whose capacity doubles as
+// it fills, so that a row costs no allocation of its own; names only if asked.
+class Rows {
+ public:
+  Rows(int width, bool named) : a_(16, width), named_(named) {}
 
-  int Add(Eigen::VectorXd leading, double lo, double up, std::string name,
-          std::vector<std::pair<int, double>> entries = {}) {
-    a.push_back(std::move(leading));
-    extra.push_back(std::move(entries));
-    lower.push_back(lo);
-    upper.push_back(up);
-    names.push_back(std::move(name));
-    return static_cast<int>(a.size()) - 1;
+  template <typename Row>
+  void Add(const Row& leading, double lo, double up, const std::string& name = {}) {
+    if (size_ == a_.rows()) a_.conservativeResize(2 * size_, Eigen::NoChange);
+    a_.row(size_++) = leading;
+    lower_.push_back(lo);
+    upper_.push_back(up);
+    if (named_) names_.push_back(name);
   }
+  [[nodiscard]] bool named() const { return named_; }
+  [[nodiscard]] int size() const { return size_; }
+  [[nodiscard]] auto A() const { return a_.topRows(size_); }
+  [[nodiscard]] Eigen::Map<const Eigen::VectorXd> lower() const {
+    return {lower_.data(), static_cast<Eigen::Index>(lower_.size())};
+  }
+  [[nodiscard]] Eigen::Map<const Eigen::VectorXd> upper() const {
+    return {upper_.data(), static_cast<Eigen::Index>(upper_.size())};
+  }
+  [[nodiscard]] double upper(int r) const { return upper_[static_cast<std::size_t>(r)]; }
+  [[nodiscard]] std::vector<std::string>& names() { return names_; }
+
+ private:
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> a_;
+  int size_ = 0;
+  std::vector<double> lower_, upper_;
+  std::vector<std::string> names_;
+  bool named_;
 };
 
 bool IsFiniteNonNegative(double v) {
@@ -267,31 +282,39 @@ void AddSquaredBlock(int offset, int size, const Eigen::VectorXd& target, double
 }
 
 // The points x_{k,i} of every sample (path_safe), affine in w; i = 0 is x_k and
-// i = q is x_{k+1}.
+// i = q is x_{k+1}. Point (k, i) is the nx rows from Row(k, i) of `maps` and
+// `offsets`.
 struct PathPoints {
-  std::vector<std::vector<Eigen::MatrixXd>> map;
-  std::vector<std::vector<Eigen::VectorXd>> offset;
+  int per_sample = 0;  // q + 1
+  int nx = 0;
+  Eigen::MatrixXd maps;     // N (q + 1) nx × cols
+  Eigen::VectorXd offsets;  // N (q + 1) nx
+
+  [[nodiscard]] int Row(int k, int i) const { return (k * per_sample + i) * nx; }
+  [[nodiscard]] auto StateMap(int k, int i) const { return maps.middleRows(Row(k, i), nx); }
+  [[nodiscard]] auto StateOffset(int k, int i) const { return offsets.segment(Row(k, i), nx); }
 };
 
 PathPoints MakePathPoints(const Build& b) {
   PathPoints points;
   if (!b.P.path_safe) return points;
   const int q = b.spec.path.points;
-  points.map.resize(static_cast<std::size_t>(b.N));
-  points.offset.resize(static_cast<std::size_t>(b.N));
+  points.per_sample = q + 1;
+  points.nx = b.nx;
+  points.maps.resize(b.N * (q + 1) * b.nx, b.cols);
+  points.offsets.resize(b.N * (q + 1) * b.nx);
   for (int k = 0; k < b.N; ++k) {
-    for (int i = 0; i <= q; ++i) {
-      if (i == 0 || i == q) {
-        points.map[static_cast<std::size_t>(k)].emplace_back(b.S(k + (i == 0 ? 0 : 1)));
-        points.offset[static_cast<std::size_t>(k)].push_back(b.c(k + (i == 0 ? 0 : 1)));
-        continue;
-      }
+    points.maps.middleRows(points.Row(k, 0), b.nx) = b.S(k);
+    points.offsets.segment(points.Row(k, 0), b.nx) = b.c(k);
+    points.maps.middleRows(points.Row(k, q), b.nx) = b.S(k + 1);
+    points.offsets.segment(points.Row(k, q), b.nx) = b.c(k + 1);
+    for (int i = 1; i < q; ++i) {
       const Eigen::MatrixXd& Phi = b.spec.path.Phi[static_cast<std::size_t>(i - 1)];
-      Eigen::MatrixXd map = Phi * b.S(k);
+      auto map = points.maps.middleRows(points.Row(k, i), b.nx);
+      map.noalias() = Phi * b.S(k);
       map.middleCols(b.P.index.Input(k, 0), b.nu) +=
           b.spec.path.Gamma[static_cast<std::size_t>(i - 1)];
-      points.map[static_cast<std::size_t>(k)].push_back(std::move(map));
-      points.offset[static_cast<std::size_t>(k)].push_back(Phi * b.c(k));
+      points.offsets.segment(points.Row(k, i), b.nx).noalias() = Phi * b.c(k);
     }
   }
   return points;
@@ -317,47 +340,46 @@ void AddBaseRows(const Build& b, const PathPoints& points, Rows* rows) {
                    : SampleMargin(b, none, k - 1);
   };
   const char* axis_names[3] = {"x", "y", "z"};
-  const auto add_workspace = [&](const Eigen::MatrixXd& map, const Eigen::VectorXd& offset,
-                                 const Eigen::VectorXd& margin, const std::string& tag) {
+  // `tag` names the point (k, or k.i) when the rows are named.
+  const auto add_workspace = [&](const auto& map, const auto& offset, const Eigen::VectorXd& margin,
+                                 const std::string& tag) {
     for (int r = 0; r < 3; ++r) {
       const int i = b.position[static_cast<std::size_t>(r)];
-      rows->Add(map.row(i).transpose(), b.spec.workspace.min_W[r] + margin[i] - offset[i],
+      rows->Add(map.row(i), b.spec.workspace.min_W[r] + margin[i] - offset[i],
                 b.spec.workspace.max_W[r] - margin[i] - offset[i],
-                b.with_miqp ? "ws" + tag + "_" + axis_names[r] : std::string());
+                rows->named() ? "ws" + tag + "_" + axis_names[r] : std::string());
     }
   };
-  const auto add_limits = [&](const Eigen::MatrixXd& map, const Eigen::VectorXd& offset,
-                              const Eigen::VectorXd& margin, const std::string& tag) {
+  const auto add_limits = [&](const auto& map, const auto& offset, const Eigen::VectorXd& margin,
+                              const std::string& tag) {
     for (int i = 0; i < b.spec.limits.bound.size(); ++i) {
       if (!b.spec.limits.IsLimited(i)) continue;
       const double L = b.spec.limits.bound[i] - margin[i];
-      rows->Add(map.row(i).transpose(), -L - offset[i], L - offset[i],
-                b.with_miqp
+      rows->Add(map.row(i), -L - offset[i], L - offset[i],
+                rows->named()
                     ? "lim" + tag + "_" + b.spec.model.state_names[static_cast<std::size_t>(i)]
                     : std::string());
     }
   };
   for (int k = 1; k <= b.N; ++k) {
-    const Eigen::MatrixXd map = b.S(k);
     const Eigen::VectorXd margin = shared_margin(k);
-    add_workspace(map, b.c(k), margin, std::to_string(k));
-    add_limits(map, b.c(k), margin, std::to_string(k));
+    const std::string tag = rows->named() ? std::to_string(k) : std::string();
+    add_workspace(b.S(k), b.c(k), margin, tag);
+    add_limits(b.S(k), b.c(k), margin, tag);
   }
   for (int k = 0; k < b.N && b.P.path_safe; ++k) {
+    const Eigen::VectorXd& margin = SampleMargin(b, none, k);
     for (int i = 1; i < b.spec.path.points; ++i) {
-      const std::string tag = std::to_string(k) + "." + std::to_string(i);
-      const Eigen::MatrixXd& map =
-          points.map[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
-      const Eigen::VectorXd& offset =
-          points.offset[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)];
-      add_workspace(map, offset, SampleMargin(b, none, k), tag);
-      add_limits(map, offset, SampleMargin(b, none, k), tag);
+      const std::string tag =
+          rows->named() ? std::to_string(k) + "." + std::to_string(i) : std::string();
+      add_workspace(points.StateMap(k, i), points.StateOffset(k, i), margin, tag);
+      add_limits(points.StateMap(k, i), points.StateOffset(k, i), margin, tag);
     }
   }
   if (b.spec.terminal == TerminalKind::kEquality) {
     for (int i = 0; i < b.nx; ++i) {
       const double rhs = b.spec.x_goal[i] - b.c(b.N)[i];
-      rows->Add(b.S(b.N).row(i).transpose(), rhs, rhs,
+      rows->Add(b.S(b.N).row(i), rhs, rhs,
                 "goal_" + b.spec.model.state_names[static_cast<std::size_t>(i)]);
     }
   }
@@ -379,35 +401,21 @@ bool MayReach(const Build& b, const geometry::Box& box, int k, const Eigen::Vect
   return true;
 }
 
-// The avoid formulation as a DisjunctiveQp, with the groups' richer view.
-void BuildAvoid(Build* bp, bool with_miqp) {
+// The face rows of every group that sample k can reach: per face, its rows on
+// the group's points (p_k; p_k and p_{k+1} segment-safe; the q + 1 points of the
+// sample path-safe), moved out by the margin of its axis, with their big-Ms;
+// into P.groups and P.disjunctive.groups, the rows into `rows`, the big-Ms into
+// `big_m`. A group's Miqp rows are numbered from `miqp_row` on (its faces' rows,
+// then its at-least-one row), whether or not the Miqp is built.
+void AddFaceRows(Build* bp, const PathPoints& points, int miqp_row, Rows* rows,
+                 std::vector<double>* big_m) {
   Build& b = *bp;
   HybridMpcProblem& P = b.P;
   const HybridMpcSpec& spec = b.spec;
-  const int nc = b.cols;  // the continuous variables are U
-  DisjunctiveQp& d = P.disjunctive;
-  d.num_variables = b.n;
-  d.continuous.resize(static_cast<std::size_t>(nc));
-  for (int i = 0; i < nc; ++i) d.continuous[static_cast<std::size_t>(i)] = i;
-  d.binary_indices = P.miqp.binary_indices;
-  d.constant = b.constant;
-  d.base.H = b.H;
-  d.base.f = b.f;
-  d.base.x_lower = b.x_lower.head(nc);
-  d.base.x_upper = b.x_upper.head(nc);
-
-  const PathPoints points = MakePathPoints(b);
-  Rows base;
-  AddBaseRows(b, points, &base);
-  const int num_base = static_cast<int>(base.a.size());
-
-  // Face rows, group by group, and the Miqp's row numbers they would have.
+  const bool with_miqp = rows->named();
   const Eigen::VectorXd none = Eigen::VectorXd::Zero(b.nx);
   const int q = P.path_safe ? spec.path.points : 0;
-  std::vector<Eigen::VectorXd> face_rows;
-  std::vector<double> face_upper, face_big_m;
-  std::vector<std::string> face_names;
-  int miqp_row = num_base;
+  const int num_points = P.path_safe ? q + 1 : (P.segment_safe ? 2 : 1);
   const int J = static_cast<int>(spec.obstacles.size());
   for (int s = 0; s < b.N; ++s) {
     const int k = s + P.index.first_delta_step;
@@ -424,93 +432,77 @@ void BuildAvoid(Build* bp, bool with_miqp) {
       DisjunctiveGroup compact;
       group.box = compact.box = j;
       group.step = compact.step = k;
-      const std::string tag = "k" + std::to_string(k) + "_box" + std::to_string(j);
+      const std::string tag =
+          with_miqp ? "k" + std::to_string(k) + "_box" + std::to_string(j) : std::string();
       for (int f = 0; f < 6; ++f) {
         const FaceHalfSpace& face = faces[static_cast<std::size_t>(f)];
         DisjunctionFace& out = group.faces[static_cast<std::size_t>(f)];
         DisjunctiveFace& row_set = compact.faces[static_cast<std::size_t>(f)];
         out.binary = row_set.binary = P.index.Delta(k, 6 * j + f);
-        row_set.first_row = static_cast<int>(face_rows.size());
+        row_set.first_row = rows->size();
         // The face moved out by the margin of its axis (path-safe), and
         // M = max over the workspace of g·p − (h − margin) (g is ± a unit
         // vector; every point the rows constrain lies in the workspace).
         const int axis = face.g[0] != 0.0 ? 0 : (face.g[1] != 0.0 ? 1 : 2);
         const double margin = margins[b.position[static_cast<std::size_t>(axis)]];
-        const double big_m =
+        const double face_big_m =
             (face.g[axis] > 0.0 ? spec.workspace.max_W[axis] : -spec.workspace.min_W[axis]) -
             face.h + margin;
-        HMPC_DEMAND(big_m > 0.0);  // the box meets the workspace's interior
-        // The points of the group: p_k (point form), p_k and p_{k+1}
-        // (segment-safe), or the q + 1 points of sample k (path-safe).
-        const int num_points = P.path_safe ? q + 1 : (P.segment_safe ? 2 : 1);
+        HMPC_DEMAND(face_big_m > 0.0);  // the box meets the workspace's interior
         // g = ±e_axis and C selects the position states: g·p is ± one state.
         const int state = b.position[static_cast<std::size_t>(axis)];
         const double sign = face.g[axis];
         for (int e = 0; e < num_points; ++e) {
-          HalfSpaceRow half;
-          if (P.path_safe) {
-            const std::size_t ks = static_cast<std::size_t>(k), es = static_cast<std::size_t>(e);
-            half.g = sign * points.map[ks][es].row(state).transpose();
-            half.h = face.h - margin - sign * points.offset[ks][es][state];
-          } else {
-            half.g = sign * b.S(k + e).row(state).transpose();
-            half.h = face.h - margin - sign * b.c(k + e)[state];
-          }
+          using StridedRow = Eigen::Ref<const Eigen::RowVectorXd, 0, Eigen::InnerStride<>>;
+          const StridedRow map = P.path_safe ? StridedRow(points.StateMap(k, e).row(state))
+                                             : StridedRow(b.S(k + e).row(state));
+          const double offset = P.path_safe ? points.StateOffset(k, e)[state] : b.c(k + e)[state];
+          double h = face.h - margin - sign * offset;
           if (k == 0 && e == 0) {  // p_0 is a constant: no row, maybe impossible
             // In the closed loop p_0 is where the previous plan put the vehicle,
             // on its face within the QP's tolerance: count that as on the face,
             // or the plan that rides a face could not be continued.
-            if (half.h < 0.0 && half.h >= -kCurrentPositionTolerance_m) half.h = 0.0;
-            out.impossible = half.h < 0.0;
+            if (h < 0.0 && h >= -kCurrentPositionTolerance_m) h = 0.0;
+            out.impossible = h < 0.0;
             if (out.impossible) b.x_upper[out.binary] = 0.0;
           } else if (!out.impossible) {  // a binary fixed at 0 needs no row
             out.big_m_rows.push_back(miqp_row++);
-            face_rows.push_back(half.g);
-            face_upper.push_back(half.h);
-            face_big_m.push_back(big_m);
-            if (with_miqp) {
-              const std::string where =
-                  P.path_safe ? std::to_string(k) + "." + std::to_string(e) : std::to_string(k + e);
-              face_names.push_back(tag + "_" + kBoxFaceNames[static_cast<std::size_t>(f)] + "_p" +
-                                   where);
-            }
+            const std::string where = !with_miqp    ? std::string()
+                                      : P.path_safe ? std::to_string(k) + "." + std::to_string(e)
+                                                    : std::to_string(k + e);
+            rows->Add(sign * map, -kInfinity, h,
+                      with_miqp
+                          ? tag + "_" + kBoxFaceNames[static_cast<std::size_t>(f)] + "_p" + where
+                          : std::string());
+            big_m->push_back(face_big_m);
           }
-          if (with_miqp) out.half_spaces.push_back(std::move(half));
+          if (with_miqp) {
+            HalfSpaceRow half;
+            half.g = sign * map.transpose();
+            half.h = h;
+            out.half_spaces.push_back(std::move(half));
+          }
         }
         row_set.possible = !out.impossible;
-        row_set.num_rows = static_cast<int>(face_rows.size()) - row_set.first_row;
+        row_set.num_rows = rows->size() - row_set.first_row;
       }
       group.at_least_one_row = miqp_row++;
-      if (with_miqp) face_names.push_back(tag + "_some_face");  // its Miqp row, after its faces'
       P.groups.push_back(std::move(group));
-      d.groups.push_back(compact);
+      P.disjunctive.groups.push_back(compact);
     }
   }
+}
 
-  const int m_base = num_base;
-  d.base.A.resize(m_base, nc);
-  d.base.lower.resize(m_base);
-  d.base.upper.resize(m_base);
-  for (int r = 0; r < m_base; ++r) {
-    d.base.A.row(r) = base.a[static_cast<std::size_t>(r)].transpose();
-    d.base.lower[r] = base.lower[static_cast<std::size_t>(r)];
-    d.base.upper[r] = base.upper[static_cast<std::size_t>(r)];
-  }
-  const int num_face_rows = static_cast<int>(face_rows.size());
-  d.face_A.resize(num_face_rows, nc);
-  d.face_upper.resize(num_face_rows);
-  d.face_big_m.resize(num_face_rows);
-  for (int r = 0; r < num_face_rows; ++r) {
-    d.face_A.row(r) = face_rows[static_cast<std::size_t>(r)].transpose();
-    d.face_upper[r] = face_upper[static_cast<std::size_t>(r)];
-    d.face_big_m[r] = face_big_m[static_cast<std::size_t>(r)];
-  }
-  if (!with_miqp) return;
-
-  // The big-M MIQP over w = (U, δ): the base rows, then per group its faces'
-  // rows a·U + M δ ≤ h + M and Σ_f δ ≥ 1.
+// The big-M Miqp over w = (U, δ) of the disjunctive form: the base rows, then
+// per group its faces' rows a·U + M δ ≤ h + M and Σ_f δ ≥ 1, named.
+void AssembleAvoidMiqp(const Build& b, std::vector<std::string> base_names,
+                       const std::vector<std::string>& face_names) {
+  HybridMpcProblem& P = b.P;
+  const DisjunctiveQp& d = P.disjunctive;
+  const int nc = b.cols;
+  const int m_base = d.base.num_constraints();
   Miqp& miqp = P.miqp;
-  const int m = m_base + num_face_rows + static_cast<int>(P.groups.size());
+  const int m = m_base + d.num_face_rows() + static_cast<int>(P.groups.size());
   miqp.H = Eigen::MatrixXd::Zero(b.n, b.n);
   miqp.H.topLeftCorner(nc, nc) = b.H;
   miqp.f = Eigen::VectorXd::Zero(b.n);
@@ -522,10 +514,10 @@ void BuildAvoid(Build* bp, bool with_miqp) {
   miqp.A.topLeftCorner(m_base, nc) = d.base.A;
   miqp.lower.head(m_base) = d.base.lower;
   miqp.upper.head(m_base) = d.base.upper;
-  miqp.row_names = base.names;
-  std::size_t name = 0;
+  miqp.row_names = std::move(base_names);
   for (std::size_t g = 0; g < P.groups.size(); ++g) {
     const DisjunctiveGroup& compact = d.groups[g];
+    const DisjunctionGroup& group = P.groups[g];
     for (const DisjunctiveFace& face : compact.faces) {
       for (int r = face.first_row; r < face.first_row + face.num_rows; ++r) {
         const int row = static_cast<int>(miqp.row_names.size());
@@ -533,16 +525,51 @@ void BuildAvoid(Build* bp, bool with_miqp) {
         miqp.A(row, face.binary) = d.face_big_m[r];
         miqp.lower[row] = -kInfinity;
         miqp.upper[row] = d.face_upper[r] + d.face_big_m[r];
-        miqp.row_names.push_back(face_names[name++]);
+        miqp.row_names.push_back(face_names[static_cast<std::size_t>(r)]);
       }
     }
     const int row = static_cast<int>(miqp.row_names.size());
-    HMPC_DEMAND(row == P.groups[g].at_least_one_row);
+    HMPC_DEMAND(row == group.at_least_one_row);
     for (const DisjunctiveFace& face : compact.faces) miqp.A(row, face.binary) = 1.0;
     miqp.lower[row] = 1.0;
     miqp.upper[row] = kInfinity;
-    miqp.row_names.push_back(face_names[name++]);
+    miqp.row_names.push_back("k" + std::to_string(group.step) + "_box" + std::to_string(group.box) +
+                             "_some_face");
   }
+}
+
+// The avoid formulation as a DisjunctiveQp, with the groups' richer view, and
+// (with_miqp) its big-M Miqp.
+void BuildAvoid(Build* bp, bool with_miqp) {
+  Build& b = *bp;
+  HybridMpcProblem& P = b.P;
+  const int nc = b.cols;  // the continuous variables are U
+  DisjunctiveQp& d = P.disjunctive;
+  d.num_variables = b.n;
+  d.continuous.resize(static_cast<std::size_t>(nc));
+  for (int i = 0; i < nc; ++i) d.continuous[static_cast<std::size_t>(i)] = i;
+  d.binary_indices = P.miqp.binary_indices;
+  d.constant = b.constant;
+  d.base.H = b.H;
+  d.base.f = b.f;
+  d.base.x_lower = b.x_lower.head(nc);
+  d.base.x_upper = b.x_upper.head(nc);
+
+  const PathPoints points = MakePathPoints(b);
+  Rows base(nc, with_miqp);
+  AddBaseRows(b, points, &base);
+  d.base.A = base.A();
+  d.base.lower = base.lower();
+  d.base.upper = base.upper();
+
+  Rows faces(nc, with_miqp);
+  std::vector<double> big_m;
+  AddFaceRows(&b, points, base.size(), &faces, &big_m);
+  d.face_A = faces.A();
+  d.face_upper = faces.upper();
+  d.face_big_m =
+      Eigen::Map<const Eigen::VectorXd>(big_m.data(), static_cast<Eigen::Index>(big_m.size()));
+  if (with_miqp) AssembleAvoidMiqp(b, std::move(base.names()), faces.names());
 }
 
 // The paper formulation's rows: the MLD's (or the never-trapped MLD's) rows on
@@ -559,7 +586,7 @@ void BuildPaper(Build* bp) {
   q.constant = b.constant;
   q.x_lower = b.x_lower;
   q.x_upper = b.x_upper;
-  Rows rows;
+  Rows rows(b.n, /*named=*/true);
   AddBaseRows(b, PathPoints{}, &rows);
   for (int k = 0; k < b.N; ++k) {
     for (int r = 0; r < mld->num_rows(); ++r) {
@@ -572,7 +599,7 @@ void BuildPaper(Build* bp) {
       // Without the trap, the rows of fixed binaries (all of step 0, in_j ≤ δ_{j,f}
       // and the OR's) hold by the bounds; the seed's MLD keeps every row.
       if (P.trap_eliminated && ImpliedByBounds(a, upper, q)) continue;
-      rows.Add(a, -kInfinity, upper,
+      rows.Add(a.transpose(), -kInfinity, upper,
                "k" + std::to_string(k) + "_" + mld->row_names[static_cast<std::size_t>(r)]);
     }
   }
@@ -588,22 +615,15 @@ void BuildPaper(Build* bp) {
         }
         if (!std::isfinite(lo) && !std::isfinite(up)) continue;
         rows.Add(
-            b.S(k).row(i).transpose(), lo - b.c(k)[i], up - b.c(k)[i],
+            b.S(k).row(i), lo - b.c(k)[i], up - b.c(k)[i],
             "xb" + std::to_string(k) + "_" + spec.model.state_names[static_cast<std::size_t>(i)]);
       }
     }
   }
-  const int m = static_cast<int>(rows.a.size());
-  q.A = Eigen::MatrixXd::Zero(m, b.n);
-  q.lower.resize(m);
-  q.upper.resize(m);
-  for (int r = 0; r < m; ++r) {
-    const Eigen::VectorXd& leading = rows.a[static_cast<std::size_t>(r)];
-    q.A.row(r).head(leading.size()) = leading.transpose();
-    q.lower[r] = rows.lower[static_cast<std::size_t>(r)];
-    q.upper[r] = rows.upper[static_cast<std::size_t>(r)];
-  }
-  q.row_names = std::move(rows.names);
+  q.A = rows.A();
+  q.lower = rows.lower();
+  q.upper = rows.upper();
+  q.row_names = std::move(rows.names());
 }
 
 }  // namespace
