@@ -42,14 +42,11 @@ class StepSolver {
     if (generic_) generic_->set_settings(settings_);
   }
 
-  /// @param initial_point the previous plan's inputs shifted by one sample, or null.
-  /// @param root_hint avoid only: asked at the root (FaceBranchAndBound), or null.
-  BnbStatus Solve(const HybridMpcProblem& problem, const BinaryHint& hint, BnbResult* result,
-                  const Eigen::VectorXd* initial_point = nullptr,
-                  const RootHint* root_hint = nullptr) {
+  /// Sizes the search's workspaces for `problem` (part of a step's set-up).
+  void Fit(const HybridMpcProblem& problem) {
     if (problem.formulation == Formulation::kAvoid) {
       const DisjunctiveQp& d = problem.disjunctive;
-      const int rows = d.base.num_constraints() + d.num_face_rows();
+      const int rows = d.base.num_constraints();  // face rows bound base rows
       if (!face_ || face_->max_continuous() < d.num_continuous() ||
           face_->max_constraints() < rows || face_->max_binaries() < d.num_binaries()) {
         // The rows and groups change from step to step as boxes come within
@@ -64,7 +61,7 @@ class StepSolver {
             had ? grown(face_->max_constraints(), rows) : rows,
             had ? grown(face_->max_binaries(), d.num_binaries()) : d.num_binaries(), settings_);
       }
-      return face_->Solve(d, hint, result, nullptr, initial_point, root_hint);
+      return;
     }
     const Miqp& miqp = problem.miqp;
     if (!generic_ || !Fits(generic_->max_variables(), generic_->max_constraints(),
@@ -72,7 +69,18 @@ class StepSolver {
       generic_ = std::make_unique<BranchAndBound>(miqp.num_variables(), miqp.num_constraints(),
                                                   miqp.num_binaries(), settings_);
     }
-    return generic_->Solve(miqp, hint, result);
+  }
+
+  /// @param initial_point the previous plan's inputs shifted by one sample, or null.
+  /// @param root_hint avoid only: asked at the root (FaceBranchAndBound), or null.
+  BnbStatus Solve(const HybridMpcProblem& problem, const BinaryHint& hint, BnbResult* result,
+                  const Eigen::VectorXd* initial_point = nullptr,
+                  const RootHint* root_hint = nullptr) {
+    Fit(problem);
+    if (problem.formulation == Formulation::kAvoid) {
+      return face_->Solve(problem.disjunctive, hint, result, nullptr, initial_point, root_hint);
+    }
+    return generic_->Solve(problem.miqp, hint, result);
   }
 
  private:
@@ -372,6 +380,7 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
       // The avoid steps need the disjunctive form only (FaceBranchAndBound).
       const HybridMpcProblem problem =
           BuildHybridMpcProblem(step_spec, x, step_spec.formulation == Formulation::kPaper);
+      solver.Fit(problem);  // the search's workspaces are set-up too
       const double setup_s = since(setup_start);
       const StepReport* previous = result.steps.empty() ? nullptr : &result.steps.back();
       // The guide timed by the root relaxation's plan, whose positions fly at the

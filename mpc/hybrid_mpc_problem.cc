@@ -29,11 +29,16 @@ std::string Number(double v) {
 }
 
 // Rows of a QP as they are made: their leading coefficients (over w's first
-// `width` entries; the rest 0) in one row-major block whose capacity doubles as
-// it fills, so that a row costs no allocation of its own; names only if asked.
+// `width` entries; the rest 0) written into one column-major block, sized for
+// `capacity` rows (doubled if more come), so that a row costs no allocation of
+// its own and a block filled exactly is moved out, not copied; names only if
+// asked.
 class Rows {
  public:
-  Rows(int width, bool named) : a_(16, width), named_(named) {}
+  Rows(int width, bool named, int capacity = 16) : a_(std::max(capacity, 1), width), named_(named) {
+    lower_.reserve(static_cast<std::size_t>(capacity));
+    upper_.reserve(static_cast<std::size_t>(capacity));
+  }
 
   template <typename Row>
   void Add(const Row& leading, double lo, double up, const std::string& name = {}) {
@@ -45,18 +50,21 @@ class Rows {
   }
   [[nodiscard]] bool named() const { return named_; }
   [[nodiscard]] int size() const { return size_; }
-  [[nodiscard]] auto A() const { return a_.topRows(size_); }
+  // The rows as a matrix; the block is moved out when it holds exactly them.
+  [[nodiscard]] Eigen::MatrixXd TakeA() {
+    if (a_.rows() != size_) a_.conservativeResize(size_, Eigen::NoChange);
+    return std::move(a_);
+  }
   [[nodiscard]] Eigen::Map<const Eigen::VectorXd> lower() const {
     return {lower_.data(), static_cast<Eigen::Index>(lower_.size())};
   }
   [[nodiscard]] Eigen::Map<const Eigen::VectorXd> upper() const {
     return {upper_.data(), static_cast<Eigen::Index>(upper_.size())};
   }
-  [[nodiscard]] double upper(int r) const { return upper_[static_cast<std::size_t>(r)]; }
   [[nodiscard]] std::vector<std::string>& names() { return names_; }
 
  private:
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> a_;
+  Eigen::MatrixXd a_;
   int size_ = 0;
   std::vector<double> lower_, upper_;
   std::vector<std::string> names_;
@@ -282,17 +290,28 @@ void AddSquaredBlock(int offset, int size, const Eigen::VectorXd& target, double
 }
 
 // The points x_{k,i} of every sample (path_safe), affine in w; i = 0 is x_k and
-// i = q is x_{k+1}. Point (k, i) is the nx rows from Row(k, i) of `maps` and
-// `offsets`.
+// i = q is x_{k+1}. The offsets of all of them are kept (nx each); a map is
+// formed when asked (nx × cols), so that the points cost no more memory than
+// the rows written from them.
 struct PathPoints {
   int per_sample = 0;  // q + 1
   int nx = 0;
-  Eigen::MatrixXd maps;     // N (q + 1) nx × cols
   Eigen::VectorXd offsets;  // N (q + 1) nx
 
-  [[nodiscard]] int Row(int k, int i) const { return (k * per_sample + i) * nx; }
-  [[nodiscard]] auto StateMap(int k, int i) const { return maps.middleRows(Row(k, i), nx); }
-  [[nodiscard]] auto StateOffset(int k, int i) const { return offsets.segment(Row(k, i), nx); }
+  [[nodiscard]] auto StateOffset(int k, int i) const {
+    return offsets.segment((k * per_sample + i) * nx, nx);
+  }
+  // The map of point (k, i) into *map (sized nx × cols).
+  void StateMap(const Build& b, int k, int i, Eigen::MatrixXd* map) const {
+    if (i == 0 || i == per_sample - 1) {
+      *map = b.S(k + (i == 0 ? 0 : 1));
+      return;
+    }
+    const Eigen::MatrixXd& Phi = b.spec.path.Phi[static_cast<std::size_t>(i - 1)];
+    map->noalias() = Phi * b.S(k);
+    map->middleCols(b.P.index.Input(k, 0), b.nu) +=
+        b.spec.path.Gamma[static_cast<std::size_t>(i - 1)];
+  }
 };
 
 PathPoints MakePathPoints(const Build& b) {
@@ -301,23 +320,27 @@ PathPoints MakePathPoints(const Build& b) {
   const int q = b.spec.path.points;
   points.per_sample = q + 1;
   points.nx = b.nx;
-  points.maps.resize(b.N * (q + 1) * b.nx, b.cols);
   points.offsets.resize(b.N * (q + 1) * b.nx);
   for (int k = 0; k < b.N; ++k) {
-    points.maps.middleRows(points.Row(k, 0), b.nx) = b.S(k);
-    points.offsets.segment(points.Row(k, 0), b.nx) = b.c(k);
-    points.maps.middleRows(points.Row(k, q), b.nx) = b.S(k + 1);
-    points.offsets.segment(points.Row(k, q), b.nx) = b.c(k + 1);
-    for (int i = 1; i < q; ++i) {
-      const Eigen::MatrixXd& Phi = b.spec.path.Phi[static_cast<std::size_t>(i - 1)];
-      auto map = points.maps.middleRows(points.Row(k, i), b.nx);
-      map.noalias() = Phi * b.S(k);
-      map.middleCols(b.P.index.Input(k, 0), b.nu) +=
-          b.spec.path.Gamma[static_cast<std::size_t>(i - 1)];
-      points.offsets.segment(points.Row(k, i), b.nx).noalias() = Phi * b.c(k);
+    for (int i = 0; i <= q; ++i) {
+      auto offset = points.offsets.segment((k * points.per_sample + i) * b.nx, b.nx);
+      if (i == 0 || i == q) {
+        offset = b.c(k + (i == 0 ? 0 : 1));
+      } else {
+        offset.noalias() = b.spec.path.Phi[static_cast<std::size_t>(i - 1)] * b.c(k);
+      }
     }
   }
   return points;
+}
+
+// The base rows AddBaseRows() writes (its capacity, exact for the avoid
+// formulation).
+int NumBaseRows(const Build& b) {
+  int limited = 0;
+  for (int i = 0; i < b.spec.limits.bound.size(); ++i) limited += b.spec.limits.IsLimited(i);
+  const int points = b.N + (b.P.path_safe ? b.N * (b.spec.path.points - 1) : 0);
+  return points * (3 + limited) + (b.spec.terminal == TerminalKind::kEquality ? b.nx : 0);
 }
 
 // The margins of sample k's points, and of the sample point x_k shared by
@@ -330,10 +353,32 @@ const Eigen::VectorXd& SampleMargin(const Build& b, const Eigen::VectorXd& none,
   return b.spec.path_margins.state;
 }
 
+// Where AddBaseRows() put the workspace rows: per point, the base row of each
+// axis (−1: none; p_0 is a constant).
+struct WorkspaceRows {
+  std::vector<std::array<int, 3>> at_sample;  // x_k, k = 0..N
+  std::vector<std::array<int, 3>> at_point;   // path point (k, i) at k (q + 1) + i
+  int per_sample = 0;                         // q + 1 (path-safe)
+
+  // The rows of point e of the group at step k (DisjunctionFace::half_spaces).
+  [[nodiscard]] const std::array<int, 3>& OfGroupPoint(bool path_safe, int k, int e) const {
+    if (!path_safe) return at_sample[static_cast<std::size_t>(k + e)];
+    if (e == 0 || e == per_sample - 1) {
+      return at_sample[static_cast<std::size_t>(k + (e == 0 ? 0 : 1))];
+    }
+    return at_point[static_cast<std::size_t>(k * per_sample + e)];
+  }
+};
+
 // The rows that hold whatever the binaries: workspace and limits at p_1..p_N
 // (and at the path points between), and the terminal equality; over w's
-// leading `cols` entries.
-void AddBaseRows(const Build& b, const PathPoints& points, Rows* rows) {
+// leading `cols` entries. The workspace rows' places go to `workspace_rows`.
+void AddBaseRows(const Build& b, const PathPoints& points, Rows* rows,
+                 WorkspaceRows* workspace_rows) {
+  const std::array<int, 3> none_yet = {-1, -1, -1};
+  workspace_rows->per_sample = points.per_sample;
+  workspace_rows->at_sample.assign(static_cast<std::size_t>(b.N + 1), none_yet);
+  workspace_rows->at_point.assign(static_cast<std::size_t>(b.N * points.per_sample), none_yet);
   const Eigen::VectorXd none = Eigen::VectorXd::Zero(b.nx);
   const auto shared_margin = [&](int k) -> Eigen::VectorXd {
     return k < b.N ? SampleMargin(b, none, k - 1).cwiseMax(SampleMargin(b, none, k))
@@ -342,9 +387,10 @@ void AddBaseRows(const Build& b, const PathPoints& points, Rows* rows) {
   const char* axis_names[3] = {"x", "y", "z"};
   // `tag` names the point (k, or k.i) when the rows are named.
   const auto add_workspace = [&](const auto& map, const auto& offset, const Eigen::VectorXd& margin,
-                                 const std::string& tag) {
+                                 const std::string& tag, std::array<int, 3>* where) {
     for (int r = 0; r < 3; ++r) {
       const int i = b.position[static_cast<std::size_t>(r)];
+      (*where)[static_cast<std::size_t>(r)] = rows->size();
       rows->Add(map.row(i), b.spec.workspace.min_W[r] + margin[i] - offset[i],
                 b.spec.workspace.max_W[r] - margin[i] - offset[i],
                 rows->named() ? "ws" + tag + "_" + axis_names[r] : std::string());
@@ -364,16 +410,20 @@ void AddBaseRows(const Build& b, const PathPoints& points, Rows* rows) {
   for (int k = 1; k <= b.N; ++k) {
     const Eigen::VectorXd margin = shared_margin(k);
     const std::string tag = rows->named() ? std::to_string(k) : std::string();
-    add_workspace(b.S(k), b.c(k), margin, tag);
+    add_workspace(b.S(k), b.c(k), margin, tag,
+                  &workspace_rows->at_sample[static_cast<std::size_t>(k)]);
     add_limits(b.S(k), b.c(k), margin, tag);
   }
+  Eigen::MatrixXd map(b.nx, b.cols);
   for (int k = 0; k < b.N && b.P.path_safe; ++k) {
     const Eigen::VectorXd& margin = SampleMargin(b, none, k);
     for (int i = 1; i < b.spec.path.points; ++i) {
+      points.StateMap(b, k, i, &map);
       const std::string tag =
           rows->named() ? std::to_string(k) + "." + std::to_string(i) : std::string();
-      add_workspace(points.StateMap(k, i), points.StateOffset(k, i), margin, tag);
-      add_limits(points.StateMap(k, i), points.StateOffset(k, i), margin, tag);
+      add_workspace(map, points.StateOffset(k, i), margin, tag,
+                    &workspace_rows->at_point[static_cast<std::size_t>(k * points.per_sample + i)]);
+      add_limits(map, points.StateOffset(k, i), margin, tag);
     }
   }
   if (b.spec.terminal == TerminalKind::kEquality) {
@@ -401,18 +451,31 @@ bool MayReach(const Build& b, const geometry::Box& box, int k, const Eigen::Vect
   return true;
 }
 
+// The face rows as they are made (DisjunctiveQp's face_row, face_sign,
+// face_upper, face_big_m) and, with the Miqp, their names.
+struct FaceRows {
+  explicit FaceRows(bool with_names) : named(with_names) {}
+  [[nodiscard]] int size() const { return static_cast<int>(row.size()); }
+
+  bool named;
+  std::vector<int> row;
+  std::vector<double> sign, upper, big_m;
+  std::vector<std::string> names;
+};
+
 // The face rows of every group that sample k can reach: per face, its rows on
 // the group's points (p_k; p_k and p_{k+1} segment-safe; the q + 1 points of the
-// sample path-safe), moved out by the margin of its axis, with their big-Ms;
-// into P.groups and P.disjunctive.groups, the rows into `rows`, the big-Ms into
-// `big_m`. A group's Miqp rows are numbered from `miqp_row` on (its faces' rows,
-// then its at-least-one row), whether or not the Miqp is built.
-void AddFaceRows(Build* bp, const PathPoints& points, int miqp_row, Rows* rows,
-                 std::vector<double>* big_m) {
+// sample path-safe), moved out by the margin of its axis, with their big-Ms,
+// each a signed reference to its point's workspace row; into P.groups and
+// P.disjunctive.groups, the rows into `rows`. A group's Miqp rows are numbered
+// from `miqp_row` on (its faces' rows, then its at-least-one row), whether or
+// not the Miqp is built.
+void AddFaceRows(Build* bp, const PathPoints& points, const WorkspaceRows& workspace_rows,
+                 int miqp_row, FaceRows* rows) {
   Build& b = *bp;
   HybridMpcProblem& P = b.P;
   const HybridMpcSpec& spec = b.spec;
-  const bool with_miqp = rows->named();
+  const bool with_miqp = rows->named;
   const Eigen::VectorXd none = Eigen::VectorXd::Zero(b.nx);
   const int q = P.path_safe ? spec.path.points : 0;
   const int num_points = P.path_safe ? q + 1 : (P.segment_safe ? 2 : 1);
@@ -453,9 +516,6 @@ void AddFaceRows(Build* bp, const PathPoints& points, int miqp_row, Rows* rows,
         const int state = b.position[static_cast<std::size_t>(axis)];
         const double sign = face.g[axis];
         for (int e = 0; e < num_points; ++e) {
-          using StridedRow = Eigen::Ref<const Eigen::RowVectorXd, 0, Eigen::InnerStride<>>;
-          const StridedRow map = P.path_safe ? StridedRow(points.StateMap(k, e).row(state))
-                                             : StridedRow(b.S(k + e).row(state));
           const double offset = P.path_safe ? points.StateOffset(k, e)[state] : b.c(k + e)[state];
           double h = face.h - margin - sign * offset;
           if (k == 0 && e == 0) {  // p_0 is a constant: no row, maybe impossible
@@ -470,15 +530,25 @@ void AddFaceRows(Build* bp, const PathPoints& points, int miqp_row, Rows* rows,
             const std::string where = !with_miqp    ? std::string()
                                       : P.path_safe ? std::to_string(k) + "." + std::to_string(e)
                                                     : std::to_string(k + e);
-            rows->Add(sign * map, -kInfinity, h,
-                      with_miqp
-                          ? tag + "_" + kBoxFaceNames[static_cast<std::size_t>(f)] + "_p" + where
-                          : std::string());
-            big_m->push_back(face_big_m);
+            rows->row.push_back(
+                workspace_rows.OfGroupPoint(P.path_safe, k, e)[static_cast<std::size_t>(axis)]);
+            rows->sign.push_back(sign);
+            rows->upper.push_back(h);
+            rows->big_m.push_back(face_big_m);
+            if (with_miqp) {
+              rows->names.push_back(tag + "_" + kBoxFaceNames[static_cast<std::size_t>(f)] + "_p" +
+                                    where);
+            }
           }
           if (with_miqp) {
             HalfSpaceRow half;
-            half.g = sign * map.transpose();
+            if (P.path_safe) {
+              Eigen::MatrixXd map(b.nx, b.cols);
+              points.StateMap(b, k, e, &map);
+              half.g = sign * map.row(state).transpose();
+            } else {
+              half.g = sign * b.S(k + e).row(state).transpose();
+            }
             half.h = h;
             out.half_spaces.push_back(std::move(half));
           }
@@ -521,7 +591,8 @@ void AssembleAvoidMiqp(const Build& b, std::vector<std::string> base_names,
     for (const DisjunctiveFace& face : compact.faces) {
       for (int r = face.first_row; r < face.first_row + face.num_rows; ++r) {
         const int row = static_cast<int>(miqp.row_names.size());
-        miqp.A.row(row).head(nc) = d.face_A.row(r);
+        miqp.A.row(row).head(nc) =
+            d.face_sign[r] * d.base.A.row(d.face_row[static_cast<std::size_t>(r)]);
         miqp.A(row, face.binary) = d.face_big_m[r];
         miqp.lower[row] = -kInfinity;
         miqp.upper[row] = d.face_upper[r] + d.face_big_m[r];
@@ -556,20 +627,24 @@ void BuildAvoid(Build* bp, bool with_miqp) {
   d.base.x_upper = b.x_upper.head(nc);
 
   const PathPoints points = MakePathPoints(b);
-  Rows base(nc, with_miqp);
-  AddBaseRows(b, points, &base);
-  d.base.A = base.A();
+  Rows base(nc, with_miqp, NumBaseRows(b));
+  WorkspaceRows workspace_rows;
+  AddBaseRows(b, points, &base, &workspace_rows);
+  HMPC_DEMAND(base.size() == NumBaseRows(b));
   d.base.lower = base.lower();
   d.base.upper = base.upper();
+  d.base.A = base.TakeA();
 
-  Rows faces(nc, with_miqp);
-  std::vector<double> big_m;
-  AddFaceRows(&b, points, base.size(), &faces, &big_m);
-  d.face_A = faces.A();
-  d.face_upper = faces.upper();
-  d.face_big_m =
-      Eigen::Map<const Eigen::VectorXd>(big_m.data(), static_cast<Eigen::Index>(big_m.size()));
-  if (with_miqp) AssembleAvoidMiqp(b, std::move(base.names()), faces.names());
+  FaceRows faces(with_miqp);
+  AddFaceRows(&b, points, workspace_rows, base.size(), &faces);
+  const auto vector = [](const std::vector<double>& v) {
+    return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  };
+  d.face_row = std::move(faces.row);
+  d.face_sign = vector(faces.sign);
+  d.face_upper = vector(faces.upper);
+  d.face_big_m = vector(faces.big_m);
+  if (with_miqp) AssembleAvoidMiqp(b, std::move(base.names()), faces.names);
 }
 
 // The paper formulation's rows: the MLD's (or the never-trapped MLD's) rows on
@@ -587,7 +662,8 @@ void BuildPaper(Build* bp) {
   q.x_lower = b.x_lower;
   q.x_upper = b.x_upper;
   Rows rows(b.n, /*named=*/true);
-  AddBaseRows(b, PathPoints{}, &rows);
+  WorkspaceRows workspace_rows;
+  AddBaseRows(b, PathPoints{}, &rows, &workspace_rows);
   for (int k = 0; k < b.N; ++k) {
     for (int r = 0; r < mld->num_rows(); ++r) {
       // E2 δ_k + E3 z_k − E1 u_k − E4 (S_k w + c_k) ≤ E5
@@ -620,7 +696,7 @@ void BuildPaper(Build* bp) {
       }
     }
   }
-  q.A = rows.A();
+  q.A = rows.TakeA();
   q.lower = rows.lower();
   q.upper = rows.upper();
   q.row_names = std::move(rows.names());

@@ -627,6 +627,7 @@ BnbStatus BranchAndBound::Solve(const Miqp& problem, const BinaryHint& hint, Bnb
       qp_,
       [&](int decision) {
         ApplyPath(decision);
+        return true;
       },
       [&](const internal::OpenNode& node, double cost) {
         return Expand(problem, hint, node, cost, result);

@@ -14,13 +14,21 @@ void CheckShapes(const DisjunctiveQp& problem) {
   HMPC_THROW_UNLESS(problem.base.num_variables() == nc,
                     "DisjunctiveQp: base has " + std::to_string(problem.base.num_variables()) +
                         " variables but continuous names " + std::to_string(nc));
-  HMPC_THROW_UNLESS(problem.face_A.rows() == rows && problem.face_A.cols() == nc &&
-                        problem.face_big_m.size() == rows,
-                    "DisjunctiveQp: face_A is " + std::to_string(problem.face_A.rows()) + "x" +
-                        std::to_string(problem.face_A.cols()) + ", face_upper has " +
-                        std::to_string(rows) + " and face_big_m " +
-                        std::to_string(problem.face_big_m.size()) + " entries; expected " +
-                        std::to_string(rows) + "x" + std::to_string(nc));
+  HMPC_THROW_UNLESS(static_cast<int>(problem.face_row.size()) == rows &&
+                        problem.face_sign.size() == rows && problem.face_big_m.size() == rows,
+                    "DisjunctiveQp: face_row has " + std::to_string(problem.face_row.size()) +
+                        ", face_sign " + std::to_string(problem.face_sign.size()) +
+                        " and face_big_m " + std::to_string(problem.face_big_m.size()) +
+                        " entries; expected face_upper's " + std::to_string(rows));
+  const int base_rows = problem.base.num_constraints();
+  for (int r = 0; r < rows; ++r) {
+    const int row = problem.face_row[static_cast<std::size_t>(r)];
+    HMPC_THROW_UNLESS(row >= 0 && row < base_rows,
+                      "DisjunctiveQp: face row " + std::to_string(r) + " bounds base row " +
+                          std::to_string(row) + "; the base has " + std::to_string(base_rows));
+    HMPC_THROW_UNLESS(problem.face_sign[r] == 1.0 || problem.face_sign[r] == -1.0,
+                      "DisjunctiveQp: face_sign(" + std::to_string(r) + ") must be +1 or -1");
+  }
   // Both index lists increasing and, merged, exactly 0..num_variables−1 (no
   // allocation: Solve() runs this on every call).
   for (const std::vector<int>* list : {&problem.continuous, &problem.binary_indices}) {

@@ -8,7 +8,15 @@
 ///   minimize    ½ yᵀ H y + fᵀ y + constant
 ///   subject to  the rows and bounds of `base`                  (always)
 ///               for every group g, some face F of g with
-///                 a_r·y ≤ face_upper_r for every row r of F    (a disjunction)
+///                 σ_r a_{b(r)}·y ≤ face_upper_r for every row r of F   (a disjunction)
+///
+/// A face row is a signed reference to a row of the base: b(r) = face_row[r]
+/// and σ_r = face_sign[r] = ±1, so a face tightens one side of that row (σ = +1
+/// its upper side to face_upper, σ = −1 its lower side to −face_upper). The
+/// avoid MIQP's face half-spaces g·p ≤ h are ± one position at one point, the
+/// same coefficients as that point's workspace row: every box shares them. A
+/// constraint with coefficients of its own is a base row with both sides
+/// infinite (it binds only through its faces).
 ///
 /// Every face stands for a binary of the full MIQP over w = (y, δ): δ = 1
 /// means "this face holds". `continuous` and `binary_indices` place y and δ in
@@ -18,9 +26,9 @@
 /// over the base's feasible set, so that the MIQP with big-M rows
 /// (hybrid_mpc_problem.h) has the same feasible y.
 ///
-/// Memory: the base QP and one row per face half-space, each over y only (not
-/// over w), so a problem with many boxes and a long horizon costs what its
-/// rows cost and no more.
+/// Memory: the base QP and three numbers per face half-space, so a problem
+/// with many boxes and a long horizon costs its base rows (points × axes, not
+/// boxes) and no dense row per (box, step, face).
 
 #include <array>
 #include <vector>
@@ -35,7 +43,7 @@ namespace hmpc::mpc {
 /// rows (consecutive).
 struct DisjunctiveFace {
   int binary = -1;       ///< Index of the face's binary in w.
-  int first_row = 0;     ///< First of its rows in face_A / face_upper.
+  int first_row = 0;     ///< First of its rows in face_row / face_sign / face_upper.
   int num_rows = 0;      ///< Its rows; 0 for a face that holds whenever its group is chosen.
   bool possible = true;  ///< False: no point can satisfy it (its binary is fixed at 0).
 };
@@ -51,8 +59,9 @@ struct DisjunctiveGroup {
 struct DisjunctiveQp {
   DenseQp base;                ///< Over y: H, f, the rows that always hold, the bounds.
   double constant = 0.0;       ///< Added to ½ yᵀHy + fᵀy to give the MIQP's objective.
-  Eigen::MatrixXd face_A;      ///< One row per face half-space, over y.
-  Eigen::VectorXd face_upper;  ///< a·y ≤ face_upper, per face row.
+  std::vector<int> face_row;   ///< Per face half-space: the base row it bounds.
+  Eigen::VectorXd face_sign;   ///< Per face half-space: +1 (upper side) or −1 (lower side).
+  Eigen::VectorXd face_upper;  ///< σ a·y ≤ face_upper, per face row.
   Eigen::VectorXd face_big_m;  ///< The MIQP's big-M of each face row (file comment).
   std::vector<DisjunctiveGroup> groups;
   std::vector<int> continuous;      ///< w index of each variable of y, increasing.
@@ -65,8 +74,9 @@ struct DisjunctiveQp {
 };
 
 /// @throws std::invalid_argument if the parts disagree: CheckShapes(base)
-///         fails, face_A is not num_face_rows × num_continuous, face_big_m
-///         has another size, a face's rows or binary are out of range, or the
+///         fails, face_row, face_sign or face_big_m has another size than
+///         face_upper, a face row names no base row or has a sign other than
+///         ±1, a face's rows or binary are out of range, or the
 ///         variable indices are not increasing and a partition of
 ///         0..num_variables−1. Allocates nothing (but the message).
 void CheckShapes(const DisjunctiveQp& problem);

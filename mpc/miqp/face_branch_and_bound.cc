@@ -34,7 +34,6 @@ FaceBranchAndBound::FaceBranchAndBound(int max_continuous, int max_rows, int max
   decided_.reserve(static_cast<size_t>(max_binaries));
   hint_face_.reserve(static_cast<size_t>(max_binaries));
   incumbent_faces_.reserve(static_cast<size_t>(max_binaries));
-  face_upper_.resize(max_rows);
   incumbent_x_.resize(max_continuous);
   initial_.rows.reserve(static_cast<size_t>(max_rows));
   initial_.bounds.reserve(static_cast<size_t>(max_continuous));
@@ -48,13 +47,20 @@ void FaceBranchAndBound::set_settings(const BnbSettings& settings) {
   settings_ = settings;
 }
 
-void FaceBranchAndBound::ApplyPath(int decision) {
-  for (Eigen::Index r = num_base_rows_; r < qp_.upper.size(); ++r) qp_.upper[r] = kInfinity;
+bool FaceBranchAndBound::ApplyPath(int decision) {
+  const DisjunctiveQp& problem = *problem_;
+  qp_.lower = problem.base.lower;
+  qp_.upper = problem.base.upper;
   std::fill(decided_.begin(), decided_.end(), -1);
   const auto activate = [&](int group, int face) {
     const FaceRows& rows = faces_[static_cast<size_t>(kFaces * group + face)];
     for (int r = rows.first_row; r < rows.first_row + rows.num_rows; ++r) {
-      qp_.upper[r] = face_upper_[r];
+      const int row = problem.face_row[static_cast<size_t>(r)];
+      if (problem.face_sign[r] > 0.0) {
+        qp_.upper[row] = std::min(qp_.upper[row], problem.face_upper[r]);
+      } else {
+        qp_.lower[row] = std::max(qp_.lower[row], -problem.face_upper[r]);
+      }
     }
     if (decided_[static_cast<size_t>(group)] < 0) decided_[static_cast<size_t>(group)] = face;
   };
@@ -62,13 +68,28 @@ void FaceBranchAndBound::ApplyPath(int decision) {
   for (int d = decision; d >= 0; d = decisions[static_cast<size_t>(d)].parent) {
     activate(decisions[static_cast<size_t>(d)].item, decisions[static_cast<size_t>(d)].choice);
   }
+  // Two faces that bound one row from both sides: no room is infeasibility;
+  // a crossing within the primal tolerance is roundoff (the QP would accept a
+  // point that violates each by less), met at the middle.
+  const double tolerance = settings_.qp.primal_tolerance;
+  for (Eigen::Index row = 0; row < qp_.lower.size(); ++row) {
+    const double lower = qp_.lower[row], upper = qp_.upper[row];
+    if (!(lower > upper)) continue;
+    if (lower - upper > tolerance * (1.0 + std::max(std::abs(lower), std::abs(upper)))) {
+      return false;
+    }
+    qp_.lower[row] = qp_.upper[row] = 0.5 * (lower + upper);
+  }
+  return true;
 }
 
 double FaceBranchAndBound::FaceViolation(int group, int face, const Eigen::VectorXd& x) const {
+  const DisjunctiveQp& problem = *problem_;
   const FaceRows& rows = faces_[static_cast<size_t>(kFaces * group + face)];
   double violation = -kInfinity;
   for (int r = rows.first_row; r < rows.first_row + rows.num_rows; ++r) {
-    violation = std::max(violation, qp_.A.row(r).dot(x) - face_upper_[r]);
+    const double value = qp_.A.row(problem.face_row[static_cast<size_t>(r)]).dot(x);
+    violation = std::max(violation, problem.face_sign[r] * value - problem.face_upper[r]);
   }
   return violation;
 }
@@ -110,7 +131,7 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
   const int nb = problem.num_binaries();
   const int nc = problem.num_continuous();
   const int num_base_rows = problem.base.num_constraints();
-  const int rows = num_base_rows + problem.num_face_rows();
+  const int rows = num_base_rows;  // the relaxation's: face rows bound base rows
   const int num_groups = static_cast<int>(problem.groups.size());
   internal::CheckFits("FaceBranchAndBound", nc, rows, nb, max_continuous_, max_constraints_,
                       max_binaries_);
@@ -130,7 +151,7 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
     info.message = *error;
     return finish(BnbStatus::kInvalidInput);
   }
-  if (!(problem.face_A.allFinite() && problem.face_upper.allFinite())) {
+  if (!problem.face_upper.allFinite()) {
     info.message = "a face row of the DisjunctiveQp is not finite";
     return finish(BnbStatus::kInvalidInput);
   }
@@ -139,23 +160,14 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
     return finish(BnbStatus::kInvalidInput);
   }
 
-  // The relaxation: the base QP, then every face row (inactive until decided).
-  num_base_rows_ = num_base_rows;
+  // The relaxation: the base QP, whose bounds the decided faces tighten.
   qp_.H = problem.base.H;
   qp_.f = problem.base.f;
   qp_.x_lower = problem.base.x_lower;
   qp_.x_upper = problem.base.x_upper;
-  qp_.A.resize(rows, nc);
-  qp_.A.topRows(num_base_rows) = problem.base.A;
-  qp_.A.bottomRows(problem.num_face_rows()) = problem.face_A;
-  qp_.lower.resize(rows);
-  qp_.upper.resize(rows);
-  qp_.lower.head(num_base_rows) = problem.base.lower;
-  qp_.upper.head(num_base_rows) = problem.base.upper;
-  qp_.lower.tail(problem.num_face_rows()).setConstant(-kInfinity);
-  qp_.upper.tail(problem.num_face_rows()).setConstant(kInfinity);
-  face_upper_.head(rows).setConstant(kInfinity);
-  face_upper_.segment(num_base_rows, problem.num_face_rows()) = problem.face_upper;
+  qp_.A = problem.base.A;
+  qp_.lower = problem.base.lower;
+  qp_.upper = problem.base.upper;
 
   // A face is possible unless the problem says otherwise or a row of it cannot
   // hold anywhere within the variable bounds (interval test).
@@ -166,13 +178,14 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
       const DisjunctiveFace& face =
           problem.groups[static_cast<size_t>(g)].faces[static_cast<size_t>(f)];
       FaceRows& out = faces_[static_cast<size_t>(kFaces * g + f)];
-      out.first_row = num_base_rows + face.first_row;
+      out.first_row = face.first_row;
       out.num_rows = face.num_rows;
       out.possible = face.possible;
       for (int r = face.first_row; r < face.first_row + face.num_rows && out.possible; ++r) {
-        double least = 0.0;  // min of a·y over the variable bounds
+        double least = 0.0;  // min of σ a·y over the variable bounds
+        const int row = problem.face_row[static_cast<size_t>(r)];
         for (int a = 0; a < nc; ++a) {
-          const double coefficient = problem.face_A(r, a);
+          const double coefficient = problem.face_sign[r] * problem.base.A(row, a);
           if (coefficient != 0.0) {
             least += coefficient * (coefficient > 0.0 ? qp_.x_lower[a] : qp_.x_upper[a]);
           }
@@ -231,13 +244,14 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
 
   if (full_hint_ && settings_.max_qp_solves > 0) {  // real time: the first QP gives a plan
     hint_tried_ = true;
-    ApplyPath(HintPath());
-    const std::optional<BnbStatus> stop = search_.TryHint(
-        qp_,
-        [&] {
-          OfferIncumbent(/*from_hint=*/true, result);
-        },
-        result);
+    const std::optional<BnbStatus> stop = !ApplyPath(HintPath())
+                                              ? std::nullopt
+                                              : search_.TryHint(
+                                                    qp_,
+                                                    [&] {
+                                                      OfferIncumbent(/*from_hint=*/true, result);
+                                                    },
+                                                    result);
     search_.ClearDecisions();
     if (stop) {
       WriteSolution(problem, result, faces);
@@ -248,7 +262,7 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
   search_.Run(
       qp_,
       [&](int decision) {
-        ApplyPath(decision);
+        return ApplyPath(decision);
       },
       [&](const internal::OpenNode& node, double cost) {
         return Expand(node, cost, result);
@@ -367,7 +381,7 @@ bool FaceBranchAndBound::ParseHint(const Eigen::VectorXi& hint) {
 
 internal::Expansion FaceBranchAndBound::TryHint(const WorkingSet& start, BnbResult* result) {
   hint_tried_ = true;
-  ApplyPath(HintPath());
+  if (!ApplyPath(HintPath())) return internal::Expansion::kNext;  // its faces conflict
   switch (search_.Relax(qp_, start, result)) {
     case internal::Relaxation::kSolved:
       result->info.hint_feasible = true;

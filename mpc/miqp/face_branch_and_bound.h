@@ -16,8 +16,12 @@
 ///   the base rows and bounds (input, workspace, limit, terminal rows)
 ///   + the rows of the decided faces (no big-M, no binary),
 /// which is as tight on the decided groups as the MIQP itself, and ignores the
-/// undecided ones. It is a relaxation: any feasible point of the node's subtree
-/// satisfies it, and the child's relaxation only adds rows.
+/// undecided ones. A face row is a side of a base row (disjunctive_qp.h), so
+/// the decided faces only move base rows' bounds: the QP has the base's rows
+/// whatever the number of boxes, and a node whose decided faces bound one row
+/// from both sides with no room between (lower above upper by more than the
+/// primal tolerance) is infeasible without a QP. It is a relaxation: any feasible point of the
+/// node's subtree satisfies it, and the child's relaxation only adds rows.
 ///
 /// Branching: on the first group, by (step, box), whose disjunction the relaxed
 /// solution violates (no face holds within QpSettings::primal_tolerance). Its
@@ -55,8 +59,7 @@
 ///
 /// Memory and threads as BranchAndBound: sized in the constructor, Solve()
 /// allocates nothing on a second solve of the same size (except best-bound
-/// growth); one instance per thread. The relaxation holds every face row over
-/// y; the QP solver skips the rows of undecided faces (both sides infinite).
+/// growth); one instance per thread.
 
 #include <functional>
 #include <vector>
@@ -86,11 +89,11 @@ inline constexpr int kRootHintAttempts = 2;
 class FaceBranchAndBound {
  public:
   /// Sizes for problems with at most `max_continuous` continuous variables (y),
-  /// `max_rows` rows in the relaxation (base rows plus face rows; the big-M
-  /// Miqp of the same problem has at least as many, and at least as many
-  /// variables, so its sizes do too) and `max_binaries` binaries. Memory:
-  /// O(max_rows · max_continuous) for the QP, O(groups · max_continuous) for
-  /// the parents' working sets.
+  /// `max_rows` base rows (the relaxation's rows; the big-M Miqp of the same
+  /// problem has at least as many, and at least as many variables, so its
+  /// sizes do too) and `max_binaries` binaries; the face rows are read from
+  /// the problem. Memory: O(max_rows · max_continuous) for the QP,
+  /// O(groups · max_continuous) for the parents' working sets.
   /// @throws std::invalid_argument if a size is negative or settings.Validate() fails.
   FaceBranchAndBound(int max_continuous, int max_rows, int max_binaries, BnbSettings settings = {});
 
@@ -129,13 +132,14 @@ class FaceBranchAndBound {
 
  private:
   struct FaceRows {
-    int first_row = 0;  // in qp_
+    int first_row = 0;  // in the problem's face rows
     int num_rows = 0;
     bool possible = true;
   };
 
-  // Sets qp_.upper of the face rows for the path ending at `decision`.
-  void ApplyPath(int decision);
+  // Sets qp_'s row bounds to the base's tightened by the faces of the path
+  // ending at `decision`; false if they leave a row no room (infeasible).
+  bool ApplyPath(int decision);
   // Largest violation of face f of group g at the relaxed x (−∞ if it has no row).
   [[nodiscard]] double FaceViolation(int group, int face, const Eigen::VectorXd& x) const;
   // Offers qp_result_.x as an incumbent (every group satisfied).
@@ -160,17 +164,15 @@ class FaceBranchAndBound {
   BnbSettings settings_;
   internal::BnbSearch search_;
 
-  DenseQp qp_;                    // over the continuous variables: base rows, then every face row
+  DenseQp qp_;                    // over the continuous variables: the base rows
   std::vector<int> continuous_;   // continuous variable a is w[continuous_[a]]
   std::vector<FaceRows> faces_;   // 6 per group
   std::vector<int> group_order_;  // groups by (step, box)
   std::vector<int> decided_;      // per group: face decided on the current path, or -1
   std::vector<int> hint_face_;    // per group: the hint's face, or -1
-  Eigen::VectorXd face_upper_;    // h of every face row, by qp_ row
   Eigen::VectorXd incumbent_x_;   // over the continuous variables
   std::vector<int> incumbent_faces_;
-  WorkingSet initial_;  // from Solve()'s initial_point
-  int num_base_rows_ = 0;
+  WorkingSet initial_;                      // from Solve()'s initial_point
   const DisjunctiveQp* problem_ = nullptr;  // during Solve()
   const RootHint* root_hint_ = nullptr;     // during Solve()
   Eigen::VectorXi root_hint_values_;        // the root hint's answer

@@ -71,8 +71,11 @@ TEST(ExportSolveCommandTest, ExportedStepSolvesToThePlannedOptimum) {
 
 // Step 0 of every scenario of the suite, exported and solved by the generic
 // branch and bound, has the optimum `hmpc plan` proves with the face branch and
-// bound (or the seed's MLD), in no more QP solves than the plan's plus one
-// (the plan's hint); the avoid files' face groups are found in the rows. With
+// bound (or the seed's MLD), in a tree no larger than the plan's plus one node
+// (the plan's hint), with a QP per node; the avoid files' face groups are found
+// in the rows. (The face search solves fewer QPs than it has nodes: a node
+// whose faces bound one row from both sides with no room between is
+// infeasible without one.) With
 // the paper formulation on trap_overhang (the seed's MLD with its trap, cost
 // terminal) warm-started node QPs stop at the iteration limit; solved again
 // cold, the search ends optimal. (`hmpc plan` on that case still fails: one of
@@ -121,7 +124,8 @@ TEST(ExportSolveCommandTest, EverySuiteStepZeroSolvesToThePlannedOptimum) {
     const double expected = step["objective"].get<double>();
     EXPECT_NEAR(solved["objective"].get<double>(), expected,
                 kObjectiveTolerance * std::max(1.0, std::abs(expected)));
-    EXPECT_LE(solved["qp_solves"].get<int>(), step["qp_solves"].get<int>() + 1);
+    EXPECT_LE(solved["nodes"].get<int>(), step["nodes"].get<int>() + 1);
+    EXPECT_LE(solved["qp_solves"].get<int>(), solved["nodes"].get<int>() + 1);
     grouped += solved["binary_groups"].get<int>() > 0 ? 1 : 0;
     ++compared;
   }

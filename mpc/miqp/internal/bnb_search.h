@@ -109,7 +109,8 @@ class BnbSearch {
   /// Runs the search from the root until the tree is exhausted or a limit or a
   /// failure stops it, and returns the status (bounds filled by Finish()).
   ///  * apply_path(decision): form the QP of the node whose path ends at
-  ///    `decision` (-1: the root) in `qp`.
+  ///    `decision` (-1: the root) in `qp`; return false if the decisions
+  ///    alone make the node infeasible (no QP is solved for it).
   ///  * expand(node, cost): the node's relaxation (qp_result(), cost with the
   ///    constant) is not pruned: branch with PushChildren(), offer an incumbent,
   ///    or close it; return what to do next.
@@ -228,9 +229,14 @@ BnbStatus BnbSearch::Run(const DenseQp& qp, ApplyPath&& apply_path, Expand&& exp
       open_.Push(node);
       break;
     }
-    apply_path(node.decision);
+    const bool has_relaxation = apply_path(node.decision);
     ++info.nodes_explored;
     info.max_depth = std::max(info.max_depth, node.depth);
+    if (!has_relaxation) {
+      ++info.nodes_infeasible;
+      warm_pool_.Release(node.warm_slot);
+      continue;
+    }
     const Relaxation relaxation =
         Relax(qp, node.warm_slot >= 0 ? warm_pool_.Get(node.warm_slot) : cold_start_, result);
     warm_pool_.Release(node.warm_slot);

@@ -656,6 +656,21 @@ TEST(FaceBranchAndBoundTest, ContractViolationsThrow) {
         sized.Solve(short_rows, std::nullopt, &result);
       },
       ThrowsMessage<std::invalid_argument>(HasSubstr("face_big_m")));
+  ASSERT_GT(avoid.disjunctive.num_face_rows(), 0);
+  DisjunctiveQp stray_row = avoid.disjunctive;
+  stray_row.face_row[0] = stray_row.base.num_constraints();
+  EXPECT_THAT(
+      [&] {
+        sized.Solve(stray_row, std::nullopt, &result);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("bounds base row")));
+  DisjunctiveQp bad_sign = avoid.disjunctive;
+  bad_sign.face_sign[0] = 0.5;
+  EXPECT_THAT(
+      [&] {
+        sized.Solve(bad_sign, std::nullopt, &result);
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("face_sign(0) must be +1 or -1")));
   DisjunctiveQp overlapping = avoid.disjunctive;
   overlapping.binary_indices[0] = overlapping.continuous[0];
   EXPECT_THAT(
