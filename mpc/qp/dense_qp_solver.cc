@@ -68,8 +68,11 @@ struct DenseQpSolver::Workspace {
         L(H),
         R(H),
         MW(H),
-        A(Eigen::VectorXd::Zero(std::max(1, max_n * max_m))),
-        normals(Eigen::VectorXd::Zero(std::max(1, max_n * (max_n + max_m)))),
+        // Written before they are read (A by the solve that copies it, a column
+        // of normals by Normal()): left uninitialized, so that sizing for many
+        // rows touches no memory that a solve does not use.
+        A(std::max(1, max_n * max_m)),
+        normals(std::max(1, max_n * (max_n + max_m))),
         normal_norm(Eigen::VectorXd::Zero(max_n + max_m)),
         normal_ready(max_n + max_m, 0),
         v0(Eigen::VectorXd::Zero(max_n)),
