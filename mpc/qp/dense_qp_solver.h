@@ -68,6 +68,9 @@
 #include "mpc/qp/qp_status.h"
 
 namespace hmpc::mpc {
+namespace internal {
+struct QpWorkspace;  // qp/internal/qp_workspace.h
+}  // namespace internal
 
 /// Where a constraint of a working set is active.
 enum class ActiveSide : std::int8_t {
@@ -215,12 +218,10 @@ class DenseQpSolver {
   [[nodiscard]] int max_constraints() const { return max_constraints_; }
 
  private:
-  struct Workspace;
-
   int max_variables_ = 0;
   int max_constraints_ = 0;
   QpSettings settings_;
-  std::unique_ptr<Workspace> workspace_;
+  std::unique_ptr<internal::QpWorkspace> workspace_;
 };
 
 }  // namespace hmpc::mpc
