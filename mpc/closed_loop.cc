@@ -266,6 +266,179 @@ HybridMpcSpec StepSpec(const HybridMpcSpec& spec, const ClosedLoopSettings& sett
   return step_spec;
 }
 
+namespace {
+
+// Ends the loop before step k if the goal is reached, max_steps is spent or the
+// terminal equality's arrival step has passed: true, with the result's status
+// and message. *horizon is step k's horizon.
+bool LoopEnds(const HybridMpcSpec& spec, const ClosedLoopSettings& settings, int k, double distance,
+              int* horizon, ClosedLoopResult* result) {
+  std::ostringstream message;
+  if (distance <= settings.goal_tolerance_m) {
+    result->status = ClosedLoopStatus::kReached;
+    message << "reached the goal in " << k << " steps (" << distance << " m from it)";
+  } else if (k == settings.max_steps) {
+    result->status = ClosedLoopStatus::kNotReached;
+    message << "not reached after max_steps = " << k << " steps (" << distance
+            << " m from the goal)";
+  } else if (*horizon = StepHorizon(spec, settings, k); *horizon < 1) {
+    result->status = ClosedLoopStatus::kNotReached;
+    message << "the terminal equality's arrival step " << spec.horizon << " has passed, "
+            << distance << " m from the goal";
+  } else {
+    return false;
+  }
+  result->message = message.str();
+  return true;
+}
+
+// Progress along the guide and distance to the goal at every step since the
+// last replanning (or the start), to tell a stall.
+class StallWatch {
+ public:
+  // Records a step; true if it ends stall_steps steps without gain along the
+  // guide nor toward the goal.
+  bool Record(double progress_m, double distance, const ClosedLoopSettings& settings) {
+    progress_.push_back(progress_m);
+    distances_.push_back(distance);
+    if (replanned_since_gain_ && Gained(0, settings)) replanned_since_gain_ = false;
+    return settings.stall_steps > 0 && static_cast<int>(progress_.size()) > settings.stall_steps &&
+           !Gained(progress_.size() - 1 - static_cast<std::size_t>(settings.stall_steps), settings);
+  }
+  // The guide was planned again at this step: the record starts over.
+  void Replanned(double progress_m, double distance) {
+    replanned_since_gain_ = true;
+    progress_.assign(1, progress_m);
+    distances_.assign(1, distance);
+  }
+  // A replanning that no gain has followed yet.
+  [[nodiscard]] bool replanned_since_gain() const { return replanned_since_gain_; }
+
+ private:
+  [[nodiscard]] bool Gained(std::size_t from, const ClosedLoopSettings& settings) const {
+    const bool along = !std::isnan(progress_[from]) && !std::isnan(progress_.back()) &&
+                       progress_.back() - progress_[from] >= settings.stall_gain_m;
+    return along || distances_[from] - distances_.back() >= settings.stall_gain_m;
+  }
+
+  std::vector<double> progress_, distances_;
+  bool replanned_since_gain_ = false;
+};
+
+// A stall, or a vehicle out of the guide's corridor: plans the guide again and
+// draws the step's samples anew (*replanned). False, with the result's status
+// and message, if the loop ends stalled.
+bool ReplanIfStuck(const ClosedLoopSettings& settings, const GuideSampler& guide,
+                   const GuideReplanner& replan, const Eigen::VectorXd& x, int k, int horizon,
+                   double distance, StallWatch* watch, GuideSamples* samples, bool* replanned,
+                   ClosedLoopResult* result) {
+  *replanned = false;
+  const bool stalled = watch->Record(samples->progress_m, distance, settings);
+  const bool off_corridor = settings.reference == CostReference::kGuideProgress &&
+                            samples->off_guide_m > settings.corridor_m;
+  if (!stalled && !off_corridor) return true;
+  std::ostringstream message;
+  message << "stalled at step " << k << ", " << distance << " m from the goal: less than "
+          << settings.stall_gain_m << " m gained in " << settings.stall_steps << " steps";
+  if (stalled && (watch->replanned_since_gain() || !replan)) {
+    result->status = ClosedLoopStatus::kStalled;
+    message << (replan ? ", and planning the guide again did not help"
+                       : " (no replanning available)");
+    result->message = message.str();
+    return false;
+  }
+  if (replan && replan(x, k)) {
+    *replanned = true;
+    ++result->replans;
+    *samples = guide(x, k, horizon);
+    watch->Replanned(samples->progress_m, distance);
+    return true;
+  }
+  if (!stalled) return true;
+  result->status = ClosedLoopStatus::kStalled;
+  message << ", and no new guide was found from there";
+  result->message = message.str();
+  return false;
+}
+
+// The previous plan's inputs one sample on (its last input repeated), horizon
+// samples; empty without a previous plan.
+Eigen::VectorXd ShiftedInputs(const StepReport* last, int horizon, int nu) {
+  Eigen::VectorXd shifted;
+  if (last == nullptr || last->plan_inputs.size() < nu) return shifted;
+  const int carried = static_cast<int>(last->plan_inputs.size()) / nu - 1;
+  shifted.resize(horizon * nu);
+  for (int j = 0; j < horizon; ++j) {
+    shifted.segment(j * nu, nu) = last->plan_inputs.segment(std::min(j + 1, carried) * nu, nu);
+  }
+  return shifted;
+}
+
+// The step's plan from a search that found one: objective, binaries, first
+// input, predicted positions and inputs.
+void RecordPlan(const DiscreteModel& model, const HybridMpcProblem& problem, int horizon,
+                const BnbResult& bnb_result, StepReport* step) {
+  step->objective = bnb_result.info.upper_bound;
+  const double constant = problem.formulation == Formulation::kAvoid ? problem.disjunctive.constant
+                                                                     : problem.miqp.constant;
+  step->objective_scale = std::max({1.0, std::abs(step->objective), std::abs(constant)});
+  step->delta = bnb_result.delta;
+  step->input.resize(model.num_inputs());
+  for (int i = 0; i < model.num_inputs(); ++i) {
+    step->input[i] = bnb_result.x[problem.index.Input(0, i)];
+  }
+  for (int j = 0; j <= horizon; ++j) {
+    step->predicted_positions.push_back(model.C * problem.PredictedState(j, bnb_result.x));
+  }
+  step->plan_inputs = bnb_result.x.head(horizon * model.num_inputs());
+}
+
+// No solution: flies the previous plan one sample on, if one is left and it
+// starts where the vehicle is (it does: the loop applies the plans exactly).
+bool FlyPreviousPlan(const DiscreteModel& model, const Eigen::VectorXd& x, const StepReport* last,
+                     StepReport* step) {
+  const int nu = model.num_inputs();
+  if (last == nullptr || last->plan_inputs.size() < 2 * nu ||
+      last->predicted_positions.size() !=
+          static_cast<std::size_t>(last->plan_inputs.size() / nu + 1) ||
+      !((model.C * x - last->predicted_positions[1]).norm() <=
+        1e-6 * (1.0 + last->predicted_positions[1].norm()))) {
+    return false;
+  }
+  step->fallback = true;
+  step->input = last->plan_inputs.segment(nu, nu);
+  step->plan_inputs = last->plan_inputs.tail(last->plan_inputs.size() - nu);
+  step->predicted_positions.assign(last->predicted_positions.begin() + 1,
+                                   last->predicted_positions.end());
+  return true;
+}
+
+// How the loop ends when step k's search found no plan and nothing could fly.
+void EndWithoutPlan(const ClosedLoopSettings& settings, int k, const BnbResult& bnb_result,
+                    ClosedLoopResult* result) {
+  std::ostringstream message;
+  message << "step " << k << ": branch and bound ended " << ToString(bnb_result.status);
+  if (!bnb_result.info.message.empty()) message << " (" << bnb_result.info.message << ")";
+  result->message = message.str();
+  switch (bnb_result.status) {
+    case BnbStatus::kInfeasible:
+      result->status = ClosedLoopStatus::kInfeasible;
+      break;
+    case BnbStatus::kLimitNoSolution:
+      result->status = settings.fallback ? ClosedLoopStatus::kNoSolution : ClosedLoopStatus::kLimit;
+      break;
+    case BnbStatus::kNotSolved:
+    case BnbStatus::kOptimal:
+    case BnbStatus::kFeasible:
+    case BnbStatus::kRelaxationFailed:
+    case BnbStatus::kInvalidInput:
+      result->status = ClosedLoopStatus::kError;
+      break;
+  }
+}
+
+}  // namespace
+
 ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd& x_start,
                                const ClosedLoopSettings& settings, const GuideSampler& guide,
                                const std::function<void(const StepReport&)>& on_step,
@@ -283,14 +456,12 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
                     "a guide sampler is required by the warm start or the reference");
 
   const Eigen::Vector3d p_goal = model.C * spec.x_goal;
+  const int nu = model.num_inputs();
   ClosedLoopResult result;
   result.states.push_back(x_start);
   StepSolver solver(settings.bnb);
   BnbResult bnb_result;
-  // Stall watch: progress along the guide and distance to the goal at every
-  // step since the last replanning (or the start).
-  std::vector<double> progress, distances;
-  bool replanned_since_gain = false;  // a replanning that no gain has followed yet
+  StallWatch watch;
 
   // A resource failure ends the loop as an outcome, naming the step, never as bad input.
   int k = 0;
@@ -298,31 +469,8 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
     for (;; ++k) {
       const Eigen::VectorXd& x = result.states.back();
       const double distance = (model.C * x - p_goal).norm();
-      if (distance <= settings.goal_tolerance_m) {
-        result.status = ClosedLoopStatus::kReached;
-        std::ostringstream message;
-        message << "reached the goal in " << k << " steps (" << distance << " m from it)";
-        result.message = message.str();
-        break;
-      }
-      if (k == settings.max_steps) {
-        result.status = ClosedLoopStatus::kNotReached;
-        std::ostringstream message;
-        message << "not reached after max_steps = " << k << " steps (" << distance
-                << " m from the goal)";
-        result.message = message.str();
-        break;
-      }
-
-      const int horizon = StepHorizon(spec, settings, k);
-      if (horizon < 1) {
-        result.status = ClosedLoopStatus::kNotReached;
-        std::ostringstream message;
-        message << "the terminal equality's arrival step " << spec.horizon << " has passed, "
-                << distance << " m from the goal";
-        result.message = message.str();
-        break;
-      }
+      int horizon = 0;
+      if (LoopEnds(spec, settings, k, distance, &horizon, &result)) break;
       // solver.time_limit bounds the whole step: from here to the end of its search.
       const auto step_start = std::chrono::steady_clock::now();
       const auto since = [](std::chrono::steady_clock::time_point start) {
@@ -331,50 +479,10 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
       GuideSamples samples;
       if (needs_guide || (settings.stall_steps > 0 && guide)) samples = guide(x, k, horizon);
       const auto setup_start = std::chrono::steady_clock::now();
-
-      // A stall (no gain along the guide nor toward the goal over stall_steps
-      // steps) or a vehicle out of the guide's corridor: plan the guide again.
       bool replanned = false;
-      progress.push_back(samples.progress_m);
-      distances.push_back(distance);
-      const auto gained = [&](std::size_t from) {
-        const bool along = !std::isnan(progress[from]) && !std::isnan(progress.back()) &&
-                           progress.back() - progress[from] >= settings.stall_gain_m;
-        return along || distances[from] - distance >= settings.stall_gain_m;
-      };
-      if (replanned_since_gain && gained(0)) replanned_since_gain = false;
-      const bool stalled =
-          settings.stall_steps > 0 && static_cast<int>(progress.size()) > settings.stall_steps &&
-          !gained(progress.size() - 1 - static_cast<std::size_t>(settings.stall_steps));
-      const bool off_corridor = settings.reference == CostReference::kGuideProgress &&
-                                samples.off_guide_m > settings.corridor_m;
-      if (stalled || off_corridor) {
-        if (stalled && (replanned_since_gain || !replan)) {
-          result.status = ClosedLoopStatus::kStalled;
-          std::ostringstream message;
-          message << "stalled at step " << k << ", " << distance << " m from the goal: less than "
-                  << settings.stall_gain_m << " m gained in " << settings.stall_steps << " steps"
-                  << (replan ? ", and planning the guide again did not help"
-                             : " (no replanning available)");
-          result.message = message.str();
-          break;
-        }
-        if (replan && replan(x, k)) {
-          replanned = true;
-          replanned_since_gain = true;
-          ++result.replans;
-          samples = guide(x, k, horizon);
-          progress.assign(1, samples.progress_m);
-          distances.assign(1, distance);
-        } else if (stalled) {
-          result.status = ClosedLoopStatus::kStalled;
-          std::ostringstream message;
-          message << "stalled at step " << k << ", " << distance << " m from the goal: less than "
-                  << settings.stall_gain_m << " m gained in " << settings.stall_steps
-                  << " steps, and no new guide was found from there";
-          result.message = message.str();
-          break;
-        }
+      if (!ReplanIfStuck(settings, guide, replan, x, k, horizon, distance, &watch, &samples,
+                         &replanned, &result)) {
+        break;
       }
       const HybridMpcSpec step_spec = StepSpec(spec, settings, samples, x, k);
       // The avoid steps need the disjunctive form only (FaceBranchAndBound).
@@ -409,19 +517,9 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
         if (bnb_result.status == BnbStatus::kOptimal) hint = bnb_result.delta;
       }
 
-      // The previous plan, one sample on (its last input repeated), as the first
-      // relaxation's starting point: only the QP's work changes.
-      Eigen::VectorXd shifted;
-      const int nu = model.num_inputs();
-      const StepReport* last = result.steps.empty() ? nullptr : &result.steps.back();
-      if (last != nullptr && last->plan_inputs.size() >= nu) {
-        const int carried = static_cast<int>(last->plan_inputs.size()) / nu - 1;
-        shifted.resize(horizon * nu);
-        for (int j = 0; j < horizon; ++j) {
-          shifted.segment(j * nu, nu) =
-              last->plan_inputs.segment(std::min(j + 1, carried) * nu, nu);
-        }
-      }
+      // The previous plan, one sample on, as the first relaxation's starting
+      // point: only the QP's work changes.
+      const Eigen::VectorXd shifted = ShiftedInputs(previous, horizon, nu);
       const RootHint root_hint = [&](const Eigen::VectorXd& y, int attempt, Eigen::VectorXi* out) {
         Eigen::VectorXd w = Eigen::VectorXd::Zero(problem.index.num_variables);
         for (std::size_t a = 0; a < problem.disjunctive.continuous.size(); ++a) {
@@ -466,61 +564,14 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
       result.total_solve_time_s += step.info.solve_time_s;
       result.total_setup_time_s += step.setup_time_s;
       const bool has_solution = HasSolution(bnb_result.status);
-      if (has_solution) {
-        step.objective = bnb_result.info.upper_bound;
-        const double constant = problem.formulation == Formulation::kAvoid
-                                    ? problem.disjunctive.constant
-                                    : problem.miqp.constant;
-        step.objective_scale = std::max({1.0, std::abs(step.objective), std::abs(constant)});
-        step.delta = bnb_result.delta;
-        step.input.resize(model.num_inputs());
-        for (int i = 0; i < model.num_inputs(); ++i) {
-          step.input[i] = bnb_result.x[problem.index.Input(0, i)];
-        }
-        for (int j = 0; j <= horizon; ++j) {
-          step.predicted_positions.push_back(model.C * problem.PredictedState(j, bnb_result.x));
-        }
-        step.plan_inputs = bnb_result.x.head(horizon * model.num_inputs());
-      }
-      // No solution: fly the previous plan one sample on, if one is left and it
-      // starts where the vehicle is (it does: the loop applies the plans exactly).
-      if (!has_solution && settings.fallback && last != nullptr &&
-          last->plan_inputs.size() >= 2 * nu &&
-          last->predicted_positions.size() ==
-              static_cast<std::size_t>(last->plan_inputs.size() / nu + 1) &&
-          (model.C * x - last->predicted_positions[1]).norm() <=
-              1e-6 * (1.0 + last->predicted_positions[1].norm())) {
-        step.fallback = true;
-        step.input = last->plan_inputs.segment(nu, nu);
-        step.plan_inputs = last->plan_inputs.tail(last->plan_inputs.size() - nu);
-        step.predicted_positions.assign(last->predicted_positions.begin() + 1,
-                                        last->predicted_positions.end());
+      if (has_solution) RecordPlan(model, problem, horizon, bnb_result, &step);
+      if (!has_solution && settings.fallback && FlyPreviousPlan(model, x, previous, &step)) {
         ++result.fallbacks;
       }
       result.steps.push_back(step);
       if (on_step) on_step(result.steps.back());
-
       if (!has_solution && !step.fallback) {
-        std::ostringstream message;
-        message << "step " << k << ": branch and bound ended " << ToString(bnb_result.status);
-        if (!bnb_result.info.message.empty()) message << " (" << bnb_result.info.message << ")";
-        result.message = message.str();
-        switch (bnb_result.status) {
-          case BnbStatus::kInfeasible:
-            result.status = ClosedLoopStatus::kInfeasible;
-            break;
-          case BnbStatus::kLimitNoSolution:
-            result.status =
-                settings.fallback ? ClosedLoopStatus::kNoSolution : ClosedLoopStatus::kLimit;
-            break;
-          case BnbStatus::kNotSolved:
-          case BnbStatus::kOptimal:
-          case BnbStatus::kFeasible:
-          case BnbStatus::kRelaxationFailed:
-          case BnbStatus::kInvalidInput:
-            result.status = ClosedLoopStatus::kError;
-            break;
-        }
+        EndWithoutPlan(settings, k, bnb_result, &result);
         break;
       }
       result.states.push_back(model.Ad * x + model.Bd * result.steps.back().input);
