@@ -360,6 +360,192 @@ SampleMaximum MaximumOverSample(const SampleFlow& flow, const Eigen::VectorXd& x
   return MaximaOverSample(flow, x, u, {s}, {tolerance}).front();
 }
 
+namespace {
+
+// The variables z of ComputePathMargins()'s programs and what they give:
+// z = (x_{k−1} on `carried`, u_{k−1}, u_k) after a constrained sample, or z = u_0
+// from a known start; the current sample starts at x_k = M z + m with input
+// u_k = U z, the previous one (if any) at M_previous z with U_previous z.
+struct MarginVariables {
+  std::vector<std::string> names;
+  Eigen::VectorXd lower, upper;  // z's box
+  Eigen::MatrixXd M, U, M_previous, U_previous;
+  Eigen::VectorXd m;
+  bool known_start = false;
+};
+
+MarginVariables MakeMarginVariables(const SampleFlow& flow, const Eigen::VectorXd& u_lower,
+                                    const Eigen::VectorXd& u_upper, const StateLimits& limits,
+                                    const std::vector<std::string>& state_names,
+                                    const Eigen::VectorXd* x_first) {
+  const int nx = flow.num_states(), nu = flow.num_inputs();
+  const Eigen::MatrixXd& A = flow.A();
+  MarginVariables z;
+  z.known_start = x_first != nullptr;
+  std::vector<int> carried;
+  if (!z.known_start) {
+    for (int i = 0; i < nx; ++i) {
+      if (A.col(i).cwiseAbs().maxCoeff() > 0.0 || limits.IsLimited(i)) {
+        carried.push_back(i);
+        const std::string name = static_cast<int>(state_names.size()) == nx
+                                     ? "'" + state_names[static_cast<size_t>(i)] + "'"
+                                     : std::to_string(i);
+        z.names.push_back("state " + name + " (at the previous sample's start)");
+      }
+    }
+    for (int i = 0; i < nu; ++i) z.names.push_back("input " + std::to_string(i) + " (previous)");
+  }
+  for (int i = 0; i < nu; ++i) z.names.push_back("input " + std::to_string(i));
+  const int nc = static_cast<int>(carried.size());
+  const int nz = z.known_start ? nu : nc + 2 * nu;
+  const int u_current = z.known_start ? 0 : nc + nu;
+  z.lower.resize(nz);
+  z.upper.resize(nz);
+  for (int a = 0; a < nc; ++a) {
+    const double L = limits.IsLimited(carried[a]) ? limits.bound[carried[a]] : kInf;
+    z.lower[a] = -L;
+    z.upper[a] = L;
+  }
+  if (!z.known_start) {
+    z.lower.segment(nc, nu) = u_lower;
+    z.upper.segment(nc, nu) = u_upper;
+  }
+  z.lower.segment(u_current, nu) = u_lower;
+  z.upper.segment(u_current, nu) = u_upper;
+
+  z.U = Eigen::MatrixXd::Zero(nu, nz);
+  z.U.middleCols(u_current, nu).setIdentity();
+  z.M = Eigen::MatrixXd::Zero(nx, nz);
+  z.m = Eigen::VectorXd::Zero(nx);
+  z.M_previous = Eigen::MatrixXd::Zero(nx, nz);
+  if (z.known_start) {
+    z.m = *x_first;
+  } else {
+    for (int a = 0; a < nc; ++a) z.M_previous(carried[a], a) = 1.0;
+    z.U_previous = Eigen::MatrixXd::Zero(nu, nz);
+    z.U_previous.middleCols(nc, nu).setIdentity();
+    Eigen::MatrixXd Phi, Gamma;
+    flow.Transition(flow.Ts(), &Phi, &Gamma);
+    z.M = Phi * z.M_previous + Gamma * z.U_previous;
+  }
+  return z;
+}
+
+// The programs' rows: the limits at the q points of the sample (and of the
+// previous one), lo ≤ G z ≤ hi.
+void LimitRows(const SampleFlow& flow, int q, const MarginVariables& z, const StateLimits& limits,
+               const std::vector<int>& limited, Eigen::MatrixXd* G, Eigen::VectorXd* lo,
+               Eigen::VectorXd* hi) {
+  const int nx = flow.num_states();
+  const double h = flow.Ts() / q;
+  const int samples = z.known_start ? 1 : 2;
+  const int num_rows = samples * q * static_cast<int>(limited.size());
+  G->resize(num_rows, z.lower.size());
+  lo->resize(num_rows);
+  hi->resize(num_rows);
+  Eigen::MatrixXd Phi, Gamma;
+  int row = 0;
+  for (int sample = 0; sample < samples; ++sample) {
+    const bool previous = !z.known_start && sample == 0;
+    const Eigen::MatrixXd& start = previous ? z.M_previous : z.M;
+    const Eigen::MatrixXd& input = previous ? z.U_previous : z.U;
+    const Eigen::VectorXd start_offset = previous ? Eigen::VectorXd::Zero(nx) : z.m;
+    for (int i = 1; i <= q; ++i) {
+      flow.Transition(h * i, &Phi, &Gamma);
+      const Eigen::MatrixXd X = Phi * start + Gamma * input;
+      const Eigen::VectorXd x0 = Phi * start_offset;
+      for (const int s : limited) {
+        G->row(row) = X.row(s);
+        (*lo)[row] = -limits.bound[s] - x0[s];
+        (*hi)[row] = limits.bound[s] - x0[s];
+        ++row;
+      }
+    }
+  }
+}
+
+// The largest deviation of each target state from the polyline through the q
+// points, at the grid's interior times (settings.grid per piece), over the
+// maximizer's polytope: into margins->state.
+void GridDeviations(const SampleFlow& flow, int q, int cells, const MarginVariables& z,
+                    const std::vector<int>& targets, bool symmetric, CertifiedMaximizer* maximizer,
+                    PathMargins* margins) {
+  const double h = flow.Ts() / q;
+  const int grid_points = q * cells + 1;
+  std::vector<Eigen::MatrixXd> X(static_cast<size_t>(grid_points));
+  std::vector<Eigen::VectorXd> X0(static_cast<size_t>(grid_points));
+  Eigen::MatrixXd Phi, Gamma;
+  for (int g = 0; g < grid_points; ++g) {
+    flow.Transition(h * g / cells, &Phi, &Gamma);
+    X[static_cast<size_t>(g)] = Phi * z.M + Gamma * z.U;
+    X0[static_cast<size_t>(g)] = Phi * z.m;
+  }
+  for (const int s : targets) {
+    double worst = 0.0;
+    for (int piece = 0; piece < q; ++piece) {
+      const int first = piece * cells, last = first + cells;
+      for (int j = 1; j < cells; ++j) {
+        const double f = static_cast<double>(j) / cells;
+        const int g = first + j;
+        const Eigen::VectorXd c =
+            (X[static_cast<size_t>(g)].row(s) - (1.0 - f) * X[static_cast<size_t>(first)].row(s) -
+             f * X[static_cast<size_t>(last)].row(s))
+                .transpose();
+        const double c0 = X0[static_cast<size_t>(g)][s] -
+                          (1.0 - f) * X0[static_cast<size_t>(first)][s] -
+                          f * X0[static_cast<size_t>(last)][s];
+        worst = std::max(worst, maximizer->Maximize(c) + c0);
+        // −P = P (after a constrained sample, with a symmetric input box): max of −c·z is max of
+        // c·z.
+        worst =
+            std::max(worst, symmetric ? maximizer->Maximize(c) - c0 : maximizer->Maximize(-c) - c0);
+      }
+    }
+    margins->state[s] = worst;
+  }
+}
+
+// sup |ẍ_s| over the sample, per state, for the bound between grid points δ
+// apart (file comment). On a sub-cell [τ_f, τ_f + δ'] of width δ' = δ/kSubCells,
+// (1) gives ẍ(τ_f + σ) = Σ_k σ^k A^k ẍ(τ_f) / k!, with ẍ(τ_f) = A Φ(τ_f) (A x_k +
+// B u_k) = K z + k0 affine in z: the terms up to kSubCellOrder are bounded with
+// the coordinate bounds zb of z, the tail through ‖A‖∞.
+Eigen::VectorXd SecondDerivativeSup(const SampleFlow& flow, int q, int cells,
+                                    const MarginVariables& z, const Eigen::VectorXd& zb) {
+  const int nx = flow.num_states();
+  const Eigen::MatrixXd& A = flow.A();
+  const Eigen::MatrixXd velocity_map = A * z.M + flow.B() * z.U;
+  const Eigen::VectorXd velocity_offset = A * z.m;
+  const double delta = flow.Ts() / q / cells;
+  const double sub_width = delta / kSubCells;
+  Eigen::MatrixXd sub_Phi, sub_Gamma, Phi, Gamma;
+  flow.Transition(sub_width, &sub_Phi, &sub_Gamma);
+  const double tail = ExponentialTail(InfinityNorm(A) * sub_width, kSubCellOrder);
+  Eigen::VectorXd sup = Eigen::VectorXd::Zero(nx);
+  for (int g = 0; g + 1 < q * cells + 1; ++g) {
+    flow.Transition(flow.Ts() / q * g / cells, &Phi, &Gamma);  // as GridDeviations()
+    Eigen::MatrixXd P = Phi;
+    for (int sub = 0; sub < kSubCells; ++sub) {
+      Eigen::MatrixXd K = A * P * velocity_map;
+      Eigen::VectorXd k0 = A * P * velocity_offset;
+      const Eigen::VectorXd b0 = K.cwiseAbs() * zb + k0.cwiseAbs();
+      Eigen::VectorXd b = b0;
+      double factor = 1.0;
+      for (int k = 1; k <= kSubCellOrder; ++k) {
+        K = A * K;
+        k0 = A * k0;
+        factor *= sub_width / k;
+        b += factor * (K.cwiseAbs() * zb + k0.cwiseAbs());
+      }
+      sup = sup.cwiseMax(b + Eigen::VectorXd::Constant(nx, tail * b0.maxCoeff()));
+      P = sub_Phi * P;
+    }
+  }
+  return sup;
+}
+
+}  // namespace
+
 PathMargins ComputePathMargins(const SampleFlow& flow, int points, const Eigen::VectorXd& u_lower,
                                const Eigen::VectorXd& u_upper, const StateLimits& limits,
                                const std::array<int, 3>& positions,
@@ -383,173 +569,38 @@ PathMargins ComputePathMargins(const SampleFlow& flow, int points, const Eigen::
   }
   HMPC_THROW_UNLESS(x_first == nullptr || (x_first->size() == nx && x_first->allFinite()),
                     "x_first must be finite with nx entries");
-  const Eigen::MatrixXd& A = flow.A();
-  const Eigen::MatrixXd& B = flow.B();
-  const bool known_start = x_first != nullptr;
 
-  // z = (x_{k−1} on `carried`, u_{k−1}, u_k) after a constrained sample, or z = u_0.
-  std::vector<int> carried;
-  std::vector<std::string> names;
-  if (!known_start) {
-    for (int i = 0; i < nx; ++i) {
-      if (A.col(i).cwiseAbs().maxCoeff() > 0.0 || limits.IsLimited(i)) {
-        carried.push_back(i);
-        const std::string name = static_cast<int>(state_names.size()) == nx
-                                     ? "'" + state_names[static_cast<size_t>(i)] + "'"
-                                     : std::to_string(i);
-        names.push_back("state " + name + " (at the previous sample's start)");
-      }
-    }
-    for (int i = 0; i < nu; ++i) names.push_back("input " + std::to_string(i) + " (previous)");
-  }
-  for (int i = 0; i < nu; ++i) names.push_back("input " + std::to_string(i));
-  const int nc = static_cast<int>(carried.size());
-  const int nz = known_start ? nu : nc + 2 * nu;
-  const int u_current = known_start ? 0 : nc + nu;
-  Eigen::VectorXd zl(nz), zu(nz);
-  for (int a = 0; a < nc; ++a) {
-    const double L = limits.IsLimited(carried[a]) ? limits.bound[carried[a]] : kInf;
-    zl[a] = -L;
-    zu[a] = L;
-  }
-  if (!known_start) {
-    zl.segment(nc, nu) = u_lower;
-    zu.segment(nc, nu) = u_upper;
-  }
-  zl.segment(u_current, nu) = u_lower;
-  zu.segment(u_current, nu) = u_upper;
-
-  // The current sample's start x_k = M z + m and input u_k = U z.
-  Eigen::MatrixXd U = Eigen::MatrixXd::Zero(nu, nz);
-  U.middleCols(u_current, nu).setIdentity();
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(nx, nz);
-  Eigen::VectorXd m = Eigen::VectorXd::Zero(nx);
-  Eigen::MatrixXd Phi, Gamma;
-  Eigen::MatrixXd M_previous = Eigen::MatrixXd::Zero(nx, nz), U_previous;
-  if (known_start) {
-    m = *x_first;
-  } else {
-    for (int a = 0; a < nc; ++a) M_previous(carried[a], a) = 1.0;
-    U_previous = Eigen::MatrixXd::Zero(nu, nz);
-    U_previous.middleCols(nc, nu).setIdentity();
-    flow.Transition(flow.Ts(), &Phi, &Gamma);
-    M = Phi * M_previous + Gamma * U_previous;
-  }
-
-  // Rows: the limits at the points of the sample (and of the previous one).
-  const int q = points;
-  const double h = flow.Ts() / q;
+  const MarginVariables z =
+      MakeMarginVariables(flow, u_lower, u_upper, limits, state_names, x_first);
   std::vector<int> limited;
   for (int i = 0; i < nx; ++i) {
     if (limits.IsLimited(i)) limited.push_back(i);
   }
-  const int samples = known_start ? 1 : 2;
-  const int num_rows = samples * q * static_cast<int>(limited.size());
-  Eigen::MatrixXd G(num_rows, nz);
-  Eigen::VectorXd lo(num_rows), hi(num_rows);
-  int row = 0;
-  for (int sample = 0; sample < samples; ++sample) {
-    const bool previous = !known_start && sample == 0;
-    const Eigen::MatrixXd& start = previous ? M_previous : M;
-    const Eigen::MatrixXd& input = previous ? U_previous : U;
-    const Eigen::VectorXd start_offset = previous ? Eigen::VectorXd::Zero(nx) : m;
-    for (int i = 1; i <= q; ++i) {
-      flow.Transition(h * i, &Phi, &Gamma);
-      const Eigen::MatrixXd X = Phi * start + Gamma * input;
-      const Eigen::VectorXd x0 = Phi * start_offset;
-      for (const int s : limited) {
-        G.row(row) = X.row(s);
-        lo[row] = -limits.bound[s] - x0[s];
-        hi[row] = limits.bound[s] - x0[s];
-        ++row;
-      }
-    }
-  }
-  CertifiedMaximizer maximizer(G, lo, hi, zl, zu, settings.regularization);
+  Eigen::MatrixXd G;
+  Eigen::VectorXd lo, hi;
+  LimitRows(flow, points, z, limits, limited, &G, &lo, &hi);
+  CertifiedMaximizer maximizer(G, lo, hi, z.lower, z.upper, settings.regularization);
   PathMargins margins;
   margins.state = Eigen::VectorXd::Zero(nx);
-  if (!maximizer.Prepare(names)) {
+  if (!maximizer.Prepare(z.names)) {
     margins.feasible = false;
     return margins;
   }
 
   // The polytope is symmetric (z ∈ P ⇔ −z ∈ P) when its rows and bounds are,
-  // which halves the programs below; with a known start the offsets break it.
-  const bool symmetric = !known_start && (u_lower + u_upper).cwiseAbs().maxCoeff() == 0.0;
-
+  // which halves the programs; with a known start the offsets break it.
+  const bool symmetric = !z.known_start && (u_lower + u_upper).cwiseAbs().maxCoeff() == 0.0;
   // Targets: the limited states and the positions.
   std::vector<int> targets = limited;
   for (const int p : positions) {
     if (std::find(targets.begin(), targets.end(), p) == targets.end()) targets.push_back(p);
   }
-  // The state at τ on the grid: x(τ) = X(τ) z + x0(τ).
   const int cells = settings.grid + 1;  // per piece
-  const int grid_points = q * cells + 1;
-  std::vector<Eigen::MatrixXd> X(static_cast<size_t>(grid_points));
-  std::vector<Eigen::VectorXd> X0(static_cast<size_t>(grid_points));
-  std::vector<Eigen::MatrixXd> Phi_grid(static_cast<size_t>(grid_points));
-  for (int g = 0; g < grid_points; ++g) {
-    flow.Transition(h * g / cells, &Phi, &Gamma);
-    X[static_cast<size_t>(g)] = Phi * M + Gamma * U;
-    X0[static_cast<size_t>(g)] = Phi * m;
-    Phi_grid[static_cast<size_t>(g)] = Phi;
-  }
-  for (const int s : targets) {
-    double worst = 0.0;
-    for (int piece = 0; piece < q; ++piece) {
-      const int first = piece * cells, last = first + cells;
-      for (int j = 1; j < cells; ++j) {
-        const double f = static_cast<double>(j) / cells;
-        const int g = first + j;
-        const Eigen::VectorXd c =
-            (X[static_cast<size_t>(g)].row(s) - (1.0 - f) * X[static_cast<size_t>(first)].row(s) -
-             f * X[static_cast<size_t>(last)].row(s))
-                .transpose();
-        const double c0 = X0[static_cast<size_t>(g)][s] -
-                          (1.0 - f) * X0[static_cast<size_t>(first)][s] -
-                          f * X0[static_cast<size_t>(last)][s];
-        worst = std::max(worst, maximizer.Maximize(c) + c0);
-        // −P = P (after a constrained sample, with a symmetric input box): max of −c·z is max of
-        // c·z.
-        worst =
-            std::max(worst, symmetric ? maximizer.Maximize(c) - c0 : maximizer.Maximize(-c) - c0);
-      }
-    }
-    margins.state[s] = worst;
-  }
-
-  // Between grid points δ apart: + δ²/8 · sup |ẍ_s| (file comment). On a
-  // sub-cell [τ_f, τ_f + δ'] of width δ' = δ/kSubCells, (1) gives
-  // ẍ(τ_f + σ) = Σ_k σ^k A^k ẍ(τ_f) / k!, with ẍ(τ_f) = A Φ(τ_f) (A x_k + B u_k)
-  // = K z + k0 affine in z: the terms up to kSubCellOrder are bounded with the
-  // coordinate bounds of z, the tail through ‖A‖∞.
-  const Eigen::VectorXd& zb = maximizer.coordinate_bound();
-  const Eigen::MatrixXd velocity_map = A * M + B * U;
-  const Eigen::VectorXd velocity_offset = A * m;
-  const double delta = h / cells;
-  const double sub_width = delta / kSubCells;
-  Eigen::MatrixXd sub_Phi, sub_Gamma;
-  flow.Transition(sub_width, &sub_Phi, &sub_Gamma);
-  const double tail = ExponentialTail(InfinityNorm(A) * sub_width, kSubCellOrder);
-  Eigen::VectorXd sup = Eigen::VectorXd::Zero(nx);
-  for (int g = 0; g + 1 < grid_points; ++g) {
-    Eigen::MatrixXd P = Phi_grid[static_cast<size_t>(g)];
-    for (int sub = 0; sub < kSubCells; ++sub) {
-      Eigen::MatrixXd K = A * P * velocity_map;
-      Eigen::VectorXd k0 = A * P * velocity_offset;
-      const Eigen::VectorXd b0 = K.cwiseAbs() * zb + k0.cwiseAbs();
-      Eigen::VectorXd b = b0;
-      double factor = 1.0;
-      for (int k = 1; k <= kSubCellOrder; ++k) {
-        K = A * K;
-        k0 = A * k0;
-        factor *= sub_width / k;
-        b += factor * (K.cwiseAbs() * zb + k0.cwiseAbs());
-      }
-      sup = sup.cwiseMax(b + Eigen::VectorXd::Constant(nx, tail * b0.maxCoeff()));
-      P = sub_Phi * P;
-    }
-  }
+  GridDeviations(flow, points, cells, z, targets, symmetric, &maximizer, &margins);
+  // Between grid points δ apart: + δ²/8 · sup |ẍ_s| (file comment).
+  const Eigen::VectorXd sup =
+      SecondDerivativeSup(flow, points, cells, z, maximizer.coordinate_bound());
+  const double delta = flow.Ts() / points / cells;
   for (const int s : targets) {
     margins.state[s] += delta * delta / 8.0 * sup[s];
     HMPC_THROW_UNLESS(std::isfinite(margins.state[s]),
