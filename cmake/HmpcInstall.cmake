@@ -16,7 +16,9 @@ install(TARGETS hmpc RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 install(DIRECTORY geometry planning mpc scenarios
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
         FILES_MATCHING PATTERN "*.h"
-        PATTERN "planning/internal" EXCLUDE)
+        PATTERN "planning/internal" EXCLUDE
+        PATTERN "mpc/internal" EXCLUDE
+        PATTERN "qp/internal" EXCLUDE)
 # The query library's headers; the command-line tool's own files stay out.
 install(FILES tools/pipeline.h tools/comparison.h tools/outputs.h tools/svg_plot.h
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/tools")

@@ -30,6 +30,9 @@ add_library(hmpc_mpc
   mld/pwa_system.cc
   mld/obstacle_encoding.cc
   hybrid_mpc_problem.cc
+  internal/problem_build.cc
+  internal/avoid_rows.cc
+  internal/paper_rows.cc
   miqp/qps.cc
   miqp/bnb_types.cc
   miqp/bnb_search.cc

@@ -2,7 +2,10 @@
 # Checks the layering of DESIGN.md by grepping #include lines:
 #   mpc/ includes no OMPL, FCL or planning/; planning/ includes nothing of mpc/;
 #   geometry/ includes no OMPL, mpc/ or planning/, and FCL only in .cc files;
-#   OMPL appears in planning/ only under planning/internal/ headers and planning/*.cc.
+#   OMPL appears in planning/ only under planning/internal/ headers and planning/*.cc;
+#   inside mpc/, the solvers sit below the problem builders: mpc/qp/ includes nothing else of
+#   mpc/, mpc/miqp/ nothing but mpc/qp/ and itself; mpc/internal/ and mpc/qp/internal/ are
+#   included from mpc/ alone.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
 status=0
@@ -22,6 +25,9 @@ mapfile -t planning_public_headers < <(find planning -name '*.h' -not -path 'pla
 mapfile -t geometry_files < <(find geometry -name '*.h' -o -name '*.cc')
 mapfile -t geometry_headers < <(find geometry -name '*.h')
 mapfile -t scenario_files < <(find scenarios -name '*.h' -o -name '*.cc')
+mapfile -t qp_files < <(find mpc/qp -name '*.h' -o -name '*.cc')
+mapfile -t miqp_files < <(find mpc/miqp -name '*.h' -o -name '*.cc')
+mapfile -t outside_mpc_files < <(find geometry planning scenarios tools tests \( -name '*.h' -o -name '*.cc' \))
 
 check "mpc/ must not include OMPL, FCL or planning/" 'ompl/|fcl/|planning/' "${mpc_files[@]}"
 check "planning/ must not include mpc/" 'mpc/' "${planning_files[@]}"
@@ -31,6 +37,12 @@ check "geometry/ must not include OMPL, mpc/, planning/ or scenarios/" \
   'ompl/|mpc/|planning/|scenarios/' "${geometry_files[@]}"
 check "geometry/ headers must not include FCL" 'fcl/' "${geometry_headers[@]}"
 check "scenarios/ must not include OMPL or FCL" 'ompl/|fcl/' "${scenario_files[@]}"
+check "mpc/qp/ must not include the rest of mpc/" 'mpc/(miqp|mld|internal|models)/|mpc/[a-z_]+\.h' \
+  "${qp_files[@]}"
+check "mpc/miqp/ must not include mpc/ above it (builders, MLD, loop)" \
+  'mpc/(mld|internal|models)/|mpc/[a-z_]+\.h' "${miqp_files[@]}"
+check "mpc/'s internal builders and the QP's workspace are for mpc/ alone" \
+  'mpc/internal/|mpc/qp/internal/' "${outside_mpc_files[@]}"
 
 [ "$status" -eq 0 ] && echo "layering: ok"
 exit "$status"
