@@ -209,6 +209,157 @@ void AddSquaredBlock(int offset, int size, const Eigen::VectorXd& target, double
   b->constant += weight * target.squaredNorm();
 }
 
+// The seed's MLD for the paper formulation (x0 within the state bounds its
+// big-Ms assume), its values at the reference, and whether the trap lemma
+// removes the trap; *nd and *nz are the MLD's binaries and auxiliaries per step.
+void SetUpPaper(const HybridMpcSpec& spec, const Eigen::VectorXd& x0,
+                const std::array<int, 3>& position, const Eigen::VectorXd& x_ref,
+                HybridMpcProblem* P, int* nd, int* nz) {
+  const DiscreteModel& model = spec.model;
+  for (int i = 0; i < model.num_states(); ++i) {
+    HMPC_THROW_UNLESS(spec.state_bounds.lower[i] <= x0[i] && x0[i] <= spec.state_bounds.upper[i],
+                      "x0[" + std::to_string(i) + "] ('" +
+                          model.state_names[static_cast<std::size_t>(i)] + "') = " + Number(x0[i]) +
+                          " is outside the state bounds [" + Number(spec.state_bounds.lower[i]) +
+                          ", " + Number(spec.state_bounds.upper[i]) +
+                          "] that the paper formulation's big-Ms assume");
+  }
+  P->paper = BuildPaperObstacleModel(model, spec.obstacles, spec.state_bounds, spec.u_lower,
+                                     spec.u_upper, spec.epsilon);
+  *nd = P->paper->mld.num_binaries();
+  *nz = P->paper->mld.num_auxiliaries();
+  const MldEvaluation goal =
+      P->paper->builder.Evaluate(x_ref, Eigen::VectorXd::Zero(model.num_inputs()));
+  P->delta_goal = goal.delta;
+  P->aux_goal = goal.z;
+  P->trap_eliminated = spec.eliminate_trap && NoPlanIsTrapped(spec, *P->paper, x0, position);
+  if (P->trap_eliminated) *nz = 0;
+}
+
+// The variables' bounds (inputs; binaries in [0, 1], δ_0 fixed by x0 and the
+// trap's fixed at 0 for the paper formulation), the binaries' labels and, with
+// the Miqp, every variable's name.
+void SetUpVariables(Build* bp) {
+  Build& b = *bp;
+  HybridMpcProblem& P = b.P;
+  const HybridMpcIndex& index = P.index;
+  const DiscreteModel& model = b.spec.model;
+  const bool paper = P.formulation == Formulation::kPaper;
+  const int nd = index.num_deltas_per_step, nz = index.num_aux_per_step;
+  b.x_lower = Eigen::VectorXd::Constant(b.n, -kInfinity);
+  b.x_upper = Eigen::VectorXd::Constant(b.n, kInfinity);
+  if (b.with_miqp) b.names.resize(static_cast<std::size_t>(b.n));
+  const auto name = [&](int v, std::string text) {
+    if (b.with_miqp) b.names[static_cast<std::size_t>(v)] = std::move(text);
+  };
+  for (int k = 0; k < b.N; ++k) {
+    for (int i = 0; i < b.nu; ++i) {
+      const int v = index.Input(k, i);
+      b.x_lower[v] = b.spec.u_lower[i];
+      b.x_upper[v] = b.spec.u_upper[i];
+      name(v, "u" + std::to_string(k) + "_" + model.input_names[static_cast<std::size_t>(i)]);
+    }
+  }
+  for (int s = 0; s < b.N; ++s) {
+    const int k = s + index.first_delta_step;
+    for (int d = 0; d < nd; ++d) {
+      const int v = index.Delta(k, d);
+      b.x_lower[v] = 0.0;
+      b.x_upper[v] = 1.0;
+      P.miqp.binary_indices.push_back(v);
+      P.binaries.push_back(BinaryLabel{k, d});
+      if (!b.with_miqp) continue;
+      const std::string what = paper ? P.paper->mld.binary_names[static_cast<std::size_t>(d)]
+                                     : "box" + std::to_string(d / 6) + "_" +
+                                           kBoxFaceNames[static_cast<std::size_t>(d % 6)];
+      name(v, "d" + std::to_string(k) + "_" + what);
+    }
+    for (int a = 0; a < nz; ++a) {
+      name(index.Aux(s, a), "z" + std::to_string(s) + "_" +
+                                P.paper->mld.auxiliary_names[static_cast<std::size_t>(a)]);
+    }
+  }
+  if (paper && nd > 0) {
+    // δ_0 is a function of x0 alone (the propositions involve positions only), so
+    // its rows pin it anyway; fixing it keeps it out of the branching.
+    const MldEvaluation at_x0 = P.paper->builder.Evaluate(b.x0, Eigen::VectorXd::Zero(b.nu));
+    for (int d = 0; d < nd; ++d) {
+      b.x_lower[index.Delta(0, d)] = at_x0.delta[d];
+      b.x_upper[index.Delta(0, d)] = at_x0.delta[d];
+    }
+  }
+  if (P.trap_eliminated) {  // in_j = trapped = 0 at every step (NoPlanIsTrapped())
+    std::vector<int> never = P.paper->inside_binaries;
+    never.push_back(P.paper->trapped_binary);
+    for (int k = 0; k < b.N; ++k) {
+      for (const int d : never) b.x_upper[index.Delta(k, d)] = 0.0;
+    }
+  }
+}
+
+// The predictions x_k = S_k w + c_k (the MLD's dynamics for the paper
+// formulation, the model's for avoid).
+void Predict(Build* bp) {
+  Build& b = *bp;
+  HybridMpcProblem& P = b.P;
+  const HybridMpcIndex& index = P.index;
+  const int nd = index.num_deltas_per_step, nz = index.num_aux_per_step;
+  const MldSystem* mld = nullptr;
+  if (P.formulation == Formulation::kPaper) {
+    mld = P.trap_eliminated ? &P.paper->never_trapped_mld : &P.paper->mld;
+  }
+  P.state_maps.assign(static_cast<std::size_t>(b.N + 1), Eigen::MatrixXd::Zero(b.nx, b.cols));
+  P.state_offsets.assign(static_cast<std::size_t>(b.N + 1), b.x0);
+  for (int k = 0; k < b.N; ++k) {
+    const Eigen::MatrixXd& S = P.state_maps[static_cast<std::size_t>(k)];
+    Eigen::MatrixXd& next = P.state_maps[static_cast<std::size_t>(k + 1)];
+    const Eigen::VectorXd& c = P.state_offsets[static_cast<std::size_t>(k)];
+    Eigen::VectorXd& next_c = P.state_offsets[static_cast<std::size_t>(k + 1)];
+    if (mld != nullptr) {
+      next = mld->A * S;
+      next.middleCols(index.Input(k, 0), b.nu) += mld->B1;
+      if (nd > 0) next.middleCols(index.Delta(k, 0), nd) += mld->B2;
+      if (nz > 0) next.middleCols(index.Aux(k, 0), nz) += mld->B3;
+      next_c = mld->A * c;
+    } else {
+      next.noalias() = b.spec.model.Ad * S;
+      next.middleCols(index.Input(k, 0), b.nu) += b.spec.model.Bd;
+      next_c = b.spec.model.Ad * c;
+    }
+  }
+}
+
+// The cost J (file comment of hybrid_mpc_problem.h) over the leading `cols`
+// variables, toward x_ref (or the stage references).
+void AddCost(const Eigen::VectorXd& x_ref, Build* bp) {
+  Build& b = *bp;
+  const HybridMpcSpec& spec = b.spec;
+  HybridMpcProblem& P = b.P;
+  const HybridMpcIndex& index = P.index;
+  const int nd = index.num_deltas_per_step, nz = index.num_aux_per_step;
+  b.H = Eigen::MatrixXd::Zero(b.cols, b.cols);
+  b.f = Eigen::VectorXd::Zero(b.cols);
+  const HybridMpcWeights& wt = spec.weights;
+  const auto stage_target = [&](int k) -> const Eigen::VectorXd& {
+    return spec.stage_references.empty() ? x_ref
+                                         : spec.stage_references[static_cast<std::size_t>(k)];
+  };
+  for (int k = 0; k < b.N; ++k) {
+    AddSquared(b.S(k), b.c(k) - stage_target(k), wt.state, &b);
+    AddSquaredBlock(index.Input(k, 0), b.nu, Eigen::VectorXd::Zero(b.nu), wt.input, &b);
+    if (P.formulation == Formulation::kPaper) {
+      if (nd > 0) AddSquaredBlock(index.Delta(k, 0), nd, P.delta_goal, wt.delta, &b);
+      if (nz > 0) AddSquaredBlock(index.Aux(k, 0), nz, P.aux_goal, wt.aux, &b);
+      // Never trapped, z_k = Ad x_k + Bd u_k = x_{k+1}: the same term on x_{k+1}.
+      if (P.trap_eliminated) AddSquared(b.S(k + 1), b.c(k + 1) - P.aux_goal, wt.aux, &b);
+    }
+  }
+  if (spec.terminal == TerminalKind::kCost) {
+    AddSquared(b.S(b.N), b.c(b.N) - stage_target(b.N), wt.terminal, &b);
+  }
+  b.H = 0.5 * (b.H + b.H.transpose());  // exact symmetry for solvers and QPS
+}
+
 }  // namespace
 
 HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::VectorXd& x0,
@@ -216,7 +367,6 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
   Validate(spec);
   const DiscreteModel& model = spec.model;
   const int nx = model.num_states(), nu = model.num_inputs(), N = spec.horizon;
-  const int J = static_cast<int>(spec.obstacles.size());
   const bool paper = spec.formulation == Formulation::kPaper;
   HMPC_THROW_UNLESS(x0.size() == nx && x0.allFinite(), "x0 has " + std::to_string(x0.size()) +
                                                            " entries; expected " +
@@ -230,28 +380,8 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
   P.segment_safe = !paper && (spec.segment_safe || P.path_safe);
   P.x0 = x0;
   P.obstacles = spec.obstacles;
-  int nd = 0, nz = 0;
-  if (paper) {
-    for (int i = 0; i < nx; ++i) {
-      HMPC_THROW_UNLESS(
-          spec.state_bounds.lower[i] <= x0[i] && x0[i] <= spec.state_bounds.upper[i],
-          "x0[" + std::to_string(i) + "] ('" + model.state_names[static_cast<std::size_t>(i)] +
-              "') = " + Number(x0[i]) + " is outside the state bounds [" +
-              Number(spec.state_bounds.lower[i]) + ", " + Number(spec.state_bounds.upper[i]) +
-              "] that the paper formulation's big-Ms assume");
-    }
-    P.paper = BuildPaperObstacleModel(model, spec.obstacles, spec.state_bounds, spec.u_lower,
-                                      spec.u_upper, spec.epsilon);
-    nd = P.paper->mld.num_binaries();
-    nz = P.paper->mld.num_auxiliaries();
-    const MldEvaluation goal = P.paper->builder.Evaluate(x_ref, Eigen::VectorXd::Zero(nu));
-    P.delta_goal = goal.delta;
-    P.aux_goal = goal.z;
-    P.trap_eliminated = spec.eliminate_trap && NoPlanIsTrapped(spec, *P.paper, x0, position);
-    if (P.trap_eliminated) nz = 0;
-  } else {
-    nd = 6 * J;
-  }
+  int nd = 6 * static_cast<int>(spec.obstacles.size()), nz = 0;
+  if (paper) SetUpPaper(spec, x0, position, x_ref, &P, &nd, &nz);
 
   HybridMpcIndex& index = P.index;
   index.horizon = N;
@@ -268,102 +398,10 @@ HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::V
   // beyond the inputs U: the work below runs on their leading `cols` columns.
   Build b{spec,     x0, P,  nx, nu, N,  n,   paper ? n : N * nu,
           position, {}, {}, {}, {}, {}, 0.0, with_miqp || paper};
-  b.x_lower = Eigen::VectorXd::Constant(n, -kInfinity);
-  b.x_upper = Eigen::VectorXd::Constant(n, kInfinity);
-  b.names.resize(static_cast<std::size_t>(n));
-  for (int k = 0; k < N; ++k) {
-    for (int i = 0; i < nu; ++i) {
-      const int v = index.Input(k, i);
-      b.x_lower[v] = spec.u_lower[i];
-      b.x_upper[v] = spec.u_upper[i];
-      b.names[static_cast<std::size_t>(v)] =
-          "u" + std::to_string(k) + "_" + model.input_names[static_cast<std::size_t>(i)];
-    }
-  }
+  SetUpVariables(&b);
+  Predict(&b);
+  AddCost(x_ref, &b);
   Miqp& q = P.miqp;
-  for (int s = 0; s < N; ++s) {
-    const int k = s + index.first_delta_step;
-    for (int d = 0; d < nd; ++d) {
-      const int v = index.Delta(k, d);
-      b.x_lower[v] = 0.0;
-      b.x_upper[v] = 1.0;
-      q.binary_indices.push_back(v);
-      P.binaries.push_back(BinaryLabel{k, d});
-      const std::string what = paper ? P.paper->mld.binary_names[static_cast<std::size_t>(d)]
-                                     : "box" + std::to_string(d / 6) + "_" +
-                                           kBoxFaceNames[static_cast<std::size_t>(d % 6)];
-      b.names[static_cast<std::size_t>(v)] = "d" + std::to_string(k) + "_" + what;
-    }
-    for (int a = 0; a < nz; ++a) {
-      const int v = index.Aux(s, a);
-      b.names[static_cast<std::size_t>(v)] =
-          "z" + std::to_string(s) + "_" + P.paper->mld.auxiliary_names[static_cast<std::size_t>(a)];
-    }
-  }
-  if (paper && nd > 0) {
-    // δ_0 is a function of x0 alone (the propositions involve positions only), so
-    // its rows pin it anyway; fixing it keeps it out of the branching.
-    const MldEvaluation at_x0 = P.paper->builder.Evaluate(x0, Eigen::VectorXd::Zero(nu));
-    for (int d = 0; d < nd; ++d) {
-      b.x_lower[index.Delta(0, d)] = at_x0.delta[d];
-      b.x_upper[index.Delta(0, d)] = at_x0.delta[d];
-    }
-  }
-  if (P.trap_eliminated) {  // in_j = trapped = 0 at every step (NoPlanIsTrapped())
-    std::vector<int> never = P.paper->inside_binaries;
-    never.push_back(P.paper->trapped_binary);
-    for (int k = 0; k < N; ++k) {
-      for (const int d : never) b.x_upper[index.Delta(k, d)] = 0.0;
-    }
-  }
-  // The MLD whose rows and dynamics the MIQP uses (paper only).
-  const MldSystem* mld = nullptr;
-  if (paper) mld = P.trap_eliminated ? &P.paper->never_trapped_mld : &P.paper->mld;
-
-  // Predictions x_k = S_k w + c_k.
-  P.state_maps.assign(static_cast<std::size_t>(N + 1), Eigen::MatrixXd::Zero(nx, b.cols));
-  P.state_offsets.assign(static_cast<std::size_t>(N + 1), x0);
-  for (int k = 0; k < N; ++k) {
-    const Eigen::MatrixXd& S = P.state_maps[static_cast<std::size_t>(k)];
-    Eigen::MatrixXd& next = P.state_maps[static_cast<std::size_t>(k + 1)];
-    if (paper) {
-      next = mld->A * S;
-      next.middleCols(index.Input(k, 0), nu) += mld->B1;
-      if (nd > 0) next.middleCols(index.Delta(k, 0), nd) += mld->B2;
-      if (nz > 0) next.middleCols(index.Aux(k, 0), nz) += mld->B3;
-      P.state_offsets[static_cast<std::size_t>(k + 1)] =
-          mld->A * P.state_offsets[static_cast<std::size_t>(k)];
-    } else {
-      next.noalias() = model.Ad * S;
-      next.middleCols(index.Input(k, 0), nu) += model.Bd;
-      P.state_offsets[static_cast<std::size_t>(k + 1)] =
-          model.Ad * P.state_offsets[static_cast<std::size_t>(k)];
-    }
-  }
-
-  // Cost J (file comment), over the leading `cols` variables.
-  b.H = Eigen::MatrixXd::Zero(b.cols, b.cols);
-  b.f = Eigen::VectorXd::Zero(b.cols);
-  const HybridMpcWeights& wt = spec.weights;
-  const auto stage_target = [&](int k) -> const Eigen::VectorXd& {
-    return spec.stage_references.empty() ? x_ref
-                                         : spec.stage_references[static_cast<std::size_t>(k)];
-  };
-  for (int k = 0; k < N; ++k) {
-    AddSquared(b.S(k), b.c(k) - stage_target(k), wt.state, &b);
-    AddSquaredBlock(index.Input(k, 0), nu, Eigen::VectorXd::Zero(nu), wt.input, &b);
-    if (paper) {
-      if (nd > 0) AddSquaredBlock(index.Delta(k, 0), nd, P.delta_goal, wt.delta, &b);
-      if (nz > 0) AddSquaredBlock(index.Aux(k, 0), nz, P.aux_goal, wt.aux, &b);
-      // Never trapped, z_k = Ad x_k + Bd u_k = x_{k+1}: the same term on x_{k+1}.
-      if (P.trap_eliminated) AddSquared(b.S(k + 1), b.c(k + 1) - P.aux_goal, wt.aux, &b);
-    }
-  }
-  if (spec.terminal == TerminalKind::kCost) {
-    AddSquared(b.S(N), b.c(N) - stage_target(N), wt.terminal, &b);
-  }
-  b.H = 0.5 * (b.H + b.H.transpose());  // exact symmetry for solvers and QPS
-
   if (paper) {
     internal::BuildPaper(&b);
   } else {
