@@ -119,6 +119,78 @@ void FaceBranchAndBound::OfferIncumbent(bool from_hint, BnbResult* result) {
   search_.AcceptIncumbent(cost, from_hint, result);
 }
 
+void FaceBranchAndBound::SetUpFaces(const DisjunctiveQp& problem) {
+  const int num_groups = static_cast<int>(problem.groups.size());
+  const int nc = problem.num_continuous();
+  // A face is possible unless the problem says otherwise or a row of it cannot
+  // hold anywhere within the variable bounds (interval test).
+  faces_.assign(static_cast<size_t>(kFaces * num_groups), FaceRows{});
+  const double tolerance = settings_.qp.primal_tolerance;
+  for (int g = 0; g < num_groups; ++g) {
+    for (int f = 0; f < kFaces; ++f) {
+      const DisjunctiveFace& face =
+          problem.groups[static_cast<size_t>(g)].faces[static_cast<size_t>(f)];
+      FaceRows& out = faces_[static_cast<size_t>(kFaces * g + f)];
+      out.first_row = face.first_row;
+      out.num_rows = face.num_rows;
+      out.possible = face.possible;
+      for (int r = face.first_row; r < face.first_row + face.num_rows && out.possible; ++r) {
+        double least = 0.0;  // min of σ a·y over the variable bounds
+        const int row = problem.face_row[static_cast<size_t>(r)];
+        for (int a = 0; a < nc; ++a) {
+          const double coefficient = problem.face_sign[r] * problem.base.A(row, a);
+          if (coefficient != 0.0) {
+            least += coefficient * (coefficient > 0.0 ? qp_.x_lower[a] : qp_.x_upper[a]);
+          }
+        }
+        out.possible = !(least > problem.face_upper[r] + tolerance);
+      }
+    }
+  }
+
+  group_order_.resize(static_cast<size_t>(num_groups));
+  for (int g = 0; g < num_groups; ++g) group_order_[static_cast<size_t>(g)] = g;
+  std::sort(group_order_.begin(), group_order_.end(), [&](int a, int b) {
+    const DisjunctiveGroup& ga = problem.groups[static_cast<size_t>(a)];
+    const DisjunctiveGroup& gb = problem.groups[static_cast<size_t>(b)];
+    if (ga.step != gb.step) return ga.step < gb.step;
+    if (ga.box != gb.box) return ga.box < gb.box;
+    return a < b;
+  });
+}
+
+const WorkingSet& FaceBranchAndBound::TightAt(const Eigen::VectorXd& point) {
+  const int nc = static_cast<int>(point.size());
+  const int num_base_rows = static_cast<int>(qp_.upper.size());
+  // The base rows and bounds that the point meets with equality; the solver
+  // drops the members that do not fit (dependent, wrong-sign multipliers).
+  const double tight = settings_.qp.primal_tolerance;
+  initial_.rows.assign(static_cast<size_t>(num_base_rows), ActiveSide::kInactive);
+  initial_.bounds.assign(static_cast<size_t>(nc), ActiveSide::kInactive);
+  int active = 0;
+  for (int r = 0; r < num_base_rows && active < nc; ++r) {
+    const double value = qp_.A.row(r).dot(point);
+    if (std::abs(value - qp_.upper[r]) <= tight * (1.0 + std::abs(qp_.upper[r]))) {
+      initial_.rows[static_cast<size_t>(r)] = ActiveSide::kUpper;
+      ++active;
+    } else if (std::abs(value - qp_.lower[r]) <= tight * (1.0 + std::abs(qp_.lower[r]))) {
+      initial_.rows[static_cast<size_t>(r)] = ActiveSide::kLower;
+      ++active;
+    }
+  }
+  for (int a = 0; a < nc && active < nc; ++a) {
+    const double v = point[a];
+    if (std::abs(v - qp_.x_upper[a]) <= tight * (1.0 + std::abs(qp_.x_upper[a]))) {
+      initial_.bounds[static_cast<size_t>(a)] = ActiveSide::kUpper;
+      ++active;
+    } else if (std::abs(v - qp_.x_lower[a]) <= tight * (1.0 + std::abs(qp_.x_lower[a]))) {
+      initial_.bounds[static_cast<size_t>(a)] = ActiveSide::kLower;
+      ++active;
+    }
+  }
+  return initial_;
+}
+
 BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHint& hint,
                                     BnbResult* result, Eigen::VectorXi* faces,
                                     const Eigen::VectorXd* initial_point,
@@ -169,41 +241,7 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
   qp_.lower = problem.base.lower;
   qp_.upper = problem.base.upper;
 
-  // A face is possible unless the problem says otherwise or a row of it cannot
-  // hold anywhere within the variable bounds (interval test).
-  faces_.assign(static_cast<size_t>(kFaces * num_groups), FaceRows{});
-  const double tolerance = settings_.qp.primal_tolerance;
-  for (int g = 0; g < num_groups; ++g) {
-    for (int f = 0; f < kFaces; ++f) {
-      const DisjunctiveFace& face =
-          problem.groups[static_cast<size_t>(g)].faces[static_cast<size_t>(f)];
-      FaceRows& out = faces_[static_cast<size_t>(kFaces * g + f)];
-      out.first_row = face.first_row;
-      out.num_rows = face.num_rows;
-      out.possible = face.possible;
-      for (int r = face.first_row; r < face.first_row + face.num_rows && out.possible; ++r) {
-        double least = 0.0;  // min of σ a·y over the variable bounds
-        const int row = problem.face_row[static_cast<size_t>(r)];
-        for (int a = 0; a < nc; ++a) {
-          const double coefficient = problem.face_sign[r] * problem.base.A(row, a);
-          if (coefficient != 0.0) {
-            least += coefficient * (coefficient > 0.0 ? qp_.x_lower[a] : qp_.x_upper[a]);
-          }
-        }
-        out.possible = !(least > problem.face_upper[r] + tolerance);
-      }
-    }
-  }
-
-  group_order_.resize(static_cast<size_t>(num_groups));
-  for (int g = 0; g < num_groups; ++g) group_order_[static_cast<size_t>(g)] = g;
-  std::sort(group_order_.begin(), group_order_.end(), [&](int a, int b) {
-    const DisjunctiveGroup& ga = problem.groups[static_cast<size_t>(a)];
-    const DisjunctiveGroup& gb = problem.groups[static_cast<size_t>(b)];
-    if (ga.step != gb.step) return ga.step < gb.step;
-    if (ga.box != gb.box) return ga.box < gb.box;
-    return a < b;
-  });
+  SetUpFaces(problem);
   decided_.assign(static_cast<size_t>(num_groups), -1);
   incumbent_faces_.assign(static_cast<size_t>(num_groups), -1);
   hint_face_.assign(static_cast<size_t>(num_groups), -1);
@@ -213,33 +251,7 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
   full_hint_ = hint.has_value() && ParseHint(*hint);  // with no groups, any hint is full
 
   if (initial_point != nullptr && initial_point->size() == nc && initial_point->allFinite()) {
-    // The base rows and bounds that the point meets with equality; the solver
-    // drops the members that do not fit (dependent, wrong-sign multipliers).
-    const double tight = settings_.qp.primal_tolerance;
-    initial_.rows.assign(static_cast<size_t>(rows), ActiveSide::kInactive);
-    initial_.bounds.assign(static_cast<size_t>(nc), ActiveSide::kInactive);
-    int active = 0;
-    for (int r = 0; r < num_base_rows && active < nc; ++r) {
-      const double value = qp_.A.row(r).dot(*initial_point);
-      if (std::abs(value - qp_.upper[r]) <= tight * (1.0 + std::abs(qp_.upper[r]))) {
-        initial_.rows[static_cast<size_t>(r)] = ActiveSide::kUpper;
-        ++active;
-      } else if (std::abs(value - qp_.lower[r]) <= tight * (1.0 + std::abs(qp_.lower[r]))) {
-        initial_.rows[static_cast<size_t>(r)] = ActiveSide::kLower;
-        ++active;
-      }
-    }
-    for (int a = 0; a < nc && active < nc; ++a) {
-      const double v = (*initial_point)[a];
-      if (std::abs(v - qp_.x_upper[a]) <= tight * (1.0 + std::abs(qp_.x_upper[a]))) {
-        initial_.bounds[static_cast<size_t>(a)] = ActiveSide::kUpper;
-        ++active;
-      } else if (std::abs(v - qp_.x_lower[a]) <= tight * (1.0 + std::abs(qp_.x_lower[a]))) {
-        initial_.bounds[static_cast<size_t>(a)] = ActiveSide::kLower;
-        ++active;
-      }
-    }
-    search_.SetInitialWorkingSet(initial_);
+    search_.SetInitialWorkingSet(TightAt(*initial_point));
   }
 
   if (full_hint_ && settings_.max_qp_solves > 0) {  // real time: the first QP gives a plan

@@ -137,6 +137,12 @@ class FaceBranchAndBound {
     bool possible = true;
   };
 
+  // faces_ (which faces are possible: the problem's flag and an interval test
+  // of each row over the variable bounds) and group_order_ (by step, box).
+  void SetUpFaces(const DisjunctiveQp& problem);
+  // The rows and bounds of qp_ that `point` meets with equality (within the
+  // QP's tolerance), at most one per variable, in initial_.
+  const WorkingSet& TightAt(const Eigen::VectorXd& point);
   // Sets qp_'s row bounds to the base's tightened by the faces of the path
   // ending at `decision`; false if they leave a row no room (infeasible).
   bool ApplyPath(int decision);
