@@ -2,7 +2,7 @@
 //   paper_box: the seed's instance (paper formulation, horizon 4, terminal equality), generic,
 //     as the pipeline builds it (trap_eliminated: hybrid_mpc_problem.h's trap lemma) and as
 //     the seed's MLD with its trap (seed_mld);
-//   avoid_B<b>_N<n>: b boxes on the obstacle-free path (tests/mpc/miqp/r50_instances.h, seed 1),
+//   avoid_B<b>_N<n>: b boxes on the obstacle-free path (tools/benchmarks/r50_instances.h, seed 1),
 //     horizon n, point form, terminal cost; FaceBranchAndBound ("face") and the generic
 //     big-M BranchAndBound ("generic", capped at 20000 nodes and 30 s: its status counter
 //     says whether it finished).
@@ -15,7 +15,7 @@
 
 #include "mpc/miqp/branch_and_bound.h"
 #include "mpc/miqp/face_branch_and_bound.h"
-#include "tests/mpc/miqp/r50_instances.h"
+#include "tools/benchmarks/r50_instances.h"
 
 namespace hmpc::tools {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "mpc/miqp/branch_and_bound.h"
 #include "mpc/miqp/face_branch_and_bound.h"
-#include "tests/mpc/miqp/r50_instances.h"
+#include "tools/benchmarks/r50_instances.h"
 #include "tests/test_utilities/counting_new.h"
 #include "tests/test_utilities/random_miqp.h"
 

@@ -10,7 +10,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "tests/mpc/miqp/r50_instances.h"
+#include "tools/benchmarks/r50_instances.h"
 #include "tests/test_utilities/brute_force_miqp.h"
 #include "tests/test_utilities/random_miqp.h"
 

@@ -13,7 +13,7 @@
 #include "mpc/miqp/branch_and_bound.h"
 #include "mpc/model.h"
 #include "mpc/state_limits.h"
-#include "tests/mpc/miqp/r50_instances.h"
+#include "tools/benchmarks/r50_instances.h"
 #include "tests/test_utilities/brute_force_miqp.h"
 
 namespace hmpc::mpc {
