@@ -20,6 +20,7 @@ BranchAndBound::BranchAndBound(int max_variables, int max_constraints, int max_b
               std::min(2 * settings_.max_nodes + 2, 1 << 16), settings_) {
   binary_lower_.resize(max_binaries);
   binary_upper_.resize(max_binaries);
+  binary_values_.resize(max_binaries);
   incumbent_x_.resize(max_variables);
   scratch_.resize(max_variables);
   node_x_.resize(max_variables);
@@ -76,6 +77,22 @@ void BranchAndBound::ApplyPath(int decision) {
     }
   }
   ApplyGroupRows();
+}
+
+void BranchAndBound::FixAllBinaries(const Eigen::Ref<const Eigen::VectorXd>& values) {
+  for (size_t k = 0; k < binary_slot_.size(); ++k) {
+    const int i = binary_slot_[k];
+    if (i < 0) continue;
+    qp_.x_lower[i] = values[static_cast<Eigen::Index>(k)];
+    qp_.x_upper[i] = values[static_cast<Eigen::Index>(k)];
+  }
+  if (!groups_.groups.empty()) {  // the members' values into their rows, none dropped
+    for (size_t j = 0; j < groups_.members.size(); ++j) {
+      member_value_[j] = values[groups_.members[j]];
+    }
+    std::fill(row_drops_.begin(), row_drops_.end(), 0);
+    ApplyGroupRows();
+  }
 }
 
 void BranchAndBound::ApplyGroupRows() {
@@ -180,20 +197,11 @@ internal::Expansion BranchAndBound::RoundRoot(const Miqp& problem, BnbResult* re
     }
     if (!changed) break;
   }
-  for (size_t k = 0; k < binary_slot_.size(); ++k) {
-    const int i = binary_slot_[k];
-    if (i < 0) continue;
-    const double value = point[problem.binary_indices[k]];
-    qp_.x_lower[i] = value;
-    qp_.x_upper[i] = value;
+  const int nb = static_cast<int>(binary_slot_.size());
+  for (int k = 0; k < nb; ++k) {
+    binary_values_[k] = point[problem.binary_indices[static_cast<size_t>(k)]];
   }
-  if (!groups_.groups.empty()) {  // the members' values into their rows, none dropped
-    for (size_t j = 0; j < groups_.members.size(); ++j) {
-      member_value_[j] = point[groups_.member_column[j]];
-    }
-    std::fill(row_drops_.begin(), row_drops_.end(), 0);
-    ApplyGroupRows();
-  }
+  FixAllBinaries(binary_values_.head(nb));
   ++result->info.rounding_attempts;
   const int updates = result->info.incumbent_updates;
   // Relax() writes the result the root's working set is in: start from a copy.
@@ -595,20 +603,11 @@ BnbStatus BranchAndBound::Solve(const Miqp& problem, const BinaryHint& hint, Bnb
   if (hint && nb > 0 && (hint->array() >= 0).all()) {
     bool conflict = false;
     for (int k = 0; k < nb; ++k) {
-      const double value = (*hint)[k];
-      conflict = conflict || value < binary_lower_[k] || value > binary_upper_[k];
-      const int i = binary_slot_[static_cast<size_t>(k)];
-      if (i < 0) continue;
-      qp_.x_lower[i] = value;
-      qp_.x_upper[i] = value;
+      binary_values_[k] = (*hint)[k];
+      conflict =
+          conflict || binary_values_[k] < binary_lower_[k] || binary_values_[k] > binary_upper_[k];
     }
-    if (!groups_.groups.empty()) {  // the members' values into their rows, none dropped
-      for (size_t j = 0; j < groups_.members.size(); ++j) {
-        member_value_[j] = (*hint)[groups_.members[j]];
-      }
-      std::fill(row_drops_.begin(), row_drops_.end(), 0);
-      ApplyGroupRows();
-    }
+    FixAllBinaries(binary_values_.head(nb));
     if (!conflict) {
       const std::optional<BnbStatus> stop = search_.TryHint(
           qp_,

@@ -158,6 +158,9 @@ class BranchAndBound {
   // relative to its bound with the binaries' part moved into it (uses activity_).
   [[nodiscard]] double RowViolation(const Miqp& problem,
                                     const Eigen::Ref<const Eigen::VectorXd>& x);
+  // Fixes every binary of qp_ at values[k] (binary order) and moves the groups'
+  // members' values into their rows, none dropped: the QP of one full assignment.
+  void FixAllBinaries(const Eigen::Ref<const Eigen::VectorXd>& values);
   // Sets the bounds of the groups' rows of qp_ from member_value_ and row_drops_.
   void ApplyGroupRows();
   // Writes x and delta of the incumbent (NaN / -1 without one) into *result.
@@ -195,6 +198,7 @@ class BranchAndBound {
   std::vector<char> decided_;             // per group: decided on the current node's path
   std::vector<int> chosen_;               // per group: the member that holds at the node's point
   std::vector<double> member_value_;      // per member: its value at the current node
+  Eigen::VectorXd binary_values_;         // per binary: a full assignment being fixed
   std::vector<double> node_values_;       // member_value_ kept while a candidate is formed
   std::vector<double> member_violation_;  // per member, at the node's point
   std::vector<int> children_;
