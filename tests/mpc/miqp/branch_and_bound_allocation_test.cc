@@ -6,9 +6,9 @@
 
 #include "mpc/miqp/branch_and_bound.h"
 #include "mpc/miqp/face_branch_and_bound.h"
-#include "tools/benchmarks/r50_instances.h"
 #include "tests/test_utilities/counting_new.h"
 #include "tests/test_utilities/random_miqp.h"
+#include "tools/benchmarks/r50_instances.h"
 
 namespace hmpc::mpc {
 namespace {

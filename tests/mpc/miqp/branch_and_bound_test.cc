@@ -10,9 +10,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "tools/benchmarks/r50_instances.h"
 #include "tests/test_utilities/brute_force_miqp.h"
 #include "tests/test_utilities/random_miqp.h"
+#include "tools/benchmarks/r50_instances.h"
 
 namespace hmpc::mpc {
 namespace {

@@ -13,8 +13,8 @@
 #include "mpc/miqp/branch_and_bound.h"
 #include "mpc/model.h"
 #include "mpc/state_limits.h"
-#include "tools/benchmarks/r50_instances.h"
 #include "tests/test_utilities/brute_force_miqp.h"
+#include "tools/benchmarks/r50_instances.h"
 
 namespace hmpc::mpc {
 namespace {
