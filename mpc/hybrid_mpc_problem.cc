@@ -45,6 +45,33 @@ bool NoPlanIsTrapped(const HybridMpcSpec& spec, const PaperObstacleModel& paper,
 
 }  // namespace
 
+std::string_view ToString(Formulation value) {
+  switch (value) {  // no default: a new enumerator must be named here
+    case Formulation::kPaper:
+      return "paper";
+    case Formulation::kAvoid:
+      return "avoid";
+  }
+  return "?";
+}
+
+std::string_view ToString(TerminalKind value) {
+  switch (value) {
+    case TerminalKind::kEquality:
+      return "equality";
+    case TerminalKind::kCost:
+      return "cost";
+  }
+  return "?";
+}
+
+std::ostream& operator<<(std::ostream& out, Formulation value) {
+  return out << ToString(value);
+}
+std::ostream& operator<<(std::ostream& out, TerminalKind value) {
+  return out << ToString(value);
+}
+
 int HybridMpcIndex::Input(int k, int i) const {
   HMPC_THROW_UNLESS(0 <= k && k < horizon && 0 <= i && i < num_inputs,
                     "u_" + std::to_string(k) + "[" + std::to_string(i) + "] is out of range");

@@ -76,7 +76,9 @@
 #include <array>
 #include <limits>
 #include <optional>
+#include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -102,6 +104,13 @@ enum class TerminalKind {
   kEquality,  ///< x_N = x_goal as nx equality rows (the seed).
   kCost,      ///< w_terminal ‖x_N − x_goal‖² in the cost.
 };
+
+/// "paper" / "avoid" and "equality" / "cost": the spellings of the scenario
+/// files (scenarios/FORMAT.md) and the CLI.
+[[nodiscard]] std::string_view ToString(Formulation value);
+[[nodiscard]] std::string_view ToString(TerminalKind value);
+std::ostream& operator<<(std::ostream& out, Formulation value);
+std::ostream& operator<<(std::ostream& out, TerminalKind value);
 
 /// Weights of J (all ≥ 0, finite; state > 0 as in scenarios/FORMAT.md).
 struct HybridMpcWeights {

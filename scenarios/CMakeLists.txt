@@ -7,5 +7,5 @@ add_library(hmpc::scenarios ALIAS hmpc_scenarios)
 set_target_properties(hmpc_scenarios PROPERTIES EXPORT_NAME scenarios)
 target_compile_features(hmpc_scenarios PUBLIC cxx_std_17)
 target_link_libraries(hmpc_scenarios
-  PUBLIC hmpc::geometry_types hmpc::mpc
+  PUBLIC hmpc::geometry_types hmpc::mpc hmpc::planning
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json hmpc::warnings)

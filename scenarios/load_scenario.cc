@@ -343,7 +343,7 @@ const std::vector<Setting>& Settings() {
        }},
       {"mpc.terminal", "terminal", "equality|cost", "equality (x_N = x_goal) | cost; default cost",
        [](const RawValue& v, Scenario* s) {
-         return ReadEnum(v, ParseTerminal, {Terminal::kEquality, Terminal::kCost},
+         return ReadEnum(v, ParseTerminal, {TerminalKind::kEquality, TerminalKind::kCost},
                          &s->mpc.terminal);
        }},
       {"mpc.weights.state", "weight-state", "FLOAT", "state weight (Q = w I), > 0; default 1",
@@ -414,9 +414,9 @@ const std::vector<Setting>& Settings() {
        "rrtconnect | rrtstar | prmstar | bitstar | informedrrtstar; default rrtconnect",
        [](const RawValue& v, Scenario* s) {
          return ReadEnum(
-             v, ParsePlannerAlgorithm,
-             {PlannerAlgorithm::kRrtConnect, PlannerAlgorithm::kRrtStar, PlannerAlgorithm::kPrmStar,
-              PlannerAlgorithm::kBitStar, PlannerAlgorithm::kInformedRrtStar},
+             v, planning::ParseGuideAlgorithm,
+             {GuideAlgorithm::kRrtConnect, GuideAlgorithm::kRrtStar, GuideAlgorithm::kPrmStar,
+              GuideAlgorithm::kBitStar, GuideAlgorithm::kInformedRrtStar},
              &s->planner.algorithm);
        }},
       {"planner.time_limit", "planner-time-limit", "FLOAT",

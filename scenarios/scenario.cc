@@ -15,26 +15,6 @@ std::optional<Enum> ParseBySpelling(std::string_view text, const Enum (&values)[
 
 }  // namespace
 
-std::string_view ToString(Formulation value) {
-  switch (value) {  // no default: a new enumerator must be named here
-    case Formulation::kPaper:
-      return "paper";
-    case Formulation::kAvoid:
-      return "avoid";
-  }
-  return "?";
-}
-
-std::string_view ToString(Terminal value) {
-  switch (value) {
-    case Terminal::kEquality:
-      return "equality";
-    case Terminal::kCost:
-      return "cost";
-  }
-  return "?";
-}
-
 std::string_view ToString(Reference value) {
   switch (value) {
     case Reference::kGoal:
@@ -47,25 +27,9 @@ std::string_view ToString(Reference value) {
   return "?";
 }
 
-std::string_view ToString(PlannerAlgorithm value) {
-  switch (value) {
-    case PlannerAlgorithm::kRrtConnect:
-      return "rrtconnect";
-    case PlannerAlgorithm::kRrtStar:
-      return "rrtstar";
-    case PlannerAlgorithm::kPrmStar:
-      return "prmstar";
-    case PlannerAlgorithm::kBitStar:
-      return "bitstar";
-    case PlannerAlgorithm::kInformedRrtStar:
-      return "informedrrtstar";
-  }
-  return "?";
-}
-
 int EffectiveAttempts(const PlannerConfig& planner) {
   if (planner.attempts > 0) return planner.attempts;
-  return planner.algorithm == PlannerAlgorithm::kRrtConnect ? 8 : 1;
+  return planner.algorithm == GuideAlgorithm::kRrtConnect ? 8 : 1;
 }
 
 std::string_view ToString(WarmStart value) {
@@ -114,16 +78,7 @@ std::string_view ToString(LimitSource value) {
   return "?";
 }
 
-std::ostream& operator<<(std::ostream& out, Formulation value) {
-  return out << ToString(value);
-}
-std::ostream& operator<<(std::ostream& out, Terminal value) {
-  return out << ToString(value);
-}
 std::ostream& operator<<(std::ostream& out, Reference value) {
-  return out << ToString(value);
-}
-std::ostream& operator<<(std::ostream& out, PlannerAlgorithm value) {
   return out << ToString(value);
 }
 std::ostream& operator<<(std::ostream& out, WarmStart value) {
@@ -144,21 +99,14 @@ std::optional<Formulation> ParseFormulation(std::string_view text) {
   return ParseBySpelling(text, kValues);
 }
 
-std::optional<Terminal> ParseTerminal(std::string_view text) {
-  static constexpr Terminal kValues[] = {Terminal::kEquality, Terminal::kCost};
+std::optional<TerminalKind> ParseTerminal(std::string_view text) {
+  static constexpr TerminalKind kValues[] = {TerminalKind::kEquality, TerminalKind::kCost};
   return ParseBySpelling(text, kValues);
 }
 
 std::optional<Reference> ParseReference(std::string_view text) {
   static constexpr Reference kValues[] = {Reference::kGoal, Reference::kGuide,
                                           Reference::kProgress};
-  return ParseBySpelling(text, kValues);
-}
-
-std::optional<PlannerAlgorithm> ParsePlannerAlgorithm(std::string_view text) {
-  static constexpr PlannerAlgorithm kValues[] = {
-      PlannerAlgorithm::kRrtConnect, PlannerAlgorithm::kRrtStar, PlannerAlgorithm::kPrmStar,
-      PlannerAlgorithm::kBitStar, PlannerAlgorithm::kInformedRrtStar};
   return ParseBySpelling(text, kValues);
 }
 

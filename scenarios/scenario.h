@@ -22,23 +22,17 @@
 #include <Eigen/Core>
 
 #include "geometry/box.h"
+#include "mpc/hybrid_mpc_problem.h"
 #include "mpc/model.h"
 #include "mpc/state_limits.h"
+#include "planning/guide_settings.h"
 
 namespace hmpc::scenarios {
 
-/// mpc.formulation: how the obstacles enter the MLD model.
-enum class Formulation {
-  kPaper,  ///< The seed's PWA "trap" (identity dynamics inside the box) converted to MLD.
-  kAvoid,  ///< Hard big-M face disjunctions: every sample outside every box, and with
-           ///< segment_safe / path_safe every chord / flown curve (default).
-};
-
-/// mpc.terminal: how the horizon ends.
-enum class Terminal {
-  kEquality,  ///< x_N = x_goal as a constraint, as the seed.
-  kCost,      ///< (x_N - x_goal)' P (x_N - x_goal) in the cost (default).
-};
+/// mpc.formulation and mpc.terminal are mpc's own (mpc/hybrid_mpc_problem.h):
+/// "paper" | "avoid" (default) and "equality" | "cost" (default).
+using mpc::Formulation;
+using mpc::TerminalKind;
 
 /// mpc.reference: what each stage cost pulls toward (DESIGN.md, formulation
 /// conventions). A terminal equality pins x_N = x_goal whichever it is.
@@ -49,8 +43,9 @@ enum class Reference {
               ///< model can fly, with the guide's velocity, ending at the goal (default).
 };
 
-/// planner.algorithm: the OMPL planner of the guide path.
-enum class PlannerAlgorithm { kRrtConnect, kRrtStar, kPrmStar, kBitStar, kInformedRrtStar };
+/// planner.algorithm is planning's own (planning/guide_settings.h): "rrtconnect"
+/// (default), "rrtstar", "prmstar", "bitstar", "informedrrtstar".
+using planning::GuideAlgorithm;
 
 /// solver.warm_start: what seeds branch and bound (DESIGN.md, warm starts).
 enum class WarmStart {
@@ -80,19 +75,13 @@ enum class LimitSource {
 };
 
 /// The file spelling of each value ("paper", "equality", "guide+shift", ...).
-[[nodiscard]] std::string_view ToString(Formulation value);
-[[nodiscard]] std::string_view ToString(Terminal value);
 [[nodiscard]] std::string_view ToString(Reference value);
-[[nodiscard]] std::string_view ToString(PlannerAlgorithm value);
 [[nodiscard]] std::string_view ToString(WarmStart value);
 [[nodiscard]] std::string_view ToString(PointForm value);
 [[nodiscard]] std::string_view ToString(InputUnits value);
 [[nodiscard]] std::string_view ToString(LimitSource value);
 
-std::ostream& operator<<(std::ostream& out, Formulation value);
-std::ostream& operator<<(std::ostream& out, Terminal value);
 std::ostream& operator<<(std::ostream& out, Reference value);
-std::ostream& operator<<(std::ostream& out, PlannerAlgorithm value);
 std::ostream& operator<<(std::ostream& out, WarmStart value);
 std::ostream& operator<<(std::ostream& out, PointForm value);
 std::ostream& operator<<(std::ostream& out, InputUnits value);
@@ -100,9 +89,8 @@ std::ostream& operator<<(std::ostream& out, LimitSource value);
 
 /// The value whose ToString() is `text` exactly (case-sensitive), or std::nullopt.
 [[nodiscard]] std::optional<Formulation> ParseFormulation(std::string_view text);
-[[nodiscard]] std::optional<Terminal> ParseTerminal(std::string_view text);
+[[nodiscard]] std::optional<TerminalKind> ParseTerminal(std::string_view text);
 [[nodiscard]] std::optional<Reference> ParseReference(std::string_view text);
-[[nodiscard]] std::optional<PlannerAlgorithm> ParsePlannerAlgorithm(std::string_view text);
 [[nodiscard]] std::optional<WarmStart> ParseWarmStart(std::string_view text);
 
 /// mpc.weights: Q = state·I, R = input·I, P = terminal·I (DESIGN.md); delta and
@@ -119,7 +107,7 @@ struct MpcWeights {
 struct MpcConfig {
   Formulation formulation = Formulation::kAvoid;
   int horizon = 4;  ///< N, steps; >= 1.
-  Terminal terminal = Terminal::kCost;
+  TerminalKind terminal = TerminalKind::kCost;
   MpcWeights weights;
   /// Every segment between two samples stays outside every box. Effective
   /// value: with kPaper always false (it is an avoid-only constraint); with
@@ -156,7 +144,7 @@ struct LimitsConfig {
 
 /// The `planner:` section.
 struct PlannerConfig {
-  PlannerAlgorithm algorithm = PlannerAlgorithm::kRrtConnect;
+  GuideAlgorithm algorithm = GuideAlgorithm::kRrtConnect;
   double time_limit_s = 1.0;  ///< > 0, finite.
   /// OMPL's seed; in [1, 2^32 - 1] (OMPL ignores 0). Same seed, same guide, same results.
   std::uint32_t seed = 1;

@@ -101,9 +101,8 @@ int RunCompare(const CompareOptions& options) {
   const planning::GuidePath& guide = comparison.guide;
 
   std::fprintf(text, "%s (%s, horizon %d, guide: %s %s, %.1f ms)\n", scenario.name.c_str(),
-               std::string(scenarios::ToString(scenario.mpc.formulation)).c_str(),
-               scenario.mpc.horizon,
-               std::string(scenarios::ToString(scenario.planner.algorithm)).c_str(),
+               std::string(mpc::ToString(scenario.mpc.formulation)).c_str(), scenario.mpc.horizon,
+               std::string(planning::ToString(scenario.planner.algorithm)).c_str(),
                std::string(GuideOutcome(guide.status)).c_str(), 1e3 * guide.time_s);
   std::fprintf(text, "%-12s %-12s %5s | %8s %6s %6s %6s | %8s %6s %6s %6s | %9s %9s | %11s | %s\n",
                "strategy", "status", "steps", "nodes", "first", "median", "max", "QPs", "first",

@@ -147,7 +147,7 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
   result["status"] = std::string(mpc::ToString(loop.status));
   result["message"] = loop.message;
   result["config"] = json::parse(scenarios::ToJson(scenario, -1));
-  result["guide"] = {{"planner", std::string(scenarios::ToString(scenario.planner.algorithm))},
+  result["guide"] = {{"planner", std::string(planning::ToString(scenario.planner.algorithm))},
                      {"solved", planning::HasSolution(guide.status)},
                      {"status", std::string(GuideOutcome(guide.status))},
                      {"detail", std::string(planning::ToString(guide.status))},

@@ -241,24 +241,21 @@ mpc::HybridMpcSpec MakeSpec(const scenarios::Scenario& scenario) {
   spec.workspace = scenario.workspace;
   spec.obstacles = Obstacles(scenario, scenario.mpc.clearance_m + kSolverMargin_m);
   spec.horizon = scenario.mpc.horizon;
-  spec.terminal = scenario.mpc.terminal == scenarios::Terminal::kEquality
-                      ? mpc::TerminalKind::kEquality
-                      : mpc::TerminalKind::kCost;
+  spec.terminal = scenario.mpc.terminal;
   spec.weights.state = scenario.mpc.weights.state;
   spec.weights.input = scenario.mpc.weights.input;
   spec.weights.delta = scenario.mpc.weights.delta;
   spec.weights.aux = scenario.mpc.weights.aux;
   spec.weights.terminal = scenario.mpc.weights.terminal;
   spec.limits = scenario.limits.state;
-  if (scenario.mpc.formulation == scenarios::Formulation::kPaper) {
-    spec.formulation = mpc::Formulation::kPaper;
+  spec.formulation = scenario.mpc.formulation;
+  if (scenario.mpc.formulation == mpc::Formulation::kPaper) {
     spec.segment_safe = false;
     // The closed loop recomputes these from every step's state; these are the first step's.
     spec.state_bounds = mpc::ReachableStateBounds(spec.model, scenario.start.state, spec.u_lower,
                                                   spec.u_upper, spec.horizon, spec.workspace);
     spec.enforce_state_bounds = false;
   } else {
-    spec.formulation = mpc::Formulation::kAvoid;
     spec.segment_safe = scenario.mpc.segment_safe;
   }
   if (scenario.mpc.path_safe) AddPathConstraints(scenario, &spec);
@@ -287,23 +284,7 @@ mpc::ClosedLoopSettings MakeLoopSettings(const scenarios::Scenario& scenario,
 planning::GuidePath PlanGuide(const scenarios::Scenario& scenario,
                               std::shared_ptr<const geometry::CollisionWorld> world) {
   planning::GuideSettings settings;
-  switch (scenario.planner.algorithm) {
-    case scenarios::PlannerAlgorithm::kRrtConnect:
-      settings.algorithm = planning::GuideAlgorithm::kRrtConnect;
-      break;
-    case scenarios::PlannerAlgorithm::kRrtStar:
-      settings.algorithm = planning::GuideAlgorithm::kRrtStar;
-      break;
-    case scenarios::PlannerAlgorithm::kPrmStar:
-      settings.algorithm = planning::GuideAlgorithm::kPrmStar;
-      break;
-    case scenarios::PlannerAlgorithm::kBitStar:
-      settings.algorithm = planning::GuideAlgorithm::kBitStar;
-      break;
-    case scenarios::PlannerAlgorithm::kInformedRrtStar:
-      settings.algorithm = planning::GuideAlgorithm::kInformedRrtStar;
-      break;
-  }
+  settings.algorithm = scenario.planner.algorithm;
   settings.time_limit_s = scenario.planner.time_limit_s;
   settings.seed = scenario.planner.seed;
   settings.attempts = scenarios::EffectiveAttempts(scenario.planner);

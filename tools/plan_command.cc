@@ -41,7 +41,7 @@ void PrintSummary(std::FILE* out, const scenarios::Scenario& scenario,
   std::fprintf(out, "%s: %s: %s\n", scenario.name.c_str(),
                std::string(mpc::ToString(loop.status)).c_str(), loop.message.c_str());
   std::fprintf(out, "guide: %s %s, %zu waypoints, %.1f m, %.1f ms",
-               std::string(scenarios::ToString(scenario.planner.algorithm)).c_str(),
+               std::string(planning::ToString(scenario.planner.algorithm)).c_str(),
                std::string(GuideOutcome(guide.status)).c_str(), guide.waypoints.size(),
                guide.length_m, 1e3 * guide.time_s);
   if (guide.attempts > 1) {

@@ -326,7 +326,7 @@ TEST(QpBudgetTest, EveryBudgetFliesSafelyAndCountsItsSteps) {
 TEST(ReferenceTest, GoalReferenceStepObjectiveIsDesignJTowardTheGoal) {
   scenarios::Scenario scenario = LoadSuiteFile("behind_u_wall");
   scenarios::ApplyOverride(&scenario, "reference", "goal");
-  ASSERT_EQ(scenario.mpc.terminal, scenarios::Terminal::kCost);
+  ASSERT_EQ(scenario.mpc.terminal, scenarios::TerminalKind::kCost);
   const auto world = MakeWorld(scenario);
   const planning::GuidePath guide = PlanGuide(scenario, world);
   const LoopOutcome outcome =

@@ -127,7 +127,7 @@ TEST(LoadScenarioTest, LoadsPaperBox) {
   EXPECT_EQ(dut.obstacles[0].box.max_W, Eigen::Vector3d::Constant(60));
   EXPECT_EQ(dut.mpc.formulation, Formulation::kPaper);
   EXPECT_EQ(dut.mpc.horizon, 4);
-  EXPECT_EQ(dut.mpc.terminal, Terminal::kEquality);
+  EXPECT_EQ(dut.mpc.terminal, TerminalKind::kEquality);
   for (double w : {dut.mpc.weights.state, dut.mpc.weights.input, dut.mpc.weights.delta,
                    dut.mpc.weights.aux, dut.mpc.weights.terminal}) {
     EXPECT_EQ(w, 1.0);
@@ -172,7 +172,7 @@ TEST(LoadScenarioTest, AppliesTheDefaultsOfTheFormat) {
   EXPECT_EQ(dut.obstacles[0].name, "obstacle0");
   EXPECT_EQ(dut.mpc.formulation, Formulation::kAvoid);
   EXPECT_EQ(dut.mpc.horizon, 4);
-  EXPECT_EQ(dut.mpc.terminal, Terminal::kCost);
+  EXPECT_EQ(dut.mpc.terminal, TerminalKind::kCost);
   EXPECT_EQ(dut.mpc.weights.state, 1.0);
   EXPECT_EQ(dut.mpc.weights.input, 1.0);
   EXPECT_EQ(dut.mpc.weights.delta, 1.0);
@@ -186,7 +186,7 @@ TEST(LoadScenarioTest, AppliesTheDefaultsOfTheFormat) {
   EXPECT_TRUE(dut.mpc.path_safe);
   EXPECT_FALSE(dut.mpc.path_safe_given);
   EXPECT_EQ(dut.mpc.path_points, 6);
-  EXPECT_EQ(dut.planner.algorithm, PlannerAlgorithm::kRrtConnect);
+  EXPECT_EQ(dut.planner.algorithm, GuideAlgorithm::kRrtConnect);
   EXPECT_EQ(dut.planner.time_limit_s, 1.0);
   EXPECT_EQ(dut.planner.seed, 1u);
   EXPECT_EQ(dut.solver.warm_start, WarmStart::kGuide);
@@ -194,7 +194,7 @@ TEST(LoadScenarioTest, AppliesTheDefaultsOfTheFormat) {
   EXPECT_EQ(dut.solver.qp_limit, 0);             // none
   EXPECT_EQ(EffectiveAttempts(dut.planner), 8);  // rrtconnect
   PlannerConfig optimizing = dut.planner;
-  optimizing.algorithm = PlannerAlgorithm::kRrtStar;
+  optimizing.algorithm = GuideAlgorithm::kRrtStar;
   EXPECT_EQ(EffectiveAttempts(optimizing), 1);
   EXPECT_EQ(dut.solver.time_limit_s, 10.0);
   EXPECT_EQ(dut.solver.gap, 0.0);
@@ -220,7 +220,7 @@ TEST(LoadScenarioTest, ReadsEveryOptionalKey) {
   EXPECT_EQ(dut.description, "two lines");
   EXPECT_EQ(dut.mpc.formulation, Formulation::kAvoid);
   EXPECT_EQ(dut.mpc.horizon, 7);
-  EXPECT_EQ(dut.mpc.terminal, Terminal::kEquality);
+  EXPECT_EQ(dut.mpc.terminal, TerminalKind::kEquality);
   EXPECT_EQ(dut.mpc.weights.state, 2.0);
   EXPECT_EQ(dut.mpc.weights.input, 0.0);
   EXPECT_EQ(dut.mpc.weights.delta, 3.0);
@@ -231,7 +231,7 @@ TEST(LoadScenarioTest, ReadsEveryOptionalKey) {
   EXPECT_EQ(dut.mpc.clearance_m, 0.5);
   EXPECT_EQ(dut.mpc.reference, Reference::kGuide);
   EXPECT_EQ(dut.mpc.max_steps, 9);
-  EXPECT_EQ(dut.planner.algorithm, PlannerAlgorithm::kInformedRrtStar);
+  EXPECT_EQ(dut.planner.algorithm, GuideAlgorithm::kInformedRrtStar);
   EXPECT_EQ(dut.planner.time_limit_s, 0.25);
   EXPECT_EQ(dut.planner.seed, 42u);
   EXPECT_EQ(dut.planner.attempts, 3);
@@ -923,7 +923,7 @@ TEST(ApplyOverridesTest, AppliesValidOverrides) {
   EXPECT_EQ(dut.solver.time_limit_s, 5.0);
   EXPECT_EQ(dut.mpc.weights.state, 3.0);
   EXPECT_FALSE(dut.mpc.segment_safe);
-  EXPECT_EQ(dut.planner.algorithm, PlannerAlgorithm::kBitStar);
+  EXPECT_EQ(dut.planner.algorithm, GuideAlgorithm::kBitStar);
   EXPECT_EQ(dut.planner.seed, 7u);
   EXPECT_EQ(dut.solver.gap, 0.5);
   ASSERT_EQ(dut.overrides.size(), 9u);
@@ -1075,16 +1075,16 @@ TEST(ScenarioEnumsTest, SpellingsRoundTrip) {
   for (const Formulation v : {Formulation::kPaper, Formulation::kAvoid}) {
     EXPECT_EQ(ParseFormulation(ToString(v)), v);
   }
-  for (const Terminal v : {Terminal::kEquality, Terminal::kCost}) {
+  for (const TerminalKind v : {TerminalKind::kEquality, TerminalKind::kCost}) {
     EXPECT_EQ(ParseTerminal(ToString(v)), v);
   }
   for (const Reference v : {Reference::kGoal, Reference::kGuide, Reference::kProgress}) {
     EXPECT_EQ(ParseReference(ToString(v)), v);
   }
-  for (const PlannerAlgorithm v :
-       {PlannerAlgorithm::kRrtConnect, PlannerAlgorithm::kRrtStar, PlannerAlgorithm::kPrmStar,
-        PlannerAlgorithm::kBitStar, PlannerAlgorithm::kInformedRrtStar}) {
-    EXPECT_EQ(ParsePlannerAlgorithm(ToString(v)), v);
+  for (const GuideAlgorithm v :
+       {GuideAlgorithm::kRrtConnect, GuideAlgorithm::kRrtStar, GuideAlgorithm::kPrmStar,
+        GuideAlgorithm::kBitStar, GuideAlgorithm::kInformedRrtStar}) {
+    EXPECT_EQ(planning::ParseGuideAlgorithm(ToString(v)), v);
   }
   for (const WarmStart v :
        {WarmStart::kNone, WarmStart::kGuide, WarmStart::kShift, WarmStart::kGuideAndShift}) {
