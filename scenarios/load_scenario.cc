@@ -386,9 +386,10 @@ const std::vector<Setting>& Settings() {
        "the goal, the farthest guide vertex in sight); default progress (goal with the paper "
        "formulation)",
        [](const RawValue& v, Scenario* s) {
-         const Rule broken = ReadEnum(v, ParseReference,
-                                      {Reference::kProgress, Reference::kGoal, Reference::kGuide},
-                                      &s->mpc.reference);
+         const Rule broken = ReadEnum(
+             v, ParseReference,
+             {CostReference::kGuideProgress, CostReference::kGoal, CostReference::kGuideVertex},
+             &s->mpc.reference);
          if (!broken) s->mpc.reference_given = true;
          return broken;
        }},
@@ -437,10 +438,10 @@ const std::vector<Setting>& Settings() {
       {"solver.warm_start", "warm-start", "none|guide|shift|guide+shift",
        "none | guide | shift | guide+shift; default guide",
        [](const RawValue& v, Scenario* s) {
-         return ReadEnum(
-             v, ParseWarmStart,
-             {WarmStart::kNone, WarmStart::kGuide, WarmStart::kShift, WarmStart::kGuideAndShift},
-             &s->solver.warm_start);
+         return ReadEnum(v, ParseWarmStart,
+                         {WarmStartStrategy::kNone, WarmStartStrategy::kGuide,
+                          WarmStartStrategy::kShift, WarmStartStrategy::kGuideAndShift},
+                         &s->solver.warm_start);
        }},
       {"solver.node_limit", "node-limit", "INT",
        "B&B nodes per MPC step, integer >= 1; default 100000",
@@ -595,8 +596,8 @@ std::optional<Problem> CheckCrossRules(const Scenario& scenario) {
 // progress by default, goal (the seed's J) with the paper formulation.
 void ResolveSegmentSafe(MpcConfig* mpc, bool continuous_model) {
   if (!mpc->reference_given) {
-    mpc->reference =
-        mpc->formulation == Formulation::kPaper ? Reference::kGoal : Reference::kProgress;
+    mpc->reference = mpc->formulation == Formulation::kPaper ? CostReference::kGoal
+                                                             : CostReference::kGuideProgress;
   }
   if (mpc->formulation == Formulation::kPaper) {
     mpc->segment_safe = false;

@@ -15,35 +15,9 @@ std::optional<Enum> ParseBySpelling(std::string_view text, const Enum (&values)[
 
 }  // namespace
 
-std::string_view ToString(Reference value) {
-  switch (value) {
-    case Reference::kGoal:
-      return "goal";
-    case Reference::kGuide:
-      return "guide";
-    case Reference::kProgress:
-      return "progress";
-  }
-  return "?";
-}
-
 int EffectiveAttempts(const PlannerConfig& planner) {
   if (planner.attempts > 0) return planner.attempts;
   return planner.algorithm == GuideAlgorithm::kRrtConnect ? 8 : 1;
-}
-
-std::string_view ToString(WarmStart value) {
-  switch (value) {
-    case WarmStart::kNone:
-      return "none";
-    case WarmStart::kGuide:
-      return "guide";
-    case WarmStart::kShift:
-      return "shift";
-    case WarmStart::kGuideAndShift:
-      return "guide+shift";
-  }
-  return "?";
 }
 
 std::string_view ToString(PointForm value) {
@@ -78,12 +52,6 @@ std::string_view ToString(LimitSource value) {
   return "?";
 }
 
-std::ostream& operator<<(std::ostream& out, Reference value) {
-  return out << ToString(value);
-}
-std::ostream& operator<<(std::ostream& out, WarmStart value) {
-  return out << ToString(value);
-}
 std::ostream& operator<<(std::ostream& out, PointForm value) {
   return out << ToString(value);
 }
@@ -104,15 +72,16 @@ std::optional<TerminalKind> ParseTerminal(std::string_view text) {
   return ParseBySpelling(text, kValues);
 }
 
-std::optional<Reference> ParseReference(std::string_view text) {
-  static constexpr Reference kValues[] = {Reference::kGoal, Reference::kGuide,
-                                          Reference::kProgress};
+std::optional<CostReference> ParseReference(std::string_view text) {
+  static constexpr CostReference kValues[] = {CostReference::kGoal, CostReference::kGuideVertex,
+                                              CostReference::kGuideProgress};
   return ParseBySpelling(text, kValues);
 }
 
-std::optional<WarmStart> ParseWarmStart(std::string_view text) {
-  static constexpr WarmStart kValues[] = {WarmStart::kNone, WarmStart::kGuide, WarmStart::kShift,
-                                          WarmStart::kGuideAndShift};
+std::optional<WarmStartStrategy> ParseWarmStart(std::string_view text) {
+  static constexpr WarmStartStrategy kValues[] = {
+      WarmStartStrategy::kNone, WarmStartStrategy::kGuide, WarmStartStrategy::kShift,
+      WarmStartStrategy::kGuideAndShift};
   return ParseBySpelling(text, kValues);
 }
 

@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 
 #include "geometry/box.h"
+#include "mpc/closed_loop.h"
 #include "mpc/hybrid_mpc_problem.h"
 #include "mpc/model.h"
 #include "mpc/state_limits.h"
@@ -34,26 +35,20 @@ namespace hmpc::scenarios {
 using mpc::Formulation;
 using mpc::TerminalKind;
 
-/// mpc.reference: what each stage cost pulls toward (DESIGN.md, formulation
-/// conventions). A terminal equality pins x_N = x_goal whichever it is.
-enum class Reference {
-  kGoal,      ///< x_f = the goal state at every stage: the seed's J, which `hmpc export` writes.
-  kGuide,     ///< x_f = a hover state at the farthest guide vertex in sight.
-  kProgress,  ///< x_f,k = points moving along the guide ahead of the vehicle at the pace the
-              ///< model can fly, with the guide's velocity, ending at the goal (default).
-};
+/// mpc.reference is the closed loop's own (mpc/closed_loop.h): what each stage
+/// cost pulls toward, "goal" (kGoal: the seed's J, which `hmpc export` writes),
+/// "guide" (kGuideVertex) or "progress" (kGuideProgress, default). A terminal
+/// equality pins x_N = x_goal whichever it is.
+using mpc::CostReference;
 
 /// planner.algorithm is planning's own (planning/guide_settings.h): "rrtconnect"
 /// (default), "rrtstar", "prmstar", "bitstar", "informedrrtstar".
 using planning::GuideAlgorithm;
 
-/// solver.warm_start: what seeds branch and bound (DESIGN.md, warm starts).
-enum class WarmStart {
-  kNone,           ///< Cold start.
-  kGuide,          ///< Binary assignment read off the guide path (default).
-  kShift,          ///< The previous step's assignment shifted by one step.
-  kGuideAndShift,  ///< Both: the shifted assignment, the last step from the guide.
-};
+/// solver.warm_start is the closed loop's own (mpc/closed_loop.h): "none",
+/// "guide" (default), "shift", "guide+shift"; a file cannot name kOptimal (a
+/// bound for `hmpc compare`, not a warm start).
+using mpc::WarmStartStrategy;
 
 /// Which key gave a start or goal.
 enum class PointForm {
@@ -75,14 +70,10 @@ enum class LimitSource {
 };
 
 /// The file spelling of each value ("paper", "equality", "guide+shift", ...).
-[[nodiscard]] std::string_view ToString(Reference value);
-[[nodiscard]] std::string_view ToString(WarmStart value);
 [[nodiscard]] std::string_view ToString(PointForm value);
 [[nodiscard]] std::string_view ToString(InputUnits value);
 [[nodiscard]] std::string_view ToString(LimitSource value);
 
-std::ostream& operator<<(std::ostream& out, Reference value);
-std::ostream& operator<<(std::ostream& out, WarmStart value);
 std::ostream& operator<<(std::ostream& out, PointForm value);
 std::ostream& operator<<(std::ostream& out, InputUnits value);
 std::ostream& operator<<(std::ostream& out, LimitSource value);
@@ -90,8 +81,8 @@ std::ostream& operator<<(std::ostream& out, LimitSource value);
 /// The value whose ToString() is `text` exactly (case-sensitive), or std::nullopt.
 [[nodiscard]] std::optional<Formulation> ParseFormulation(std::string_view text);
 [[nodiscard]] std::optional<TerminalKind> ParseTerminal(std::string_view text);
-[[nodiscard]] std::optional<Reference> ParseReference(std::string_view text);
-[[nodiscard]] std::optional<WarmStart> ParseWarmStart(std::string_view text);
+[[nodiscard]] std::optional<CostReference> ParseReference(std::string_view text);
+[[nodiscard]] std::optional<WarmStartStrategy> ParseWarmStart(std::string_view text);
 
 /// mpc.weights: Q = state·I, R = input·I, P = terminal·I (DESIGN.md); delta and
 /// aux weight the paper formulation's ||δ - δ_f||² and ||z - z_f||² terms.
@@ -117,7 +108,7 @@ struct MpcConfig {
   double clearance_m = 0.0;         ///< Every box is inflated by this on every side [m]; >= 0.
   /// Effective value: the given one, else kGoal with kPaper (the seed's J) and
   /// kProgress with kAvoid.
-  Reference reference = Reference::kProgress;
+  CostReference reference = CostReference::kGuideProgress;
   bool reference_given = false;  ///< true iff the file or an override set reference.
   int max_steps = 50;            ///< Closed-loop steps before the query gives up; >= 1.
   /// The flown path between samples (the held-input curve of the continuous
@@ -161,7 +152,7 @@ struct PlannerConfig {
 
 /// The `solver:` section (branch and bound, per MPC step).
 struct SolverConfig {
-  WarmStart warm_start = WarmStart::kGuide;
+  WarmStartStrategy warm_start = WarmStartStrategy::kGuide;
   std::int64_t node_limit = 100000;  ///< B&B nodes per MPC step; >= 1.
   int qp_limit = 0;                  ///< QP solves per MPC step, all counted; >= 1, 0 = none.
   double time_limit_s = 10.0;        ///< Per MPC step [s]; > 0, finite.

@@ -218,20 +218,6 @@ std::shared_ptr<const geometry::CollisionWorld> MakeWorld(const scenarios::Scena
       Obstacles(scenario, scenario.mpc.clearance_m), scenario.workspace);
 }
 
-mpc::WarmStartStrategy ToStrategy(scenarios::WarmStart warm_start) {
-  switch (warm_start) {
-    case scenarios::WarmStart::kNone:
-      return mpc::WarmStartStrategy::kNone;
-    case scenarios::WarmStart::kGuide:
-      return mpc::WarmStartStrategy::kGuide;
-    case scenarios::WarmStart::kShift:
-      return mpc::WarmStartStrategy::kShift;
-    case scenarios::WarmStart::kGuideAndShift:
-      return mpc::WarmStartStrategy::kGuideAndShift;
-  }
-  return mpc::WarmStartStrategy::kNone;
-}
-
 mpc::HybridMpcSpec MakeSpec(const scenarios::Scenario& scenario) {
   mpc::HybridMpcSpec spec;
   spec.model = mpc::Discretize(scenario.model, scenario.sample_time_s);
@@ -331,17 +317,7 @@ double NominalStepLength(const mpc::DiscreteModel& model, const Eigen::VectorXd&
 
 GuidePace MakeGuidePace(const scenarios::Scenario& scenario) {
   GuidePace pace;
-  switch (scenario.mpc.reference) {
-    case scenarios::Reference::kGoal:
-      pace.reference = mpc::CostReference::kGoal;
-      break;
-    case scenarios::Reference::kGuide:
-      pace.reference = mpc::CostReference::kGuideVertex;
-      break;
-    case scenarios::Reference::kProgress:
-      pace.reference = mpc::CostReference::kGuideProgress;
-      break;
-  }
+  pace.reference = scenario.mpc.reference;
   if (!scenario.model.is_continuous) return pace;
   // ṗ = C Ac x: the velocity states are those that C Ac selects (u, v, w for the R-50).
   const Eigen::MatrixXd rates = scenario.model.C * scenario.model.A;
@@ -656,7 +632,7 @@ Query RunQuery(const scenarios::Scenario& scenario,
                const std::function<void(const mpc::StepReport&)>& on_step,
                const std::function<void(const mpc::BnbProgress&)>& on_search) {
   Query query;
-  query.strategy = ToStrategy(scenario.solver.warm_start);
+  query.strategy = scenario.solver.warm_start;
   const auto world = MakeWorld(scenario);
   query.guide = PlanGuide(scenario, world);
   query.outcome = RunLoop(scenario, world, query.guide, query.strategy, on_step, on_search);
@@ -667,8 +643,7 @@ mpc::HybridMpcProblem StepProblem(const scenarios::Scenario& scenario, int step)
   const std::string name = "step " + std::to_string(step);
   if (step < 0) throw std::invalid_argument(name + ": must be >= 0");
   const mpc::HybridMpcSpec spec = MakeSpec(scenario);  // first: it rejects what the margins cannot
-  const mpc::ClosedLoopSettings settings =
-      MakeLoopSettings(scenario, ToStrategy(scenario.solver.warm_start));
+  const mpc::ClosedLoopSettings settings = MakeLoopSettings(scenario, scenario.solver.warm_start);
   if (mpc::StepHorizon(spec, settings, step) < 1) {
     throw std::invalid_argument(name + ": the terminal equality's arrival step " +
                                 std::to_string(spec.horizon) + " has passed, so step " +
@@ -680,7 +655,7 @@ mpc::HybridMpcProblem StepProblem(const scenarios::Scenario& scenario, int step)
   // up to and with step `step` (the step itself, with its replanning, runs too).
   scenarios::Scenario upto = scenario;
   upto.mpc.max_steps = step + 1;
-  const LoopOutcome outcome = RunLoop(upto, world, guide, ToStrategy(upto.solver.warm_start));
+  const LoopOutcome outcome = RunLoop(upto, world, guide, upto.solver.warm_start);
   const std::vector<Eigen::VectorXd>& states = outcome.loop.states;
   if (static_cast<int>(states.size()) <= step) {
     throw StepNotReached(name + ": the closed loop stopped after " +

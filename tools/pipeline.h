@@ -47,7 +47,6 @@ namespace hmpc::tools {
                                                        mpc::WarmStartStrategy warm_start);
 
 /// The warm-start strategy named by solver.warm_start.
-[[nodiscard]] mpc::WarmStartStrategy ToStrategy(scenarios::WarmStart warm_start);
 
 /// Plans the guide path from the start to the goal with the scenario's planner.
 [[nodiscard]] planning::GuidePath PlanGuide(const scenarios::Scenario& scenario,

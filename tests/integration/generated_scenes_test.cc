@@ -40,8 +40,7 @@ TEST_P(GeneratedScenesTest, ReachesTheTargetAndTheFlownPathIsSafeAndWithinTheLim
   const auto world = MakeWorld(scenario);
   const planning::GuidePath guide = PlanGuide(scenario, world);
   ASSERT_TRUE(planning::HasSolution(guide.status));
-  const LoopOutcome outcome =
-      RunLoop(scenario, world, guide, ToStrategy(scenario.solver.warm_start));
+  const LoopOutcome outcome = RunLoop(scenario, world, guide, scenario.solver.warm_start);
   EXPECT_EQ(outcome.loop.status, mpc::ClosedLoopStatus::kReached) << outcome.loop.message;
   EXPECT_TRUE(outcome.check.IsCollisionFree());
   EXPECT_EQ(outcome.flown.path_collisions, 0);

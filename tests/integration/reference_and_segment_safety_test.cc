@@ -93,11 +93,11 @@ TEST(ReferenceTest, GoalReferenceStallsBehindTheUWallAndTheProgressReferenceReac
   scenarios::Scenario goal_scenario = LoadSuiteFile("behind_u_wall");
   scenarios::ApplyOverride(&goal_scenario, "reference", "goal");
   const scenarios::Scenario progress_scenario = LoadSuiteFile("behind_u_wall");
-  ASSERT_EQ(progress_scenario.mpc.reference, scenarios::Reference::kProgress);
+  ASSERT_EQ(progress_scenario.mpc.reference, scenarios::CostReference::kGuideProgress);
   const auto world = MakeWorld(goal_scenario);
   const planning::GuidePath guide = PlanGuide(goal_scenario, world);
   ASSERT_TRUE(planning::HasSolution(guide.status)) << guide.message;
-  const mpc::WarmStartStrategy strategy = ToStrategy(goal_scenario.solver.warm_start);
+  const mpc::WarmStartStrategy strategy = goal_scenario.solver.warm_start;
 
   const LoopOutcome to_goal = RunLoop(goal_scenario, world, guide, strategy);
   EXPECT_EQ(to_goal.loop.status, mpc::ClosedLoopStatus::kStalled) << to_goal.loop.message;
@@ -133,7 +133,7 @@ TEST(ReplanningTest, AStallOnAGuideIntoTheCupIsCuredByPlanningTheGuideAgain) {
   planning::GuidePath straight;
   straight.status = planning::GuideStatus::kFound;
   straight.waypoints = {scenario.start.p_W, scenario.goal.p_W};
-  const mpc::WarmStartStrategy strategy = ToStrategy(scenario.solver.warm_start);
+  const mpc::WarmStartStrategy strategy = scenario.solver.warm_start;
 
   const LoopOutcome outcome = RunLoop(scenario, world, straight, strategy);
   EXPECT_EQ(outcome.loop.status, mpc::ClosedLoopStatus::kReached) << outcome.loop.message;
@@ -179,8 +179,7 @@ TEST(ReplanningTest, AVehicleOutsideTheGuidesCorridorPlansTheGuideAgain) {
   aside.status = planning::GuideStatus::kFound;
   const Eigen::Vector3d offset(0, 0, 25);
   aside.waypoints = {scenario.start.p_W + offset, scenario.goal.p_W + offset};
-  const LoopOutcome outcome =
-      RunLoop(scenario, world, aside, ToStrategy(scenario.solver.warm_start));
+  const LoopOutcome outcome = RunLoop(scenario, world, aside, scenario.solver.warm_start);
   EXPECT_EQ(outcome.loop.status, mpc::ClosedLoopStatus::kReached) << outcome.loop.message;
   EXPECT_TRUE(outcome.IsSafe());
   ASSERT_EQ(outcome.loop.replans, 1);
@@ -329,8 +328,7 @@ TEST(ReferenceTest, GoalReferenceStepObjectiveIsDesignJTowardTheGoal) {
   ASSERT_EQ(scenario.mpc.terminal, scenarios::TerminalKind::kCost);
   const auto world = MakeWorld(scenario);
   const planning::GuidePath guide = PlanGuide(scenario, world);
-  const LoopOutcome outcome =
-      RunLoop(scenario, world, guide, ToStrategy(scenario.solver.warm_start));
+  const LoopOutcome outcome = RunLoop(scenario, world, guide, scenario.solver.warm_start);
   ASSERT_FALSE(outcome.loop.steps.empty());
 
   const mpc::HybridMpcSpec spec = MakeSpec(scenario);
@@ -381,7 +379,7 @@ TEST(SegmentSafetyTest, SamplesOnlyConstraintsLetASegmentCutTheBoxAndVerificatio
   scenarios::ApplyOverride(&segment_safe, "segment-safe", "true");
   const auto world = MakeWorld(samples_only);
   const planning::GuidePath guide = PlanGuide(samples_only, world);
-  const mpc::WarmStartStrategy strategy = ToStrategy(samples_only.solver.warm_start);
+  const mpc::WarmStartStrategy strategy = samples_only.solver.warm_start;
 
   const LoopOutcome cut = RunLoop(samples_only, world, guide, strategy);
   const LoopOutcome safe = RunLoop(segment_safe, world, guide, strategy);
@@ -437,7 +435,7 @@ TEST(FlownPathTest, ChordOnlyConstraintsLetTheCurveCutAPoleAndPathSafeOnesDoNot)
   const scenarios::Scenario flown = LoadSuiteFile("slalom");
   const auto world = MakeWorld(chords);
   const planning::GuidePath guide = PlanGuide(chords, world);
-  const mpc::WarmStartStrategy strategy = ToStrategy(chords.solver.warm_start);
+  const mpc::WarmStartStrategy strategy = chords.solver.warm_start;
   std::vector<geometry::Box> given;
   for (const scenarios::Obstacle& obstacle : chords.obstacles) given.push_back(obstacle.box);
 

@@ -76,7 +76,7 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
   const planning::GuidePath guide = PlanGuide(scenario, world);
 
   const LoopOutcome cold = RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kNone);
-  const LoopOutcome warm = RunLoop(scenario, world, guide, ToStrategy(scenario.solver.warm_start));
+  const LoopOutcome warm = RunLoop(scenario, world, guide, scenario.solver.warm_start);
 
   const auto expected = kExpectedStatus.count(scenario.name) > 0 ? kExpectedStatus.at(scenario.name)
                                                                  : mpc::ClosedLoopStatus::kReached;

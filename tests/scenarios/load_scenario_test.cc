@@ -135,15 +135,15 @@ TEST(LoadScenarioTest, LoadsPaperBox) {
   EXPECT_FALSE(dut.mpc.segment_safe);
   // The file sets no reference: the paper formulation's default is the seed's J.
   EXPECT_FALSE(dut.mpc.reference_given);
-  EXPECT_EQ(dut.mpc.reference, Reference::kGoal);
+  EXPECT_EQ(dut.mpc.reference, CostReference::kGoal);
   // Switched to avoid, the default follows; a given reference stays.
   Scenario avoid = dut;
   ApplyOverride(&avoid, "formulation", "avoid");
-  EXPECT_EQ(avoid.mpc.reference, Reference::kProgress);
+  EXPECT_EQ(avoid.mpc.reference, CostReference::kGuideProgress);
   Scenario given = dut;
   ApplyOverride(&given, "reference", "progress");
   ApplyOverride(&given, "formulation", "paper");
-  EXPECT_EQ(given.mpc.reference, Reference::kProgress);
+  EXPECT_EQ(given.mpc.reference, CostReference::kGuideProgress);
 }
 
 TEST(LoadScenarioTest, LoadsPaperBoxDegreesAsRadians) {
@@ -181,7 +181,7 @@ TEST(LoadScenarioTest, AppliesTheDefaultsOfTheFormat) {
   EXPECT_TRUE(dut.mpc.segment_safe);
   EXPECT_FALSE(dut.mpc.segment_safe_given);
   EXPECT_EQ(dut.mpc.clearance_m, 0.0);
-  EXPECT_EQ(dut.mpc.reference, Reference::kProgress);
+  EXPECT_EQ(dut.mpc.reference, CostReference::kGuideProgress);
   EXPECT_EQ(dut.mpc.max_steps, 50);
   EXPECT_TRUE(dut.mpc.path_safe);
   EXPECT_FALSE(dut.mpc.path_safe_given);
@@ -189,7 +189,7 @@ TEST(LoadScenarioTest, AppliesTheDefaultsOfTheFormat) {
   EXPECT_EQ(dut.planner.algorithm, GuideAlgorithm::kRrtConnect);
   EXPECT_EQ(dut.planner.time_limit_s, 1.0);
   EXPECT_EQ(dut.planner.seed, 1u);
-  EXPECT_EQ(dut.solver.warm_start, WarmStart::kGuide);
+  EXPECT_EQ(dut.solver.warm_start, WarmStartStrategy::kGuide);
   EXPECT_EQ(dut.solver.node_limit, 100000);
   EXPECT_EQ(dut.solver.qp_limit, 0);             // none
   EXPECT_EQ(EffectiveAttempts(dut.planner), 8);  // rrtconnect
@@ -229,13 +229,13 @@ TEST(LoadScenarioTest, ReadsEveryOptionalKey) {
   EXPECT_FALSE(dut.mpc.segment_safe);
   EXPECT_TRUE(dut.mpc.segment_safe_given);
   EXPECT_EQ(dut.mpc.clearance_m, 0.5);
-  EXPECT_EQ(dut.mpc.reference, Reference::kGuide);
+  EXPECT_EQ(dut.mpc.reference, CostReference::kGuideVertex);
   EXPECT_EQ(dut.mpc.max_steps, 9);
   EXPECT_EQ(dut.planner.algorithm, GuideAlgorithm::kInformedRrtStar);
   EXPECT_EQ(dut.planner.time_limit_s, 0.25);
   EXPECT_EQ(dut.planner.seed, 42u);
   EXPECT_EQ(dut.planner.attempts, 3);
-  EXPECT_EQ(dut.solver.warm_start, WarmStart::kGuideAndShift);
+  EXPECT_EQ(dut.solver.warm_start, WarmStartStrategy::kGuideAndShift);
   EXPECT_EQ(dut.solver.node_limit, 7);
   EXPECT_EQ(dut.solver.qp_limit, 5);
   EXPECT_EQ(dut.solver.time_limit_s, 2.5);
@@ -918,7 +918,7 @@ TEST(ApplyOverridesTest, AppliesValidOverrides) {
                         {"seed", "7"},
                         {"solver.gap", "0.5"}});
   EXPECT_EQ(dut.mpc.horizon, 10);
-  EXPECT_EQ(dut.solver.warm_start, WarmStart::kNone);
+  EXPECT_EQ(dut.solver.warm_start, WarmStartStrategy::kNone);
   EXPECT_EQ(dut.planner.time_limit_s, 2.0);
   EXPECT_EQ(dut.solver.time_limit_s, 5.0);
   EXPECT_EQ(dut.mpc.weights.state, 3.0);
@@ -1078,7 +1078,8 @@ TEST(ScenarioEnumsTest, SpellingsRoundTrip) {
   for (const TerminalKind v : {TerminalKind::kEquality, TerminalKind::kCost}) {
     EXPECT_EQ(ParseTerminal(ToString(v)), v);
   }
-  for (const Reference v : {Reference::kGoal, Reference::kGuide, Reference::kProgress}) {
+  for (const CostReference v :
+       {CostReference::kGoal, CostReference::kGuideVertex, CostReference::kGuideProgress}) {
     EXPECT_EQ(ParseReference(ToString(v)), v);
   }
   for (const GuideAlgorithm v :
@@ -1086,13 +1087,14 @@ TEST(ScenarioEnumsTest, SpellingsRoundTrip) {
         GuideAlgorithm::kBitStar, GuideAlgorithm::kInformedRrtStar}) {
     EXPECT_EQ(planning::ParseGuideAlgorithm(ToString(v)), v);
   }
-  for (const WarmStart v :
-       {WarmStart::kNone, WarmStart::kGuide, WarmStart::kShift, WarmStart::kGuideAndShift}) {
+  for (const WarmStartStrategy v : {WarmStartStrategy::kNone, WarmStartStrategy::kGuide,
+                                    WarmStartStrategy::kShift, WarmStartStrategy::kGuideAndShift}) {
     EXPECT_EQ(ParseWarmStart(ToString(v)), v);
   }
   EXPECT_EQ(ParseWarmStart("Guide"), std::nullopt);
   std::ostringstream out;
-  out << PointForm::kPosition << " " << InputUnits::kDegrees << " " << WarmStart::kGuideAndShift;
+  out << PointForm::kPosition << " " << InputUnits::kDegrees << " "
+      << WarmStartStrategy::kGuideAndShift;
   EXPECT_EQ(out.str(), "position degrees guide+shift");
 }
 

@@ -359,8 +359,7 @@ TEST(RunLoopTest, OutOfMemoryInAStepIsAnErrorNamingTheStep) {
     return sample(x, k, horizon);
   };
   const mpc::ClosedLoopResult loop = mpc::RunClosedLoop(
-      spec, scenario.start.state,
-      MakeLoopSettings(scenario, ToStrategy(scenario.solver.warm_start)), failing);
+      spec, scenario.start.state, MakeLoopSettings(scenario, scenario.solver.warm_start), failing);
   EXPECT_EQ(loop.status, mpc::ClosedLoopStatus::kError);
   EXPECT_EQ(loop.message, "step 2: out of memory");
   EXPECT_EQ(loop.steps.size(), 2u);
@@ -378,8 +377,7 @@ TEST(RunLoopTest, VerificationMeasuresTheRawBoxes) {
   ASSERT_EQ(clearance, 2.0);
   const auto world = MakeWorld(scenario);
   const planning::GuidePath guide = PlanGuide(scenario, world);
-  const LoopOutcome outcome =
-      RunLoop(scenario, world, guide, ToStrategy(scenario.solver.warm_start));
+  const LoopOutcome outcome = RunLoop(scenario, world, guide, scenario.solver.warm_start);
   ASSERT_EQ(outcome.loop.status, mpc::ClosedLoopStatus::kReached) << outcome.loop.message;
   ASSERT_GE(outcome.executed.size(), 2u);
 
