@@ -18,7 +18,8 @@ install(DIRECTORY geometry planning mpc scenarios
         FILES_MATCHING PATTERN "*.h"
         PATTERN "planning/internal" EXCLUDE
         PATTERN "mpc/internal" EXCLUDE
-        PATTERN "qp/internal" EXCLUDE)
+        PATTERN "qp/internal" EXCLUDE
+        PATTERN "scenarios/internal" EXCLUDE)
 # The query library's headers; the command-line tool's own files stay out.
 install(FILES tools/pipeline.h tools/comparison.h tools/outputs.h tools/svg_plot.h
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/tools")

@@ -1,7 +1,11 @@
 # hmpc::scenarios: the YAML scenario files of scenarios/FORMAT.md. yaml-cpp stays private to the .cc.
 add_library(hmpc_scenarios
   load_scenario.cc
+  apply_overrides.cc
+  scenario_json.cc
   scenario.cc
+  internal/read_values.cc
+  internal/settings_table.cc
 )
 add_library(hmpc::scenarios ALIAS hmpc_scenarios)
 set_target_properties(hmpc_scenarios PROPERTIES EXPORT_NAME scenarios)

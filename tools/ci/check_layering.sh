@@ -5,7 +5,7 @@
 #   OMPL appears in planning/ only under planning/internal/ headers and planning/*.cc;
 #   inside mpc/, the solvers sit below the problem builders: mpc/qp/ includes nothing else of
 #   mpc/, mpc/miqp/ nothing but mpc/qp/ and itself; mpc/internal/ and mpc/qp/internal/ are
-#   included from mpc/ alone.
+#   included from mpc/ alone, scenarios/internal/ from scenarios/ alone.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
 status=0
@@ -28,6 +28,7 @@ mapfile -t scenario_files < <(find scenarios -name '*.h' -o -name '*.cc')
 mapfile -t qp_files < <(find mpc/qp -name '*.h' -o -name '*.cc')
 mapfile -t miqp_files < <(find mpc/miqp -name '*.h' -o -name '*.cc')
 mapfile -t outside_mpc_files < <(find geometry planning scenarios tools tests \( -name '*.h' -o -name '*.cc' \))
+mapfile -t outside_scenarios_files < <(find geometry planning mpc tools tests \( -name '*.h' -o -name '*.cc' \))
 
 check "mpc/ must not include OMPL, FCL or planning/" 'ompl/|fcl/|planning/' "${mpc_files[@]}"
 check "planning/ must not include mpc/" 'mpc/' "${planning_files[@]}"
@@ -43,6 +44,8 @@ check "mpc/miqp/ must not include mpc/ above it (builders, MLD, loop)" \
   'mpc/(mld|internal|models)/|mpc/[a-z_]+\.h' "${miqp_files[@]}"
 check "mpc/'s internal builders and the QP's workspace are for mpc/ alone" \
   'mpc/internal/|mpc/qp/internal/' "${outside_mpc_files[@]}"
+check "the loader's internal rules are for scenarios/ alone" 'scenarios/internal/' \
+  "${outside_scenarios_files[@]}"
 
 [ "$status" -eq 0 ] && echo "layering: ok"
 exit "$status"
