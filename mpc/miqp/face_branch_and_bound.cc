@@ -165,28 +165,24 @@ const WorkingSet& FaceBranchAndBound::TightAt(const Eigen::VectorXd& point) {
   // The base rows and bounds that the point meets with equality; the solver
   // drops the members that do not fit (dependent, wrong-sign multipliers).
   const double tight = settings_.qp.primal_tolerance;
+  // The side of [lower, upper] that `value` meets within the QP's tolerance.
+  const auto side_met = [&](double value, double lower, double upper) {
+    if (std::abs(value - upper) <= tight * (1.0 + std::abs(upper))) return ActiveSide::kUpper;
+    if (std::abs(value - lower) <= tight * (1.0 + std::abs(lower))) return ActiveSide::kLower;
+    return ActiveSide::kInactive;
+  };
   initial_.rows.assign(static_cast<size_t>(num_base_rows), ActiveSide::kInactive);
   initial_.bounds.assign(static_cast<size_t>(nc), ActiveSide::kInactive);
   int active = 0;
   for (int r = 0; r < num_base_rows && active < nc; ++r) {
-    const double value = qp_.A.row(r).dot(point);
-    if (std::abs(value - qp_.upper[r]) <= tight * (1.0 + std::abs(qp_.upper[r]))) {
-      initial_.rows[static_cast<size_t>(r)] = ActiveSide::kUpper;
-      ++active;
-    } else if (std::abs(value - qp_.lower[r]) <= tight * (1.0 + std::abs(qp_.lower[r]))) {
-      initial_.rows[static_cast<size_t>(r)] = ActiveSide::kLower;
-      ++active;
-    }
+    const ActiveSide side = side_met(qp_.A.row(r).dot(point), qp_.lower[r], qp_.upper[r]);
+    initial_.rows[static_cast<size_t>(r)] = side;
+    active += side != ActiveSide::kInactive;
   }
   for (int a = 0; a < nc && active < nc; ++a) {
-    const double v = point[a];
-    if (std::abs(v - qp_.x_upper[a]) <= tight * (1.0 + std::abs(qp_.x_upper[a]))) {
-      initial_.bounds[static_cast<size_t>(a)] = ActiveSide::kUpper;
-      ++active;
-    } else if (std::abs(v - qp_.x_lower[a]) <= tight * (1.0 + std::abs(qp_.x_lower[a]))) {
-      initial_.bounds[static_cast<size_t>(a)] = ActiveSide::kLower;
-      ++active;
-    }
+    const ActiveSide side = side_met(point[a], qp_.x_lower[a], qp_.x_upper[a]);
+    initial_.bounds[static_cast<size_t>(a)] = side;
+    active += side != ActiveSide::kInactive;
   }
   return initial_;
 }
