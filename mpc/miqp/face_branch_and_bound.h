@@ -20,8 +20,9 @@
 /// the decided faces only move base rows' bounds: the QP has the base's rows
 /// whatever the number of boxes, and a node whose decided faces bound one row
 /// from both sides with no room between (lower above upper by more than the
-/// primal tolerance) is infeasible without a QP. It is a relaxation: any feasible point of the
-/// node's subtree satisfies it, and the child's relaxation only adds rows.
+/// primal tolerance) is infeasible without a QP. It is a relaxation: any
+/// feasible point of the node's subtree satisfies it, and the child's
+/// relaxation only tightens rows.
 ///
 /// Branching: on the first group, by (step, box), whose disjunction the relaxed
 /// solution violates (no face holds within QpSettings::primal_tolerance). Its
