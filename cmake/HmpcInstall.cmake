@@ -7,7 +7,7 @@ set(HMPC_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/hmpc")
 # hmpc_warnings and hmpc_ompl are linked privately into static libraries, so the export set must
 # name them; consumers get only their link dependencies, never our warning flags.
 install(TARGETS hmpc_warnings hmpc_ompl hmpc_geometry_types hmpc_geometry hmpc_planning
-                hmpc_mpc_qp hmpc_mpc hmpc_scenarios hmpc_query
+                hmpc_mpc_qp hmpc_mpc hmpc_scenarios hmpc_query hmpc_outputs
         EXPORT hmpcTargets
         ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}"
         LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}"
@@ -20,9 +20,10 @@ install(DIRECTORY geometry planning mpc scenarios
         PATTERN "mpc/internal" EXCLUDE
         PATTERN "qp/internal" EXCLUDE
         PATTERN "scenarios/internal" EXCLUDE)
-# The query library's headers; the command-line tool's own files stay out.
-install(FILES tools/pipeline.h tools/comparison.h tools/outputs.h tools/svg_plot.h
-        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/tools")
+# The query's headers, and its writers'; the command-line tool's own files stay out.
+install(FILES tools/query/query.h tools/query/comparison.h
+        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/tools/query")
+install(FILES tools/outputs.h tools/svg_plot.h DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/tools")
 # The scenario suite and its format, for the README's quick start from an install.
 install(DIRECTORY scenarios/ DESTINATION "${CMAKE_INSTALL_DATADIR}/hmpc/scenarios"
         FILES_MATCHING PATTERN "*.yaml" PATTERN "*.md")

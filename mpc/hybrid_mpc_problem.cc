@@ -13,7 +13,7 @@ namespace {
 // How far a guide sample may be inside a box and still select the face it is
 // nearest to, rather than "no opinion" [m]. A taut guide touches the boxes it is
 // planned against (inflated by the clearance), and the MPC grows them by a
-// further 1e-4 m (tools/pipeline.cc): such a sample is on a face, not inside.
+// further 1e-4 m (tools/query/query.cc): such a sample is on a face, not inside.
 constexpr double kGuideFaceTolerance_m = 1e-3;
 
 using geometry::kBoxFaceNames;

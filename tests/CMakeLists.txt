@@ -75,7 +75,7 @@ hmpc_add_test(tools/export_solve_command_test.cc nlohmann_json::nlohmann_json GT
 target_compile_definitions(tools_export_solve_command_test PRIVATE
   HMPC_EXECUTABLE="$<TARGET_FILE:hmpc>")
 add_dependencies(tools_export_solve_command_test hmpc)
-hmpc_add_test(tools/pipeline_test.cc hmpc_query GTest::gmock_main)
+hmpc_add_test(query/query_test.cc hmpc_query GTest::gmock_main)
 hmpc_add_test(tools/cli_outputs_test.cc nlohmann_json::nlohmann_json GTest::gmock_main)
 target_compile_definitions(tools_cli_outputs_test PRIVATE HMPC_EXECUTABLE="$<TARGET_FILE:hmpc>")
 add_dependencies(tools_cli_outputs_test hmpc)

@@ -1,18 +1,28 @@
 # hmpc::query: the planning query end to end (scenario -> guide -> closed loop -> verification)
-# and its output files (result JSON, CSV, SVG). Shared by the `hmpc` commands and the scenario
-# tests, and installed for other projects (README, "Use it from C++").
+# and the comparison of warm starts. Shared by the `hmpc` commands, the Python package and the
+# scenario tests, and installed for other projects (README, "Use it from C++").
 add_library(hmpc_query
-  pipeline.cc
-  comparison.cc
-  outputs.cc
-  svg_plot.cc
+  query/query.cc
+  query/comparison.cc
 )
 add_library(hmpc::query ALIAS hmpc_query)
 set_target_properties(hmpc_query PROPERTIES EXPORT_NAME query)
 target_compile_features(hmpc_query PUBLIC cxx_std_17)
-target_compile_definitions(hmpc_query PRIVATE HMPC_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hmpc_query
-  PUBLIC hmpc::scenarios hmpc::planning hmpc::geometry hmpc::mpc nlohmann_json::nlohmann_json
+  PUBLIC hmpc::scenarios hmpc::planning hmpc::geometry hmpc::mpc
+  PRIVATE hmpc::warnings)
+
+# hmpc::outputs: the query's files (result and comparison JSON, CSV, SVG), beside the CLI.
+add_library(hmpc_outputs
+  outputs.cc
+  svg_plot.cc
+)
+add_library(hmpc::outputs ALIAS hmpc_outputs)
+set_target_properties(hmpc_outputs PROPERTIES EXPORT_NAME outputs)
+target_compile_features(hmpc_outputs PUBLIC cxx_std_17)
+target_compile_definitions(hmpc_outputs PRIVATE HMPC_VERSION="${PROJECT_VERSION}")
+target_link_libraries(hmpc_outputs
+  PUBLIC hmpc_query nlohmann_json::nlohmann_json
   PRIVATE hmpc::warnings)
 
 # The `hmpc` command-line tool: one source file per subcommand, registered in hmpc_main.cc.
@@ -29,7 +39,7 @@ add_executable(hmpc
   benchmarks/qp_cases.cc
   scenario_overrides.cc
 )
-target_link_libraries(hmpc PRIVATE hmpc_query hmpc::mpc hmpc::scenarios CLI11::CLI11 nlohmann_json::nlohmann_json hmpc::warnings)
+target_link_libraries(hmpc PRIVATE hmpc_outputs hmpc_query hmpc::mpc hmpc::scenarios CLI11::CLI11 nlohmann_json::nlohmann_json hmpc::warnings)
 
 # BENCHMARKS (Google Benchmark programs, built with HMPC_BUILD_BENCHMARKS, run on request)
 if(HMPC_BUILD_BENCHMARKS)

@@ -16,7 +16,7 @@
 #include "tools/benchmarks/qp_cases.h"
 #include "tools/commands.h"
 #include "tools/outputs.h"
-#include "tools/pipeline.h"
+#include "tools/query/query.h"
 
 namespace hmpc::tools {
 namespace {
@@ -88,8 +88,8 @@ int RunBenchPlan(const BenchPlanOptions& options) {
     nlohmann::json result;
     try {
       const scenarios::Scenario scenario = scenarios::LoadScenario(options.file);
-      const Query query = RunQuery(scenario);
-      result = ResultJson(scenario, query.guide, query.outcome, query.strategy);
+      const query::Query planned = query::RunQuery(scenario);
+      result = ResultJson(scenario, planned.guide, planned.outcome, planned.strategy);
     } catch (const scenarios::ScenarioError& e) {
       std::cerr << "hmpc bench plan: " << e.what() << "\n";
       return kExitBadInput;

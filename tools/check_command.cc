@@ -14,7 +14,7 @@
 #include "scenarios/load_scenario.h"
 #include "tools/commands.h"
 #include "tools/outputs.h"
-#include "tools/pipeline.h"
+#include "tools/query/query.h"
 #include "tools/scenario_overrides.h"
 
 namespace hmpc::tools {
@@ -38,7 +38,7 @@ void RegisterCheckCommand(CLI::App& app, CommandRun* run) {
       try {
         scenarios::Scenario scenario = scenarios::LoadScenario(options->file);
         scenarios::ApplyOverrides(&scenario, options->overrides.Given());
-        (void)MakeSpec(scenario);  // the margins and fixed points, as `hmpc plan` would
+        (void)query::MakeSpec(scenario);  // the margins and fixed points, as `hmpc plan` would
         nlohmann::ordered_json settings =
             nlohmann::ordered_json::parse(scenarios::ToJson(scenario));
         Stamp(&settings);

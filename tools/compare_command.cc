@@ -14,9 +14,9 @@
 
 #include "scenarios/load_scenario.h"
 #include "tools/commands.h"
-#include "tools/comparison.h"
 #include "tools/outputs.h"
-#include "tools/pipeline.h"
+#include "tools/query/comparison.h"
+#include "tools/query/query.h"
 #include "tools/scenario_overrides.h"
 #include "tools/svg_plot.h"
 
@@ -46,7 +46,7 @@ int RunCompare(const CompareOptions& options) {
   }
   std::stringstream names(options.strategies);
   for (std::string name; std::getline(names, name, ',');) {
-    const std::optional<mpc::WarmStartStrategy> s = ParseStrategy(name);
+    const std::optional<mpc::WarmStartStrategy> s = query::ParseStrategy(name);
     if (!s) {
       std::cerr << "hmpc compare: --strategies: unknown strategy \"" << name
                 << "\"; must be none, guide, shift, guide+shift or optimal\n";
@@ -89,14 +89,14 @@ int RunCompare(const CompareOptions& options) {
   // With an output on stdout, the tables go to stderr.
   std::FILE* const text = options.out == "-" || options.svg == "-" ? stderr : stdout;
 
-  Comparison comparison;
+  query::Comparison comparison;
   try {
-    comparison = Compare(scenario, strategies, budgets);
+    comparison = query::Compare(scenario, strategies, budgets);
   } catch (const scenarios::ScenarioError& e) {  // the path margins need more than the file gives
     std::cerr << "hmpc compare: " << e.what() << "\n";
     return kExitBadInput;
   }
-  const std::vector<StrategyRun>& runs = comparison.runs;
+  const std::vector<query::StrategyRun>& runs = comparison.runs;
   const std::string& disagreement = comparison.disagreement;
   const planning::GuidePath& guide = comparison.guide;
 
@@ -107,7 +107,7 @@ int RunCompare(const CompareOptions& options) {
   std::fprintf(text, "%-12s %-12s %5s | %8s %6s %6s %6s | %8s %6s %6s %6s | %9s %9s | %11s | %s\n",
                "strategy", "status", "steps", "nodes", "first", "median", "max", "QPs", "first",
                "median", "max", "t med ms", "t max ms", "1st+guide", "all optimal");
-  for (const StrategyRun& run : runs) {
+  for (const query::StrategyRun& run : runs) {
     const mpc::ClosedLoopResult& loop = run.outcome.loop;
     std::vector<double> nodes, qps, times_ms;
     bool all_optimal = !loop.steps.empty();
@@ -118,7 +118,7 @@ int RunCompare(const CompareOptions& options) {
       all_optimal = all_optimal && step.status == mpc::BnbStatus::kOptimal;
     }
     const double first_ms = times_ms.empty() ? 0.0 : times_ms.front();
-    const double guide_ms = UsesGuide(run.strategy) ? 1e3 * guide.time_s : 0.0;
+    const double guide_ms = query::UsesGuide(run.strategy) ? 1e3 * guide.time_s : 0.0;
     std::fprintf(
         text,
         "%-12s %-12s %5zu | %8lld %6.0f %6.0f %6.0f | %8lld %6.0f %6.0f %6.0f | %9.3f %9.3f | "
@@ -135,7 +135,7 @@ int RunCompare(const CompareOptions& options) {
     std::fprintf(text, "\n%-8s %-12s %-12s %5s %10s %9s %9s %13s\n", "budget", "strategy", "status",
                  "steps", "collisions", "at limit", "fallbacks", "cost/unlim.");
   }
-  for (const BudgetRun& run : comparison.budget_runs) {
+  for (const query::BudgetRun& run : comparison.budget_runs) {
     const mpc::ClosedLoopResult& loop = run.outcome.loop;
     const int collisions = run.outcome.check.sample_collisions +
                            run.outcome.check.segment_collisions + run.outcome.flown.path_collisions;
@@ -153,7 +153,7 @@ int RunCompare(const CompareOptions& options) {
     if (!options.out.empty()) WriteOutput(options.out, result.dump(1) + "\n");
     if (!options.svg.empty()) {
       std::vector<AnytimeSeries> series;
-      for (const StrategyRun& run : runs) {
+      for (const query::StrategyRun& run : runs) {
         AnytimeSeries one;
         one.name = std::string(mpc::ToString(run.strategy));
         const std::vector<mpc::StepReport>& steps = run.outcome.loop.steps;
@@ -186,10 +186,10 @@ int RunCompare(const CompareOptions& options) {
       text,
       "objectives: every step agrees across strategies (to %g relative, while the loops are at "
       "the same state)\n",
-      kAgreementTolerance);
+      query::kAgreementTolerance);
   // As `hmpc plan`: success is every strategy reaching the goal safely.
   std::vector<std::string> failed;
-  for (const StrategyRun& run : runs) {
+  for (const query::StrategyRun& run : runs) {
     if (run.outcome.loop.status != mpc::ClosedLoopStatus::kReached || !run.outcome.IsSafe()) {
       failed.push_back(std::string(mpc::ToString(run.strategy)) + " " +
                        std::string(mpc::ToString(run.outcome.loop.status)) +

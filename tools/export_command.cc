@@ -2,7 +2,7 @@
 // MIQP of one MPC step as QPS (free MPS with QUADOBJ, binaries between MARKER
 // INTORG/INTEND lines; mpc/miqp/qps.h), so that Gurobi, CPLEX, SCIP or HiGHS
 // can solve the same problem that `hmpc plan` solves at that step
-// (tools/pipeline.h StepProblem(): step 0 starts from the scenario's start
+// (tools/query/query.h StepProblem(): step 0 starts from the scenario's start
 // state, step k > 0 from the state the closed loop of `hmpc plan` reaches after
 // k steps, with the cost's reference the loop has there).
 
@@ -15,7 +15,7 @@
 #include "mpc/miqp/qps.h"
 #include "scenarios/load_scenario.h"
 #include "tools/commands.h"
-#include "tools/pipeline.h"
+#include "tools/query/query.h"
 #include "tools/scenario_overrides.h"
 
 namespace hmpc::tools {
@@ -39,14 +39,14 @@ int Export(const ExportOptions& options) {
   }
   mpc::HybridMpcProblem problem;
   try {
-    problem = StepProblem(scenario, options.step);
+    problem = query::StepProblem(scenario, options.step);
   } catch (const scenarios::ScenarioError& e) {
     std::cerr << "hmpc export: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
     std::cerr << "hmpc export: --" << e.what() << "\n";
     return kExitBadInput;
-  } catch (const StepNotReached& e) {
+  } catch (const query::StepNotReached& e) {
     std::cerr << "hmpc export: --" << e.what() << "\n";
     return kExitFailed;
   }

@@ -75,7 +75,7 @@ std::string_view GuideOutcome(planning::GuideStatus status) {
   return "error";
 }
 
-json MaxFlownJson(const scenarios::Scenario& scenario, const FlownPathCheck& flown) {
+json MaxFlownJson(const scenarios::Scenario& scenario, const query::FlownPathCheck& flown) {
   json out = json::object();
   const std::vector<std::string>& names = scenario.model.state_names;
   for (const mpc::LimitGroup& group : mpc::LimitGroups()) {
@@ -96,7 +96,7 @@ json MaxFlownJson(const scenarios::Scenario& scenario, const FlownPathCheck& flo
   return out;
 }
 
-std::string FlightSummary(const scenarios::Scenario& scenario, const FlownPathCheck& flown) {
+std::string FlightSummary(const scenarios::Scenario& scenario, const query::FlownPathCheck& flown) {
   std::ostringstream out;
   out.setf(std::ios::fixed);
   out.precision(1);
@@ -139,7 +139,7 @@ std::string FlightSummary(const scenarios::Scenario& scenario, const FlownPathCh
 }
 
 json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& guide,
-                const LoopOutcome& outcome, mpc::WarmStartStrategy warm_start) {
+                const query::LoopOutcome& outcome, mpc::WarmStartStrategy warm_start) {
   const mpc::ClosedLoopResult& loop = outcome.loop;
   json result;
   Stamp(&result);
@@ -167,7 +167,7 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
   }
   result["guide"]["replanned"] = std::move(replans);
   json steps = json::array();
-  const FlownPathCheck& flown = outcome.flown;
+  const query::FlownPathCheck& flown = outcome.flown;
   for (std::size_t i = 0; i < loop.steps.size(); ++i) {
     const mpc::StepReport& step = loop.steps[i];
     const bool flew = i < flown.step_depth.size();
@@ -234,7 +234,7 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                       {"replans", loop.replans},
                       {"fallbacks", loop.fallbacks},
                       {"steps_at_limit", loop.steps_at_limit},
-                      {"closed_loop_cost", Number(ClosedLoopCost(scenario, loop))}};
+                      {"closed_loop_cost", Number(query::ClosedLoopCost(scenario, loop))}};
   return result;
 }
 
@@ -280,7 +280,7 @@ nlohmann::ordered_json SolveJson(const mpc::BnbResult& result, double time_ms) {
   return line;
 }
 
-std::string TrajectoryCsv(const scenarios::Scenario& scenario, const LoopOutcome& outcome) {
+std::string TrajectoryCsv(const scenarios::Scenario& scenario, const query::LoopOutcome& outcome) {
   std::ostringstream csv;
   csv.precision(10);
   // Each column names its unit in brackets where the model gives one.
@@ -312,7 +312,7 @@ std::string TrajectoryCsv(const scenarios::Scenario& scenario, const LoopOutcome
 }
 
 PlotData MakePlotData(const scenarios::Scenario& scenario, const planning::GuidePath& guide,
-                      const LoopOutcome& outcome) {
+                      const query::LoopOutcome& outcome) {
   PlotData data;
   std::ostringstream title;
   title << scenario.name << ": " << mpc::ToString(outcome.loop.status) << " in "
@@ -468,6 +468,106 @@ void WriteOutput(const std::string& path, const std::string& content) {
     std::remove(temporary.c_str());
     fail(reason);
   }
+}
+
+namespace {
+
+// The verification object of a comparison's strategy (as the result file's).
+json VerificationJson(const scenarios::Scenario& scenario, const query::LoopOutcome& outcome) {
+  const geometry::TrajectoryCheck& check = outcome.check;
+  const query::FlownPathCheck& flown = outcome.flown;
+  return {{"sample_collisions", check.sample_collisions},
+          {"segment_collisions", check.segment_collisions},
+          {"path_collisions", flown.path_collisions},
+          {"path_outside_workspace", flown.path_outside_workspace},
+          {"min_clearance", Number(check.min_clearance)},
+          {"min_segment_clearance", Number(check.min_segment_clearance)},
+          {"min_path_clearance", Number(flown.min_path_clearance)},
+          {"limit_violations", flown.limit_violations},
+          {"max_chord_deviation", flown.max_chord_deviation},
+          {"max_flown", MaxFlownJson(scenario, flown)}};
+}
+
+// The steps of a comparison's strategy, with their anytime traces.
+json StepsJson(const query::LoopOutcome& outcome) {
+  json steps = json::array();
+  const query::FlownPathCheck& flown = outcome.flown;
+  for (const mpc::StepReport& step : outcome.loop.steps) {
+    const std::size_t k = steps.size();
+    steps.push_back(
+        {{"k", step.k},
+         {"objective", Number(step.objective)},
+         {"status", std::string(mpc::ToString(step.status))},
+         {"nodes", step.info.nodes_explored},
+         {"qp_solves", step.info.qp_solves},
+         {"solve_time_ms", 1e3 * step.info.solve_time_s},
+         {"setup_ms", 1e3 * step.setup_time_s},
+         {"step_ms", 1e3 * step.step_time_s},
+         {"hint_feasible", step.info.hint_feasible},
+         {"hint_skipped", step.info.hint_skipped},
+         {"incumbent_from_warm_start", step.incumbent_from_warm_start},
+         {"fallback", step.fallback},
+         {"path_depth", k < flown.step_depth.size() ? json(flown.step_depth[k]) : json(nullptr)}});
+    steps.back().update(AnytimeJson(step.info, /*with_trace=*/true));
+  }
+  return steps;
+}
+
+}  // namespace
+
+json ComparisonJson(const scenarios::Scenario& scenario, const query::Comparison& comparison) {
+  json strategies = json::array();
+  for (std::size_t i = 0; i < comparison.runs.size(); ++i) {
+    const query::StrategyRun& run = comparison.runs[i];
+    const mpc::ClosedLoopResult& loop = run.outcome.loop;
+    const bool all_optimal =
+        !loop.steps.empty() &&
+        std::all_of(loop.steps.begin(), loop.steps.end(), [](const mpc::StepReport& step) {
+          return step.status == mpc::BnbStatus::kOptimal;
+        });
+    strategies.push_back(
+        {{"name", std::string(mpc::ToString(run.strategy))},
+         {"status", std::string(mpc::ToString(loop.status))},
+         {"all_optimal", all_optimal},
+         {"compared_steps", query::ComparedSteps(comparison.runs, i)},
+         {"steps", StepsJson(run.outcome)},
+         {"guide_time_ms", query::UsesGuide(run.strategy) ? 1e3 * comparison.guide.time_s : 0.0},
+         {"verification", VerificationJson(scenario, run.outcome)},
+         {"totals",
+          {{"nodes", loop.total_nodes},
+           {"qp_solves", loop.total_qp_solves},
+           {"solve_time_ms", 1e3 * loop.total_solve_time_s},
+           {"setup_ms", 1e3 * loop.total_setup_time_s},
+           {"fallbacks", loop.fallbacks},
+           {"steps_at_limit", loop.steps_at_limit},
+           {"closed_loop_cost", Number(query::ClosedLoopCost(scenario, loop))}}}});
+  }
+  json budgets = json::array();
+  for (const query::BudgetRun& run : comparison.budget_runs) {
+    const query::LoopOutcome& outcome = run.outcome;
+    const mpc::ClosedLoopResult& loop = outcome.loop;
+    budgets.push_back(
+        {{"qp_limit", run.qp_limit},
+         {"strategy", std::string(mpc::ToString(run.strategy))},
+         {"status", std::string(mpc::ToString(loop.status))},
+         {"steps", loop.steps.size()},
+         {"collisions", outcome.check.sample_collisions + outcome.check.segment_collisions +
+                            outcome.flown.path_collisions},
+         {"limit_violations", outcome.flown.limit_violations},
+         {"outside_workspace",
+          outcome.check.outside_workspace_samples + outcome.flown.path_outside_workspace},
+         {"steps_at_limit", loop.steps_at_limit},
+         {"fallbacks", loop.fallbacks},
+         {"qp_solves", loop.total_qp_solves},
+         {"closed_loop_cost", Number(run.closed_loop_cost)},
+         {"cost_vs_unlimited", Number(run.cost_vs_unlimited)}});
+  }
+  json out = {{"scenario", scenario.name},
+              {"objectives_agree", comparison.disagreement.empty()},
+              {"strategies", std::move(strategies)},
+              {"budgets", std::move(budgets)}};
+  Stamp(&out);
+  return out;
 }
 
 }  // namespace hmpc::tools

@@ -14,7 +14,8 @@
 #include "planning/guide_path.h"
 #include "scenarios/load_scenario.h"
 #include "scenarios/scenario.h"
-#include "tools/pipeline.h"
+#include "tools/query/comparison.h"
+#include "tools/query/query.h"
 #include "tools/svg_plot.h"
 
 namespace hmpc::tools {
@@ -45,20 +46,20 @@ void Stamp(Json* object) {
 /// numbers (no objective, no bound) are written as null.
 [[nodiscard]] nlohmann::json ResultJson(const scenarios::Scenario& scenario,
                                         const planning::GuidePath& guide,
-                                        const LoopOutcome& outcome,
+                                        const query::LoopOutcome& outcome,
                                         mpc::WarmStartStrategy warm_start);
 
 /// The largest flown value of every limit group's states, in the group's units
 /// ({"velocity": [u, v, w], "attitude_deg": [θ, φ], ..., "speed": m/s}; null
 /// for a state the model does not have).
 [[nodiscard]] nlohmann::json MaxFlownJson(const scenarios::Scenario& scenario,
-                                          const FlownPathCheck& flown);
+                                          const query::FlownPathCheck& flown);
 
 /// One line on the flight: the maxima of MaxFlownJson() and how many samples
 /// exceed the limits, or, without limits, which states leave the model's own
 /// envelope (its default limits).
 [[nodiscard]] std::string FlightSummary(const scenarios::Scenario& scenario,
-                                        const FlownPathCheck& flown);
+                                        const query::FlownPathCheck& flown);
 
 /// A step's anytime record (scenarios/FORMAT.md): first_incumbent_qp_solves,
 /// first_incumbent_ms, first_incumbent_objective, qp_solves_to_gap_1pct (null
@@ -74,11 +75,12 @@ void Stamp(Json* object) {
 /// One row per executed state: t, x, y, z, every state by name, then the input
 /// applied from that state on (empty in the last row).
 [[nodiscard]] std::string TrajectoryCsv(const scenarios::Scenario& scenario,
-                                        const LoopOutcome& outcome);
+                                        const query::LoopOutcome& outcome);
 
 /// What the SVG shows for this query.
 [[nodiscard]] PlotData MakePlotData(const scenarios::Scenario& scenario,
-                                    const planning::GuidePath& guide, const LoopOutcome& outcome);
+                                    const planning::GuidePath& guide,
+                                    const query::LoopOutcome& outcome);
 
 /// The median of `values` (the mean of the middle two for an even count); 0 if empty.
 [[nodiscard]] double Median(std::vector<double> values);
@@ -99,5 +101,11 @@ void Stamp(Json* object) {
 ///   replaced (the link stays a link; a dangling link's target is created).
 /// @throws std::runtime_error naming the path if it cannot be written.
 void WriteOutput(const std::string& path, const std::string& content);
+
+/// The comparison file's object (scenarios/FORMAT.md): scenario,
+/// objectives_agree, strategies (each with its steps, anytime traces,
+/// verification and totals) and budgets.
+[[nodiscard]] nlohmann::json ComparisonJson(const scenarios::Scenario& scenario,
+                                            const query::Comparison& comparison);
 
 }  // namespace hmpc::tools

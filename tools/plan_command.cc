@@ -11,7 +11,7 @@
 #include "scenarios/load_scenario.h"
 #include "tools/commands.h"
 #include "tools/outputs.h"
-#include "tools/pipeline.h"
+#include "tools/query/query.h"
 #include "tools/scenario_overrides.h"
 
 #include <unistd.h>
@@ -30,7 +30,7 @@ struct PlanOptions {
 };
 
 void PrintSummary(std::FILE* out, const scenarios::Scenario& scenario,
-                  const planning::GuidePath& guide, const LoopOutcome& outcome) {
+                  const planning::GuidePath& guide, const query::LoopOutcome& outcome) {
   const mpc::ClosedLoopResult& loop = outcome.loop;
   std::vector<double> nodes, qp_solves, times_ms;
   for (const mpc::StepReport& step : loop.steps) {
@@ -86,7 +86,7 @@ void PrintSummary(std::FILE* out, const scenarios::Scenario& scenario,
     std::fprintf(out, "mpc: %d steps without a solution flew the previous plan one sample on\n",
                  loop.fallbacks);
   }
-  const FlownPathCheck& flown = outcome.flown;
+  const query::FlownPathCheck& flown = outcome.flown;
   std::fprintf(
       out,
       "verification: %d sample, %d segment and %d flown-path collisions, %d samples and %d flown "
@@ -153,16 +153,16 @@ int RunPlan(const PlanOptions& options) {
                      : std::numeric_limits<double>::infinity());
     std::fflush(stderr);
   };
-  Query query;
+  query::Query planned;
   try {
-    query = RunQuery(scenario, on_step, on_search);
+    planned = query::RunQuery(scenario, on_step, on_search);
   } catch (const scenarios::ScenarioError& e) {  // the path margins need more than the file gives
     std::cerr << "hmpc plan: " << e.what() << "\n";
     return kExitBadInput;
   }
-  const planning::GuidePath& guide = query.guide;
-  const LoopOutcome& outcome = query.outcome;
-  const mpc::WarmStartStrategy strategy = query.strategy;
+  const planning::GuidePath& guide = planned.guide;
+  const query::LoopOutcome& outcome = planned.outcome;
+  const mpc::WarmStartStrategy strategy = planned.strategy;
 
   try {
     if (!options.out.empty()) {

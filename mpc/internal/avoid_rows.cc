@@ -14,7 +14,7 @@ using geometry::kBoxFaceNames;
 
 // How far p_0 may be beyond a face (into the box) and still count as on it [m]:
 // ten times the QP's default primal tolerance. Callers inflate the boxes by a
-// larger margin (tools/pipeline.cc), so the real boxes stay clear.
+// larger margin (tools/query/query.cc), so the real boxes stay clear.
 constexpr double kCurrentPositionTolerance_m = 1e-5;
 
 // True if box j can matter at sample k (path_safe with speed bounds): the flown

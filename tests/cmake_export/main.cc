@@ -3,18 +3,18 @@
 #include <iostream>
 
 #include "scenarios/load_scenario.h"
-#include "tools/pipeline.h"
+#include "tools/query/query.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::cerr << "usage: consumer SCENARIO.yaml (e.g. PREFIX/share/hmpc/scenarios/box.yaml)\n";
     return 2;
   }
-  namespace tools = hmpc::tools;
+  namespace query = hmpc::query;
   try {
     const hmpc::scenarios::Scenario scenario = hmpc::scenarios::LoadScenario(argv[1]);
-    const tools::Query query = tools::RunQuery(scenario);  // guide, closed loop, verification
-    const tools::LoopOutcome& outcome = query.outcome;
+    const query::Query planned = query::RunQuery(scenario);  // guide, closed loop, verification
+    const query::LoopOutcome& outcome = planned.outcome;
     std::cout << scenario.name << ": " << hmpc::mpc::ToString(outcome.loop.status) << " in "
               << outcome.loop.steps.size() << " steps, " << outcome.loop.total_nodes << " nodes, "
               << outcome.check.sample_collisions << " sample, " << outcome.check.segment_collisions

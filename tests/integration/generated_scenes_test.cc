@@ -15,7 +15,7 @@
 
 #include "scenarios/load_scenario.h"
 #include "tests/test_utilities/flown_replay.h"
-#include "tools/pipeline.h"
+#include "tools/query/query.h"
 
 namespace hmpc::tools {
 namespace {
@@ -37,10 +37,11 @@ TEST_P(GeneratedScenesTest, ReachesTheTargetAndTheFlownPathIsSafeAndWithinTheLim
       std::string(HMPC_SOURCE_DIR) + "/scenarios/generated/" + GetParam() + ".yaml");
   scenarios::ApplyOverride(&scenario, "time-limit", "1e6");  // node limits decide, not the clock
   ASSERT_TRUE(scenario.mpc.path_safe);
-  const auto world = MakeWorld(scenario);
-  const planning::GuidePath guide = PlanGuide(scenario, world);
+  const auto world = query::MakeWorld(scenario);
+  const planning::GuidePath guide = query::PlanGuide(scenario, world);
   ASSERT_TRUE(planning::HasSolution(guide.status));
-  const LoopOutcome outcome = RunLoop(scenario, world, guide, scenario.solver.warm_start);
+  const query::LoopOutcome outcome =
+      query::RunLoop(scenario, world, guide, scenario.solver.warm_start);
   EXPECT_EQ(outcome.loop.status, mpc::ClosedLoopStatus::kReached) << outcome.loop.message;
   EXPECT_TRUE(outcome.check.IsCollisionFree());
   EXPECT_EQ(outcome.flown.path_collisions, 0);

@@ -35,7 +35,7 @@
 #include "mpc/miqp/face_branch_and_bound.h"
 #include "scenarios/load_scenario.h"
 #include "tests/test_utilities/flown_replay.h"
-#include "tools/pipeline.h"
+#include "tools/query/query.h"
 
 namespace hmpc::tools {
 namespace {
@@ -52,7 +52,7 @@ scenarios::Scenario LoadSuiteFile(const std::string& name) {
   return scenario;
 }
 
-double DistanceToGoal(const scenarios::Scenario& scenario, const LoopOutcome& outcome) {
+double DistanceToGoal(const scenarios::Scenario& scenario, const query::LoopOutcome& outcome) {
   return (outcome.executed.back() - scenario.goal.p_W).norm();
 }
 
@@ -94,12 +94,12 @@ TEST(ReferenceTest, GoalReferenceStallsBehindTheUWallAndTheProgressReferenceReac
   scenarios::ApplyOverride(&goal_scenario, "reference", "goal");
   const scenarios::Scenario progress_scenario = LoadSuiteFile("behind_u_wall");
   ASSERT_EQ(progress_scenario.mpc.reference, scenarios::CostReference::kGuideProgress);
-  const auto world = MakeWorld(goal_scenario);
-  const planning::GuidePath guide = PlanGuide(goal_scenario, world);
+  const auto world = query::MakeWorld(goal_scenario);
+  const planning::GuidePath guide = query::PlanGuide(goal_scenario, world);
   ASSERT_TRUE(planning::HasSolution(guide.status)) << guide.message;
   const mpc::WarmStartStrategy strategy = goal_scenario.solver.warm_start;
 
-  const LoopOutcome to_goal = RunLoop(goal_scenario, world, guide, strategy);
+  const query::LoopOutcome to_goal = query::RunLoop(goal_scenario, world, guide, strategy);
   EXPECT_EQ(to_goal.loop.status, mpc::ClosedLoopStatus::kStalled) << to_goal.loop.message;
   EXPECT_THAT(to_goal.loop.message, HasSubstr("planning the guide again did not help"));
   EXPECT_LT(static_cast<int>(to_goal.loop.steps.size()), goal_scenario.mpc.max_steps / 2);
@@ -108,7 +108,7 @@ TEST(ReferenceTest, GoalReferenceStallsBehindTheUWallAndTheProgressReferenceReac
   EXPECT_GT(DistanceToGoal(goal_scenario, to_goal), 10.0);
   EXPECT_TRUE(to_goal.IsSafe());
 
-  const LoopOutcome to_progress = RunLoop(progress_scenario, world, guide, strategy);
+  const query::LoopOutcome to_progress = query::RunLoop(progress_scenario, world, guide, strategy);
   EXPECT_EQ(to_progress.loop.status, mpc::ClosedLoopStatus::kReached) << to_progress.loop.message;
   EXPECT_LE(DistanceToGoal(progress_scenario, to_progress), progress_scenario.goal_tolerance_m);
   EXPECT_TRUE(to_progress.IsSafe());
@@ -129,13 +129,13 @@ TEST(ReferenceTest, GoalReferenceStallsBehindTheUWallAndTheProgressReferenceReac
 // the flight stays safe throughout.
 TEST(ReplanningTest, AStallOnAGuideIntoTheCupIsCuredByPlanningTheGuideAgain) {
   const scenarios::Scenario scenario = LoadSuiteFile("trap_cup");
-  const auto world = MakeWorld(scenario);
+  const auto world = query::MakeWorld(scenario);
   planning::GuidePath straight;
   straight.status = planning::GuideStatus::kFound;
   straight.waypoints = {scenario.start.p_W, scenario.goal.p_W};
   const mpc::WarmStartStrategy strategy = scenario.solver.warm_start;
 
-  const LoopOutcome outcome = RunLoop(scenario, world, straight, strategy);
+  const query::LoopOutcome outcome = query::RunLoop(scenario, world, straight, strategy);
   EXPECT_EQ(outcome.loop.status, mpc::ClosedLoopStatus::kReached) << outcome.loop.message;
   EXPECT_TRUE(outcome.IsSafe());
   ASSERT_GE(outcome.loop.replans, 1);
@@ -158,10 +158,10 @@ TEST(ReplanningTest, AStallOnAGuideIntoTheCupIsCuredByPlanningTheGuideAgain) {
   }
 
   // The same loop without a replanner ends stalled, long before max_steps.
-  const mpc::HybridMpcSpec spec = MakeSpec(scenario);
-  const mpc::ClosedLoopResult alone =
-      mpc::RunClosedLoop(spec, scenario.start.state, MakeLoopSettings(scenario, strategy),
-                         MakeGuideSampler(straight, spec, world, MakeGuidePace(scenario)));
+  const mpc::HybridMpcSpec spec = query::MakeSpec(scenario);
+  const mpc::ClosedLoopResult alone = mpc::RunClosedLoop(
+      spec, scenario.start.state, query::MakeLoopSettings(scenario, strategy),
+      query::MakeGuideSampler(straight, spec, world, query::MakeGuidePace(scenario)));
   EXPECT_EQ(alone.status, mpc::ClosedLoopStatus::kStalled) << alone.message;
   EXPECT_THAT(alone.message, HasSubstr("no replanning available"));
   EXPECT_LT(static_cast<int>(alone.steps.size()), scenario.mpc.max_steps / 2);
@@ -174,12 +174,13 @@ TEST(ReplanningTest, AStallOnAGuideIntoTheCupIsCuredByPlanningTheGuideAgain) {
 // the guide again at once, from the start, and flies the new one.
 TEST(ReplanningTest, AVehicleOutsideTheGuidesCorridorPlansTheGuideAgain) {
   const scenarios::Scenario scenario = LoadSuiteFile("box");
-  const auto world = MakeWorld(scenario);
+  const auto world = query::MakeWorld(scenario);
   planning::GuidePath aside;
   aside.status = planning::GuideStatus::kFound;
   const Eigen::Vector3d offset(0, 0, 25);
   aside.waypoints = {scenario.start.p_W + offset, scenario.goal.p_W + offset};
-  const LoopOutcome outcome = RunLoop(scenario, world, aside, scenario.solver.warm_start);
+  const query::LoopOutcome outcome =
+      query::RunLoop(scenario, world, aside, scenario.solver.warm_start);
   EXPECT_EQ(outcome.loop.status, mpc::ClosedLoopStatus::kReached) << outcome.loop.message;
   EXPECT_TRUE(outcome.IsSafe());
   ASSERT_EQ(outcome.loop.replans, 1);
@@ -196,9 +197,10 @@ TEST(ReplanningTest, AVehicleOutsideTheGuidesCorridorPlansTheGuideAgain) {
 TEST(FallbackTest, AStepWithoutASolutionFliesThePreviousPlanOneSampleOn) {
   scenarios::Scenario scenario = LoadSuiteFile("box");
   scenarios::ApplyOverrides(&scenario, {{"node-limit", "1"}, {"warm-start", "none"}});
-  const auto world = MakeWorld(scenario);
-  const planning::GuidePath guide = PlanGuide(scenario, world);
-  const LoopOutcome outcome = RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kNone);
+  const auto world = query::MakeWorld(scenario);
+  const planning::GuidePath guide = query::PlanGuide(scenario, world);
+  const query::LoopOutcome outcome =
+      query::RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kNone);
   ASSERT_GE(outcome.loop.fallbacks, 1) << outcome.loop.message;
   EXPECT_TRUE(outcome.IsSafe());
   EXPECT_NE(outcome.loop.status, mpc::ClosedLoopStatus::kReached);  // the plans run out
@@ -220,12 +222,14 @@ TEST(FallbackTest, AStepWithoutASolutionFliesThePreviousPlanOneSampleOn) {
   }
   EXPECT_EQ(fallbacks, outcome.loop.fallbacks);
 
-  const mpc::HybridMpcSpec spec = MakeSpec(scenario);
-  mpc::ClosedLoopSettings settings = MakeLoopSettings(scenario, mpc::WarmStartStrategy::kNone);
+  const mpc::HybridMpcSpec spec = query::MakeSpec(scenario);
+  mpc::ClosedLoopSettings settings =
+      query::MakeLoopSettings(scenario, mpc::WarmStartStrategy::kNone);
   settings.fallback = false;
-  const mpc::ClosedLoopResult strict = mpc::RunClosedLoop(
-      spec, scenario.start.state, settings,
-      MakeGuideSampler(UsableGuide(scenario, guide), spec, world, MakeGuidePace(scenario)));
+  const mpc::ClosedLoopResult strict =
+      mpc::RunClosedLoop(spec, scenario.start.state, settings,
+                         query::MakeGuideSampler(query::UsableGuide(scenario, guide), spec, world,
+                                                 query::MakeGuidePace(scenario)));
   EXPECT_EQ(strict.status, mpc::ClosedLoopStatus::kLimit) << strict.message;
   EXPECT_EQ(strict.fallbacks, 0);
   EXPECT_FALSE(mpc::HasSolution(strict.steps.back().status));
@@ -233,7 +237,7 @@ TEST(FallbackTest, AStepWithoutASolutionFliesThePreviousPlanOneSampleOn) {
 }
 
 // The inputs the loop applied, one per executed step.
-std::vector<Eigen::VectorXd> Inputs(const LoopOutcome& outcome) {
+std::vector<Eigen::VectorXd> Inputs(const query::LoopOutcome& outcome) {
   std::vector<Eigen::VectorXd> inputs;
   for (std::size_t k = 0; k + 1 < outcome.loop.states.size(); ++k) {
     inputs.push_back(outcome.loop.steps[k].input);
@@ -250,10 +254,10 @@ std::vector<Eigen::VectorXd> Inputs(const LoopOutcome& outcome) {
 // gives the first step's plan at its first QP.
 TEST(QpBudgetTest, EveryBudgetFliesSafelyAndCountsItsSteps) {
   scenarios::Scenario scenario = LoadSuiteFile("u_shape");
-  const auto world = MakeWorld(scenario);
-  const planning::GuidePath guide = PlanGuide(scenario, world);
-  const LoopOutcome unlimited =
-      RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kGuideAndShift);
+  const auto world = query::MakeWorld(scenario);
+  const planning::GuidePath guide = query::PlanGuide(scenario, world);
+  const query::LoopOutcome unlimited =
+      query::RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kGuideAndShift);
   ASSERT_EQ(unlimited.loop.status, mpc::ClosedLoopStatus::kReached) << unlimited.loop.message;
   int branched = 0, from_warm_start = 0;
   for (const mpc::StepReport& step : unlimited.loop.steps) {
@@ -269,8 +273,8 @@ TEST(QpBudgetTest, EveryBudgetFliesSafelyAndCountsItsSteps) {
     scenarios::Scenario limited = scenario;
     scenarios::ApplyOverrides(&limited, {{"qp-limit", std::to_string(budget)}});
     ASSERT_EQ(limited.solver.qp_limit, budget);
-    const LoopOutcome outcome =
-        RunLoop(limited, world, guide, mpc::WarmStartStrategy::kGuideAndShift);
+    const query::LoopOutcome outcome =
+        query::RunLoop(limited, world, guide, mpc::WarmStartStrategy::kGuideAndShift);
     EXPECT_TRUE(outcome.IsSafe());
     // The flown path by an independent replay of the continuous model: clear
     // of every box as given and within every state limit.
@@ -326,14 +330,15 @@ TEST(ReferenceTest, GoalReferenceStepObjectiveIsDesignJTowardTheGoal) {
   scenarios::Scenario scenario = LoadSuiteFile("behind_u_wall");
   scenarios::ApplyOverride(&scenario, "reference", "goal");
   ASSERT_EQ(scenario.mpc.terminal, scenarios::TerminalKind::kCost);
-  const auto world = MakeWorld(scenario);
-  const planning::GuidePath guide = PlanGuide(scenario, world);
-  const LoopOutcome outcome = RunLoop(scenario, world, guide, scenario.solver.warm_start);
+  const auto world = query::MakeWorld(scenario);
+  const planning::GuidePath guide = query::PlanGuide(scenario, world);
+  const query::LoopOutcome outcome =
+      query::RunLoop(scenario, world, guide, scenario.solver.warm_start);
   ASSERT_FALSE(outcome.loop.steps.empty());
 
-  const mpc::HybridMpcSpec spec = MakeSpec(scenario);
+  const mpc::HybridMpcSpec spec = query::MakeSpec(scenario);
   const mpc::ClosedLoopSettings settings =
-      MakeLoopSettings(scenario, mpc::WarmStartStrategy::kNone);
+      query::MakeLoopSettings(scenario, mpc::WarmStartStrategy::kNone);
   for (const mpc::StepReport& step : outcome.loop.steps) {
     SCOPED_TRACE(testing::Message() << "step " << step.k);
     ASSERT_TRUE(std::isfinite(step.objective));
@@ -377,12 +382,12 @@ TEST(SegmentSafetyTest, SamplesOnlyConstraintsLetASegmentCutTheBoxAndVerificatio
   scenarios::Scenario segment_safe = LoadSuiteFile("box");
   scenarios::ApplyOverrides(&segment_safe, seed_like);
   scenarios::ApplyOverride(&segment_safe, "segment-safe", "true");
-  const auto world = MakeWorld(samples_only);
-  const planning::GuidePath guide = PlanGuide(samples_only, world);
+  const auto world = query::MakeWorld(samples_only);
+  const planning::GuidePath guide = query::PlanGuide(samples_only, world);
   const mpc::WarmStartStrategy strategy = samples_only.solver.warm_start;
 
-  const LoopOutcome cut = RunLoop(samples_only, world, guide, strategy);
-  const LoopOutcome safe = RunLoop(segment_safe, world, guide, strategy);
+  const query::LoopOutcome cut = query::RunLoop(samples_only, world, guide, strategy);
+  const query::LoopOutcome safe = query::RunLoop(segment_safe, world, guide, strategy);
 
   EXPECT_EQ(cut.loop.status, mpc::ClosedLoopStatus::kReached) << cut.loop.message;
   EXPECT_EQ(cut.check.sample_collisions, 0);
@@ -433,13 +438,13 @@ TEST(FlownPathTest, ChordOnlyConstraintsLetTheCurveCutAPoleAndPathSafeOnesDoNot)
                             {{"limits", "none"}, {"reference", "goal"}, {"path-safe", "false"}});
   ASSERT_TRUE(chords.mpc.segment_safe);
   const scenarios::Scenario flown = LoadSuiteFile("slalom");
-  const auto world = MakeWorld(chords);
-  const planning::GuidePath guide = PlanGuide(chords, world);
+  const auto world = query::MakeWorld(chords);
+  const planning::GuidePath guide = query::PlanGuide(chords, world);
   const mpc::WarmStartStrategy strategy = chords.solver.warm_start;
   std::vector<geometry::Box> given;
   for (const scenarios::Obstacle& obstacle : chords.obstacles) given.push_back(obstacle.box);
 
-  const LoopOutcome cut = RunLoop(chords, world, guide, strategy);
+  const query::LoopOutcome cut = query::RunLoop(chords, world, guide, strategy);
   EXPECT_EQ(cut.loop.status, mpc::ClosedLoopStatus::kReached) << cut.loop.message;
   EXPECT_TRUE(cut.check.IsCollisionFree());  // every sample and chord is outside
   EXPECT_TRUE(geometry::IsPathCollisionFree(cut.executed, InflatedBoxes(chords)));
@@ -455,7 +460,7 @@ TEST(FlownPathTest, ChordOnlyConstraintsLetTheCurveCutAPoleAndPathSafeOnesDoNot)
   const auto deepest = std::max_element(cut.flown.step_depth.begin(), cut.flown.step_depth.end());
   EXPECT_NEAR(*deepest, -cut.flown.min_path_clearance, 1e-12);
 
-  const LoopOutcome safe = RunLoop(flown, world, guide, strategy);
+  const query::LoopOutcome safe = query::RunLoop(flown, world, guide, strategy);
   EXPECT_EQ(safe.loop.status, mpc::ClosedLoopStatus::kReached) << safe.loop.message;
   EXPECT_TRUE(safe.IsSafe());
   EXPECT_EQ(safe.flown.path_collisions, 0);

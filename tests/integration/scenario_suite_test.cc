@@ -15,7 +15,7 @@
 #include "geometry/path_checks.h"
 #include "scenarios/load_scenario.h"
 #include "tests/test_utilities/flown_replay.h"
-#include "tools/pipeline.h"
+#include "tools/query/query.h"
 
 namespace hmpc::tools {
 namespace {
@@ -36,7 +36,7 @@ bool SameState(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 }
 
 // The executed inputs of a loop, one per executed step.
-std::vector<Eigen::VectorXd> Inputs(const LoopOutcome& outcome) {
+std::vector<Eigen::VectorXd> Inputs(const query::LoopOutcome& outcome) {
   std::vector<Eigen::VectorXd> inputs;
   for (std::size_t k = 0; k + 1 < outcome.loop.states.size(); ++k) {
     inputs.push_back(outcome.loop.steps[k].input);
@@ -72,11 +72,13 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
   scenarios::Scenario scenario =
       scenarios::LoadScenario(std::string(HMPC_SOURCE_DIR) + "/scenarios/" + GetParam() + ".yaml");
   scenarios::ApplyOverride(&scenario, "time-limit", "1e6");  // node limits decide, not the clock
-  const auto world = MakeWorld(scenario);
-  const planning::GuidePath guide = PlanGuide(scenario, world);
+  const auto world = query::MakeWorld(scenario);
+  const planning::GuidePath guide = query::PlanGuide(scenario, world);
 
-  const LoopOutcome cold = RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kNone);
-  const LoopOutcome warm = RunLoop(scenario, world, guide, scenario.solver.warm_start);
+  const query::LoopOutcome cold =
+      query::RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kNone);
+  const query::LoopOutcome warm =
+      query::RunLoop(scenario, world, guide, scenario.solver.warm_start);
 
   const auto expected = kExpectedStatus.count(scenario.name) > 0 ? kExpectedStatus.at(scenario.name)
                                                                  : mpc::ClosedLoopStatus::kReached;
@@ -91,7 +93,7 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
   }
   std::vector<geometry::Box> given;
   for (const scenarios::Obstacle& obstacle : scenario.obstacles) given.push_back(obstacle.box);
-  for (const LoopOutcome* outcome : {&cold, &warm}) {
+  for (const query::LoopOutcome* outcome : {&cold, &warm}) {
     EXPECT_TRUE(outcome->check.IsCollisionFree())
         << outcome->check.sample_collisions << " sample and " << outcome->check.segment_collisions
         << " segment collisions (FCL)";
@@ -100,7 +102,7 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
     }
     // The flown path between the samples, by hmpc's certified check and by an
     // independent replay of the continuous model at 200 points per sample.
-    const FlownPathCheck& flown = outcome->flown;
+    const query::FlownPathCheck& flown = outcome->flown;
     ASSERT_TRUE(flown.available);
     const test::FlownReplay replay = test::ReplayFlownPath(
         scenario.model.A, scenario.model.B, scenario.model.C, scenario.sample_time_s,
@@ -152,7 +154,8 @@ TEST_P(ScenarioSuiteTest, ReachesTheExpectedEndWithoutCollisionsAndWarmStartsKee
   // cold solve is not counted) is feasible or not needed (the root's relaxation
   // settles the step), keeps the optimum and, as any feasible hint here, adds no
   // nodes.
-  const LoopOutcome oracle = RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kOptimal);
+  const query::LoopOutcome oracle =
+      query::RunLoop(scenario, world, guide, mpc::WarmStartStrategy::kOptimal);
   for (std::size_t k = 0; k < std::min(cold.loop.steps.size(), oracle.loop.steps.size()); ++k) {
     SCOPED_TRACE(testing::Message() << "optimal hint, step " << k);
     const mpc::StepReport& c = cold.loop.steps[k];

@@ -1,6 +1,6 @@
 // Google Benchmark for the branch and bound on one R-50 MPC step, cold (no hint):
 //   paper_box: the seed's instance (paper formulation, horizon 4, terminal equality), generic,
-//     as the pipeline builds it (trap_eliminated: hybrid_mpc_problem.h's trap lemma) and as
+//     as the query builds it (trap_eliminated: hybrid_mpc_problem.h's trap lemma) and as
 //     the seed's MLD with its trap (seed_mld);
 //   avoid_B<b>_N<n>: b boxes on the obstacle-free path (tools/benchmarks/r50_instances.h, seed 1),
 //     horizon n, point form, terminal cost; FaceBranchAndBound ("face") and the generic

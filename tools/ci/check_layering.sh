@@ -5,7 +5,9 @@
 #   OMPL appears in planning/ only under planning/internal/ headers and planning/*.cc;
 #   inside mpc/, the solvers sit below the problem builders: mpc/qp/ includes nothing else of
 #   mpc/, mpc/miqp/ nothing but mpc/qp/ and itself; mpc/internal/ and mpc/qp/internal/ are
-#   included from mpc/ alone, scenarios/internal/ from scenarios/ alone.
+#   included from mpc/ alone, scenarios/internal/ from scenarios/ alone;
+#   the house reads bottom-up: the libraries include nothing of tools/, and tools/query/ (the
+#   planning query) nothing of the rest of tools/ (the CLI and the writers).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
 status=0
@@ -28,6 +30,8 @@ mapfile -t scenario_files < <(find scenarios -name '*.h' -o -name '*.cc')
 mapfile -t qp_files < <(find mpc/qp -name '*.h' -o -name '*.cc')
 mapfile -t miqp_files < <(find mpc/miqp -name '*.h' -o -name '*.cc')
 mapfile -t outside_mpc_files < <(find geometry planning scenarios tools tests \( -name '*.h' -o -name '*.cc' \))
+mapfile -t library_files < <(find geometry planning mpc scenarios \( -name '*.h' -o -name '*.cc' \))
+mapfile -t query_files < <(find tools/query -name '*.h' -o -name '*.cc')
 mapfile -t outside_scenarios_files < <(find geometry planning mpc tools tests \( -name '*.h' -o -name '*.cc' \))
 
 check "mpc/ must not include OMPL, FCL or planning/" 'ompl/|fcl/|planning/' "${mpc_files[@]}"
@@ -46,6 +50,10 @@ check "mpc/'s internal builders and the QP's workspace are for mpc/ alone" \
   'mpc/internal/|mpc/qp/internal/' "${outside_mpc_files[@]}"
 check "the loader's internal rules are for scenarios/ alone" 'scenarios/internal/' \
   "${outside_scenarios_files[@]}"
+check "geometry/, planning/, mpc/ and scenarios/ must not include tools/" 'tools/' \
+  "${library_files[@]}"
+check "tools/query/ must not include the CLI or the writers" 'tools/(\w+\.h|python|benchmarks)' \
+  "${query_files[@]}"
 
 [ "$status" -eq 0 ] && echo "layering: ok"
 exit "$status"

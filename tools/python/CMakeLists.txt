@@ -15,7 +15,7 @@ pybind11_add_module(hmpc_python MODULE NO_EXTRAS hmpc_module.cc)
 set_target_properties(hmpc_python PROPERTIES
   OUTPUT_NAME _hmpc
   LIBRARY_OUTPUT_DIRECTORY "${HMPC_PYTHON_BUILD_DIR}/hmpc")
-target_link_libraries(hmpc_python PRIVATE hmpc_query hmpc::warnings)
+target_link_libraries(hmpc_python PRIVATE hmpc_outputs hmpc::warnings)
 configure_file(hmpc/__init__.py "${HMPC_PYTHON_BUILD_DIR}/hmpc/__init__.py" COPYONLY)
 
 install(TARGETS hmpc_python LIBRARY DESTINATION "${HMPC_PYTHON_INSTALL_DIR}/hmpc")

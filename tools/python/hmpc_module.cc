@@ -20,9 +20,9 @@
 #include "mpc/model.h"
 #include "scenarios/load_scenario.h"
 #include "scenarios/scenario.h"
-#include "tools/comparison.h"
 #include "tools/outputs.h"
-#include "tools/pipeline.h"
+#include "tools/query/comparison.h"
+#include "tools/query/query.h"
 
 #include <pybind11/functional.h>
 #include <pybind11/pybind11.h>
@@ -145,14 +145,14 @@ scenarios::Scenario WithOverrides(
 }
 
 py::dict Plan(const scenarios::Scenario& scenario, const py::object& on_step) {
-  const Query query = RunInterruptible<Query>(
+  const query::Query planned = RunInterruptible<query::Query>(
       on_step, [&scenario](const std::function<void(const mpc::StepReport&)>& hook) {
-        return RunQuery(scenario, hook);
+        return query::RunQuery(scenario, hook);
       });
   py::dict out;
-  out["result"] = ToPython(ResultJson(scenario, query.guide, query.outcome, query.strategy));
-  out["states"] = Rows(query.outcome.loop.states);
-  out["safe"] = query.outcome.IsSafe();
+  out["result"] = ToPython(ResultJson(scenario, planned.guide, planned.outcome, planned.strategy));
+  out["states"] = Rows(planned.outcome.loop.states);
+  out["safe"] = planned.outcome.IsSafe();
   return out;
 }
 
@@ -161,17 +161,18 @@ py::object CompareStrategies(const scenarios::Scenario& scenario,
                              const std::vector<int>& budgets) {
   std::vector<mpc::WarmStartStrategy> strategies;
   for (const std::string& name : names) {
-    const std::optional<mpc::WarmStartStrategy> strategy = ParseStrategy(name);
+    const std::optional<mpc::WarmStartStrategy> strategy = query::ParseStrategy(name);
     if (!strategy) {
       throw py::value_error("strategies: unknown strategy \"" + name +
                             "\"; must be none, guide, shift, guide+shift or optimal");
     }
     strategies.push_back(*strategy);
   }
-  Comparison comparison;  // Compare() rejects no strategies and budgets < 1 (ValueError)
+  query::Comparison
+      comparison;  // query::Compare() rejects no strategies and budgets < 1 (ValueError)
   {
     py::gil_scoped_release no_gil;
-    comparison = Compare(scenario, strategies, budgets);
+    comparison = query::Compare(scenario, strategies, budgets);
   }
   return ToPython(ComparisonJson(scenario, comparison));
 }
@@ -184,7 +185,7 @@ py::dict ExportStep(const scenarios::Scenario& scenario, int step, const std::st
   mpc::HybridMpcProblem problem;
   {
     py::gil_scoped_release no_gil;
-    problem = StepProblem(scenario, step);
+    problem = query::StepProblem(scenario, step);
     mpc::WriteQpsFile(problem.miqp, path, scenario.name + "_step" + std::to_string(step));
   }
   py::dict out;
@@ -240,7 +241,7 @@ void TranslateErrors(std::exception_ptr error) {
     PyErr_SetString(PyExc_ValueError, e.what());
   } catch (const mpc::QpsError& e) {
     PyErr_SetString(PyExc_ValueError, e.what());
-  } catch (const StepNotReached& e) {
+  } catch (const query::StepNotReached& e) {
     PyErr_SetString(PyExc_RuntimeError, e.what());
   }
 }

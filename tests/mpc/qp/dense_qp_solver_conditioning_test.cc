@@ -257,7 +257,7 @@ TEST(DenseQpSolverConditioningTest, IllConditionedRandomQpsGetHonestAnswers) {
 
 // scenarios/paper_box.yaml, step 0 (the seed's Section V query): the R-50 at horizon 4
 // with the seed's MLD (big-M coefficients up to ~1e5) and the terminal equality. Built
-// here from the mpc library as tools/pipeline.cc MakeSpec() does, without the scenario
+// here from the mpc library as tools/query/query.cc MakeSpec() does, without the scenario
 // loader.
 HybridMpcProblem MakePaperBoxProblem() {
   HybridMpcSpec spec;
@@ -272,7 +272,7 @@ HybridMpcProblem MakePaperBoxProblem() {
   spec.workspace.min_W = Eigen::Vector3d::Constant(-200.0);
   spec.workspace.max_W = Eigen::Vector3d::Constant(300.0);
   geometry::Box box;
-  box.min_W = Eigen::Vector3d::Constant(40.0 - 1e-4);  // the pipeline's solver margin
+  box.min_W = Eigen::Vector3d::Constant(40.0 - 1e-4);  // the query's solver margin
   box.max_W = Eigen::Vector3d::Constant(60.0 + 1e-4);
   spec.obstacles = {box};
   spec.horizon = 4;

@@ -22,7 +22,7 @@
 #include "planning/guide_path.h"
 #include "scenarios/scenario.h"
 
-namespace hmpc::tools {
+namespace hmpc::query {
 
 /// The obstacles inflated by mpc.clearance, in the workspace.
 [[nodiscard]] std::shared_ptr<const geometry::CollisionWorld> MakeWorld(
@@ -269,4 +269,4 @@ class StepNotReached : public std::runtime_error {
 /// @throws StepNotReached if the closed loop stops before step.
 [[nodiscard]] mpc::HybridMpcProblem StepProblem(const scenarios::Scenario& scenario, int step);
 
-}  // namespace hmpc::tools
+}  // namespace hmpc::query

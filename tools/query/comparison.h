@@ -10,14 +10,12 @@
 #include <string_view>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "mpc/closed_loop.h"
 #include "planning/guide_path.h"
 #include "scenarios/scenario.h"
-#include "tools/pipeline.h"
+#include "tools/query/query.h"
 
-namespace hmpc::tools {
+namespace hmpc::query {
 
 /// Two strategies agree on a step when their optima differ by at most this,
 /// relative to the size of the terms J is a difference of (StepReport::
@@ -72,10 +70,4 @@ struct Comparison {
 /// warm start uses it), so that the guide's time is part of its first step.
 [[nodiscard]] bool UsesGuide(mpc::WarmStartStrategy strategy);
 
-/// The comparison file's object (scenarios/FORMAT.md): scenario,
-/// objectives_agree, strategies (each with its steps, anytime traces,
-/// verification and totals) and budgets.
-[[nodiscard]] nlohmann::json ComparisonJson(const scenarios::Scenario& scenario,
-                                            const Comparison& comparison);
-
-}  // namespace hmpc::tools
+}  // namespace hmpc::query

@@ -1,4 +1,4 @@
-#include "tools/pipeline.h"
+#include "tools/query/query.h"
 
 #include <algorithm>
 #include <array>
@@ -20,7 +20,7 @@
 #include "planning/resample.h"
 #include "scenarios/load_scenario.h"
 
-namespace hmpc::tools {
+namespace hmpc::query {
 namespace {
 
 // A guide sample whose arc length ahead of the vehicle's progress exceeds this
@@ -681,4 +681,4 @@ mpc::HybridMpcProblem StepProblem(const scenarios::Scenario& scenario, int step)
   return mpc::BuildHybridMpcProblem(mpc::StepSpec(spec, settings, samples, x, step), x);
 }
 
-}  // namespace hmpc::tools
+}  // namespace hmpc::query

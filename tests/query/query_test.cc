@@ -1,8 +1,8 @@
-// The query's own pieces (tools/pipeline.h): the guide sampler's progress,
+// The query's own pieces (tools/query/query.h): the guide sampler's progress,
 // spacing and reference rules on hand-made guides, and the verification of an
 // executed trajectory against the obstacles as given.
 
-#include "tools/pipeline.h"
+#include "tools/query/query.h"
 
 #include <cmath>
 #include <limits>
@@ -24,7 +24,7 @@
 #include "scenarios/load_scenario.h"
 #include "scenarios/scenario.h"
 
-namespace hmpc::tools {
+namespace hmpc::query {
 namespace {
 
 using geometry::Box;
@@ -329,8 +329,8 @@ TEST(RunLoopTest, TheTimeLimitCoversTheSetUp) {
   scenarios::Scenario scenario =
       scenarios::LoadScenario(std::string(HMPC_SOURCE_DIR) + "/scenarios/box.yaml");
   scenarios::ApplyOverride(&scenario, "time-limit", "1e-7");
-  const Query query = RunQuery(scenario);
-  const mpc::ClosedLoopResult& loop = query.outcome.loop;
+  const Query planned = RunQuery(scenario);
+  const mpc::ClosedLoopResult& loop = planned.outcome.loop;
   ASSERT_FALSE(loop.steps.empty());
   for (const mpc::StepReport& step : loop.steps) {
     EXPECT_EQ(step.status, mpc::BnbStatus::kLimitNoSolution);
@@ -488,4 +488,4 @@ TEST(MakeSpecTest, RejectsAFixedPointInsideTheSolverMargin) {
 }
 
 }  // namespace
-}  // namespace hmpc::tools
+}  // namespace hmpc::query
