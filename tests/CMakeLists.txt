@@ -58,6 +58,8 @@ hmpc_add_test(planning/ompl_adapters_test.cc hmpc::planning hmpc_ompl hmpc::ompl
 # Scenario files.
 hmpc_add_test(scenarios/load_scenario_test.cc hmpc::scenarios nlohmann_json::nlohmann_json
               GTest::gmock_main)
+hmpc_add_test(scenarios/apply_overrides_test.cc hmpc::scenarios nlohmann_json::nlohmann_json
+              GTest::gmock_main)
 if(HMPC_BUILD_FUZZERS)
   add_subdirectory(fuzz)  # libFuzzer targets, run by tools/fuzz_scenario.sh
 endif()
