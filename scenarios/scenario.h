@@ -69,7 +69,8 @@ enum class LimitSource {
   kOff,    ///< Turned off: `limits: none`, or the group written as `none`.
 };
 
-/// The file spelling of each value ("paper", "equality", "guide+shift", ...).
+/// The file spelling of each value ("position", "degrees", "file", ...); the
+/// libraries' enums above print their own (mpc::ToString(), planning::ToString()).
 [[nodiscard]] std::string_view ToString(PointForm value);
 [[nodiscard]] std::string_view ToString(InputUnits value);
 [[nodiscard]] std::string_view ToString(LimitSource value);
@@ -107,7 +108,7 @@ struct MpcConfig {
   bool segment_safe_given = false;  ///< true iff the file or an override set segment_safe.
   double clearance_m = 0.0;         ///< Every box is inflated by this on every side [m]; >= 0.
   /// Effective value: the given one, else kGoal with kPaper (the seed's J) and
-  /// kProgress with kAvoid.
+  /// kGuideProgress with kAvoid.
   CostReference reference = CostReference::kGuideProgress;
   bool reference_given = false;  ///< true iff the file or an override set reference.
   int max_steps = 50;            ///< Closed-loop steps before the query gives up; >= 1.
