@@ -2,28 +2,27 @@
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cerrno>
-#include <charconv>
-#include <cmath>
+#include <cstddef>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
-#include <initializer_list>
-#include <iomanip>
-#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 #include <string_view>
 #include <system_error>
+#include <utility>
+#include <vector>
 
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
-#include "geometry/contract.h"
-#include "mpc/mld/obstacle_encoding.h"
+#include "mpc/model.h"
+#include "mpc/state_limits.h"
 #include "scenarios/internal/loader_rules.h"
 
 namespace hmpc::scenarios {

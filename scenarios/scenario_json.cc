@@ -1,27 +1,10 @@
-#include <algorithm>
-#include <array>
-#include <cctype>
-#include <cerrno>
-#include <charconv>
-#include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <initializer_list>
-#include <iomanip>
-#include <limits>
-#include <map>
-#include <optional>
-#include <sstream>
-#include <string_view>
-#include <system_error>
+#include <string>
+#include <utility>
+#include <vector>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/eventhandler.h>
-#include <yaml-cpp/yaml.h>
 
-#include "geometry/contract.h"
-#include "mpc/mld/obstacle_encoding.h"
 #include "scenarios/internal/loader_rules.h"
 #include "scenarios/load_scenario.h"
 

@@ -1,27 +1,20 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
+#include <cstddef>
+#include <cstdint>
 #include <initializer_list>
-#include <iomanip>
-#include <limits>
-#include <map>
 #include <optional>
-#include <sstream>
+#include <string>
 #include <string_view>
 #include <system_error>
+#include <vector>
 
-#include <nlohmann/json.hpp>
-#include <yaml-cpp/eventhandler.h>
+#include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
 
-#include "geometry/contract.h"
-#include "mpc/mld/obstacle_encoding.h"
 #include "scenarios/internal/loader_rules.h"
 
 namespace hmpc::scenarios::internal {

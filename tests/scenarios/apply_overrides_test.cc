@@ -1,20 +1,17 @@
 // The overrides, the scenario's JSON and the enums' spellings (scenarios/apply_overrides.cc,
 // scenarios/scenario_json.cc, scenarios/scenario.cc).
-#include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "mpc/model.h"
+#include "planning/guide_settings.h"
 #include "scenarios/load_scenario.h"
 #include "tests/scenarios/scenario_texts.h"
 
@@ -29,7 +26,6 @@ using test::kPi;
 using test::kValid;
 using test::Load;
 using test::OverrideErrorOf;
-using test::SourcePath;
 using test::With;
 
 TEST(ScenarioErrorTest, KeepsTheParts) {
