@@ -13,23 +13,32 @@
 namespace hmpc::mpc {
 namespace {
 
+// Solves `problem` cold, then with its optimum as the hint, then both again:
+// the second two solves allocate nothing. `check` sees the first cold result.
+template <typename Check>
+void ExpectRepeatedSolvesDoNotAllocate(const Miqp& problem, const BnbSettings& settings,
+                                       Check&& check) {
+  BranchAndBound dut(problem.num_variables(), problem.num_constraints(), problem.num_binaries(),
+                     settings);
+  BnbResult result;
+  ASSERT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
+  ASSERT_GT(result.info.nodes_explored, 1);
+  check(result);
+  const Eigen::VectorXi hint = result.delta;
+  ASSERT_EQ(dut.Solve(problem, hint, &result), BnbStatus::kOptimal);
+  const long before = test::AllocationCount();
+  EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
+  EXPECT_EQ(dut.Solve(problem, hint, &result), BnbStatus::kOptimal);
+  EXPECT_EQ(test::AllocationCount() - before, 0);
+}
+
 TEST(BranchAndBoundAllocationTest, SecondSolveDoesNotAllocate) {
   for (const BnbNodeSelection selection :
        {BnbNodeSelection::kBestBoundAfterDive, BnbNodeSelection::kDepthFirst}) {
-    const Miqp problem = test::MakeRandomMiqp(5, test::RandomOptions(5, 10));
     BnbSettings settings;
     settings.node_selection = selection;
-    BranchAndBound dut(problem.num_variables(), problem.num_constraints(), problem.num_binaries(),
-                       settings);
-    BnbResult result;
-    ASSERT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
-    ASSERT_GT(result.info.nodes_explored, 1);
-    const Eigen::VectorXi hint = result.delta;
-    ASSERT_EQ(dut.Solve(problem, hint, &result), BnbStatus::kOptimal);
-    const long before = test::AllocationCount();
-    EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
-    EXPECT_EQ(dut.Solve(problem, hint, &result), BnbStatus::kOptimal);
-    EXPECT_EQ(test::AllocationCount() - before, 0);
+    ExpectRepeatedSolvesDoNotAllocate(test::MakeRandomMiqp(5, test::RandomOptions(5, 10)), settings,
+                                      [](const BnbResult&) {});
   }
 }
 
@@ -46,18 +55,10 @@ TEST(BranchAndBoundAllocationTest, SecondSolveWithGroupsOrRoundingDoesNotAllocat
   paper.seed_box = true;
   paper.eliminate_trap = true;
   for (const r50::InstanceOptions& options : {avoid, paper}) {
-    const Miqp problem = r50::MakeProblem(options).miqp;
-    BranchAndBound dut(problem.num_variables(), problem.num_constraints(), problem.num_binaries());
-    BnbResult result;
-    ASSERT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
-    ASSERT_TRUE(result.info.binary_groups > 0 || result.info.rounding_attempts > 0);
-    ASSERT_GT(result.info.nodes_explored, 1);
-    const Eigen::VectorXi hint = result.delta;
-    ASSERT_EQ(dut.Solve(problem, hint, &result), BnbStatus::kOptimal);
-    const long before = test::AllocationCount();
-    EXPECT_EQ(dut.Solve(problem, std::nullopt, &result), BnbStatus::kOptimal);
-    EXPECT_EQ(dut.Solve(problem, hint, &result), BnbStatus::kOptimal);
-    EXPECT_EQ(test::AllocationCount() - before, 0);
+    ExpectRepeatedSolvesDoNotAllocate(
+        r50::MakeProblem(options).miqp, BnbSettings{}, [](const BnbResult& first) {
+          ASSERT_TRUE(first.info.binary_groups > 0 || first.info.rounding_attempts > 0);
+        });
   }
 }
 
