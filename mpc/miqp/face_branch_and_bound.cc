@@ -35,6 +35,8 @@ FaceBranchAndBound::FaceBranchAndBound(int max_continuous, int max_rows, int max
   hint_face_.reserve(static_cast<size_t>(max_binaries));
   incumbent_faces_.reserve(static_cast<size_t>(max_binaries));
   incumbent_x_.resize(max_continuous);
+  row_value_.resize(static_cast<size_t>(max_rows));
+  row_stamp_.assign(static_cast<size_t>(max_rows), 0U);
   initial_.rows.reserve(static_cast<size_t>(max_rows));
   initial_.bounds.reserve(static_cast<size_t>(max_continuous));
   root_working_set_.rows.reserve(static_cast<size_t>(max_rows));
@@ -83,13 +85,25 @@ bool FaceBranchAndBound::ApplyPath(int decision) {
   return true;
 }
 
-double FaceBranchAndBound::FaceViolation(int group, int face, const Eigen::VectorXd& x) const {
+void FaceBranchAndBound::JudgeAt() {
+  if (++stamp_ == 0) {  // wrapped: no value is current
+    std::fill(row_stamp_.begin(), row_stamp_.end(), 0U);
+    stamp_ = 1;
+  }
+}
+
+double FaceBranchAndBound::FaceViolation(int group, int face, const Eigen::VectorXd& x) {
   const DisjunctiveQp& problem = *problem_;
   const FaceRows& rows = faces_[static_cast<size_t>(kFaces * group + face)];
   double violation = -kInfinity;
   for (int r = rows.first_row; r < rows.first_row + rows.num_rows; ++r) {
-    const double value = qp_.A.row(problem.face_row[static_cast<size_t>(r)]).dot(x);
-    violation = std::max(violation, problem.face_sign[r] * value - problem.face_upper[r]);
+    // The faces of every box at one point and axis share the row: its value once.
+    const auto row = static_cast<size_t>(problem.face_row[static_cast<size_t>(r)]);
+    if (row_stamp_[row] != stamp_) {
+      row_value_[row] = qp_.A.row(static_cast<Eigen::Index>(row)).dot(x);
+      row_stamp_[row] = stamp_;
+    }
+    violation = std::max(violation, problem.face_sign[r] * row_value_[row] - problem.face_upper[r]);
   }
   return violation;
 }
@@ -100,6 +114,7 @@ void FaceBranchAndBound::OfferIncumbent(bool from_hint, BnbResult* result) {
   const double cost = search_.RelaxedCost();
   if (!search_.Improves(cost)) return;
   incumbent_x_.head(qp_.f.size()) = x;
+  JudgeAt();
   const int num_groups = static_cast<int>(decided_.size());
   for (int g = 0; g < num_groups; ++g) {
     int face = decided_[static_cast<size_t>(g)];
@@ -284,6 +299,7 @@ internal::Expansion FaceBranchAndBound::Expand(const internal::OpenNode& node, d
                                                BnbResult* result) {
   const Eigen::VectorXd& x = search_.qp_result().x;
   const double tolerance = settings_.qp.primal_tolerance;
+  JudgeAt();
   // The first violated disjunction by (step, box).
   int branch = -1;
   std::array<double, kFaces> violation{};

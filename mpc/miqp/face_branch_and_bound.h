@@ -147,8 +147,11 @@ class FaceBranchAndBound {
   // Sets qp_'s row bounds to the base's tightened by the faces of the path
   // ending at `decision`; false if they leave a row no room (infeasible).
   bool ApplyPath(int decision);
-  // Largest violation of face f of group g at the relaxed x (−∞ if it has no row).
-  [[nodiscard]] double FaceViolation(int group, int face, const Eigen::VectorXd& x) const;
+  // Starts judging faces at a new point: the rows' cached values are stale.
+  void JudgeAt();
+  // Largest violation of face f of group g at the relaxed x (−∞ if it has no
+  // row); x must be the point since the last JudgeAt().
+  [[nodiscard]] double FaceViolation(int group, int face, const Eigen::VectorXd& x);
   // Offers qp_result_.x as an incumbent (every group satisfied).
   void OfferIncumbent(bool from_hint, BnbResult* result);
   // Appends the hint's faces as a chain of decisions; returns its last one.
@@ -171,13 +174,16 @@ class FaceBranchAndBound {
   BnbSettings settings_;
   internal::BnbSearch search_;
 
-  DenseQp qp_;                    // over the continuous variables: the base rows
-  std::vector<int> continuous_;   // continuous variable a is w[continuous_[a]]
-  std::vector<FaceRows> faces_;   // 6 per group
-  std::vector<int> group_order_;  // groups by (step, box)
-  std::vector<int> decided_;      // per group: face decided on the current path, or -1
-  std::vector<int> hint_face_;    // per group: the hint's face, or -1
-  Eigen::VectorXd incumbent_x_;   // over the continuous variables
+  DenseQp qp_;                       // over the continuous variables: the base rows
+  std::vector<int> continuous_;      // continuous variable a is w[continuous_[a]]
+  std::vector<FaceRows> faces_;      // 6 per group
+  std::vector<int> group_order_;     // groups by (step, box)
+  std::vector<int> decided_;         // per group: face decided on the current path, or -1
+  std::vector<int> hint_face_;       // per group: the hint's face, or -1
+  Eigen::VectorXd incumbent_x_;      // over the continuous variables
+  std::vector<double> row_value_;    // a·x of base row r at the judged point (FaceViolation)
+  std::vector<unsigned> row_stamp_;  // row_value_[r] is current iff row_stamp_[r] == stamp_
+  unsigned stamp_ = 0;
   std::vector<int> incumbent_faces_;
   WorkingSet initial_;                      // from Solve()'s initial_point
   const DisjunctiveQp* problem_ = nullptr;  // during Solve()
