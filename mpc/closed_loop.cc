@@ -44,7 +44,7 @@ class StepSolver {
 
   /// Sizes the search's workspaces for `problem` (part of a step's set-up).
   void Fit(const HybridMpcProblem& problem) {
-    if (problem.formulation == Formulation::kAvoid) {
+    if (!problem.paper) {
       const DisjunctiveQp& d = problem.disjunctive;
       const int rows = d.base.num_constraints();  // face rows bound base rows
       if (!face_ || face_->max_continuous() < d.num_continuous() ||
@@ -77,7 +77,7 @@ class StepSolver {
                   const Eigen::VectorXd* initial_point = nullptr,
                   const RootHint* root_hint = nullptr) {
     Fit(problem);
-    if (problem.formulation == Formulation::kAvoid) {
+    if (!problem.paper) {
       return face_->Solve(problem.disjunctive, hint, result, nullptr, initial_point, root_hint);
     }
     return generic_->Solve(problem.miqp, hint, result);
@@ -252,17 +252,19 @@ HybridMpcSpec StepSpec(const HybridMpcSpec& spec, const ClosedLoopSettings& sett
       step_spec.stage_references = samples.stage_references;
       break;
   }
-  if (spec.formulation == Formulation::kPaper && settings.reachable_state_bounds) {
+  PaperEncoding* paper = step_spec.paper();
+  if (paper != nullptr && settings.reachable_state_bounds) {
     // The hull of x_0..x_{N-1}; at N = 1 that is the single point x_0, whose
     // position "box" is empty, so take one step more: a larger hull is as sound.
-    step_spec.state_bounds = ReachableStateBounds(spec.model, x, spec.u_lower, spec.u_upper,
-                                                  std::max(horizon, 2), spec.workspace);
-    step_spec.enforce_state_bounds = false;  // they hold for every admissible input
+    paper->state_bounds = ReachableStateBounds(spec.model, x, spec.u_lower, spec.u_upper,
+                                               std::max(horizon, 2), spec.workspace);
+    paper->enforce_state_bounds = false;  // they hold for every admissible input
   }
   // The loop's first sample starts from x_start, which no row constrained; every
   // later step starts where the previous step's first sample, constrained by the
   // same rows, ended (flown_path.h): the spec's path_margins then hold for sample 0.
-  if (k > 0) step_spec.first_path_margins = PathMargins{Eigen::VectorXd(), true};
+  AvoidEncoding* avoid = step_spec.avoid();
+  if (avoid != nullptr && k > 0) avoid->first_path_margins = PathMargins{Eigen::VectorXd(), true};
   return step_spec;
 }
 
@@ -379,8 +381,7 @@ Eigen::VectorXd ShiftedInputs(const StepReport* last, int horizon, int nu) {
 void RecordPlan(const DiscreteModel& model, const HybridMpcProblem& problem, int horizon,
                 const BnbResult& bnb_result, StepReport* step) {
   step->objective = bnb_result.info.upper_bound;
-  const double constant = problem.formulation == Formulation::kAvoid ? problem.disjunctive.constant
-                                                                     : problem.miqp.constant;
+  const double constant = problem.paper ? problem.miqp.constant : problem.disjunctive.constant;
   step->objective_scale = std::max({1.0, std::abs(step->objective), std::abs(constant)});
   step->delta = bnb_result.delta;
   step->input.resize(model.num_inputs());
@@ -487,7 +488,7 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
       const HybridMpcSpec step_spec = StepSpec(spec, settings, samples, x, k);
       // The avoid steps need the disjunctive form only (FaceBranchAndBound).
       const HybridMpcProblem problem =
-          BuildHybridMpcProblem(step_spec, x, step_spec.formulation == Formulation::kPaper);
+          BuildHybridMpcProblem(step_spec, x, /*with_miqp=*/step_spec.paper() != nullptr);
       solver.Fit(problem);  // the search's workspaces are set-up too
       const double setup_s = since(setup_start);
       const StepReport* previous = result.steps.empty() ? nullptr : &result.steps.back();
@@ -497,7 +498,7 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
       // rest (their faces were infeasible in most suite steps that branch).
       const bool timed = (settings.warm_start == WarmStartStrategy::kGuide ||
                           settings.warm_start == WarmStartStrategy::kGuideAndShift) &&
-                         !samples.path_ahead.empty() && problem.formulation == Formulation::kAvoid;
+                         !samples.path_ahead.empty() && !problem.paper;
       const bool shifted_hint = settings.warm_start == WarmStartStrategy::kGuideAndShift &&
                                 previous != nullptr && previous->delta.size() > 0;
       BinaryHint hint = timed && !shifted_hint

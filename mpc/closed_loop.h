@@ -105,7 +105,7 @@ struct ClosedLoopSettings {
   CostReference reference = CostReference::kGoal;
   /// Paper formulation: compute the big-Ms of each step from the states that
   /// step can reach (ReachableStateBounds), which is exact and much tighter than
-  /// the spec's state_bounds; false uses spec.state_bounds as given.
+  /// the spec's PaperEncoding::state_bounds; false uses them as given.
   bool reachable_state_bounds = true;
   /// With a terminal equality, step k plans over N − k steps instead of N: the
   /// arrival time of the first plan is kept (shrinking-horizon MPC), so the
@@ -213,15 +213,16 @@ struct ClosedLoopResult {
 /// The MIQP description of step k from state x, as RunClosedLoop() builds it:
 /// the step's horizon, the cost's reference from `samples` (settings.reference),
 /// the paper formulation's reachable state bounds, and the path margins of
-/// sample 0 (spec.first_path_margins at k = 0 only).
+/// sample 0 (AvoidEncoding::first_path_margins at k = 0 only).
 /// @throws std::invalid_argument if the horizon has run out or `samples` does
 ///         not fit it (when the warm start or the reference needs the guide).
 [[nodiscard]] HybridMpcSpec StepSpec(const HybridMpcSpec& spec, const ClosedLoopSettings& settings,
                                      const GuideSamples& samples, const Eigen::VectorXd& x, int k);
 
-/// Runs the loop from spec's x0 = x_start toward spec.x_goal. With path_safe,
-/// spec.first_path_margins (for x_start) applies to step 0 only; later steps
-/// use spec.path_margins for every sample (flown_path.h).
+/// Runs the loop from spec's x0 = x_start toward spec.x_goal. With
+/// AvoidSafety::kFlownPath, the encoding's first_path_margins (for x_start)
+/// applies to step 0 only; later steps use its path_margins for every sample
+/// (flown_path.h).
 /// @param guide may be empty only with WarmStartStrategy::kNone and
 ///        CostReference::kGoal.
 /// @param on_step, if set, is called after every step (for progress output).

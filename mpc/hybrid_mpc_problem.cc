@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <sstream>
 
 #include "geometry/contract.h"
@@ -26,6 +27,58 @@ std::string Number(double v) {
 
 bool IsFiniteNonNegative(double v) {
   return std::isfinite(v) && v >= 0.0;
+}
+
+// The flown path's maps and margins (AvoidSafety::kFlownPath).
+void ValidateFlownPath(const HybridMpcSpec& spec, const AvoidEncoding& avoid) {
+  const DiscreteModel& m = spec.model;
+  const int nx = m.num_states(), nu = m.num_inputs();
+  const PathPointMaps& path = avoid.path;
+  HMPC_THROW_UNLESS(path.points >= 1 && static_cast<int>(path.Phi.size()) == path.points &&
+                        static_cast<int>(path.Gamma.size()) == path.points,
+                    "AvoidEncoding::path must hold q >= 1 point maps (SampleFlow::PointMaps())");
+  for (int i = 0; i < path.points; ++i) {
+    HMPC_THROW_UNLESS(
+        path.Phi[static_cast<std::size_t>(i)].rows() == nx &&
+            path.Phi[static_cast<std::size_t>(i)].cols() == nx &&
+            path.Gamma[static_cast<std::size_t>(i)].rows() == nx &&
+            path.Gamma[static_cast<std::size_t>(i)].cols() == nu,
+        "AvoidEncoding::path point " + std::to_string(i + 1) + " has maps of the wrong size");
+  }
+  for (const PathMargins* margins : {&avoid.path_margins, &avoid.first_path_margins}) {
+    const bool optional = margins == &avoid.first_path_margins && margins->state.size() == 0;
+    HMPC_THROW_UNLESS(optional || (margins->state.size() == nx && margins->state.allFinite() &&
+                                   (margins->state.array() >= 0.0).all()),
+                      "AvoidEncoding::path_margins and first_path_margins must hold nx finite "
+                      "margins >= 0 (first_path_margins may be empty)");
+    if (optional) continue;
+    for (int i = 0; i < nx; ++i) {
+      if (spec.limits.bound.size() == 0 || !spec.limits.IsLimited(i)) continue;
+      HMPC_THROW_UNLESS(margins->state[i] < spec.limits.bound[i],
+                        "the flown path's margin of state '" +
+                            m.state_names[static_cast<std::size_t>(i)] + "' (" +
+                            Number(margins->state[i]) + ") is not below its limit (" +
+                            Number(spec.limits.bound[i]) + "): more path points are needed");
+    }
+  }
+}
+
+void ValidatePaper(const HybridMpcSpec& spec, const PaperEncoding& paper) {
+  const int nx = spec.model.num_states();
+  HMPC_THROW_UNLESS(paper.state_bounds.lower.size() == nx && paper.state_bounds.upper.size() == nx,
+                    "PaperEncoding::state_bounds has sizes " +
+                        std::to_string(paper.state_bounds.lower.size()) + "/" +
+                        std::to_string(paper.state_bounds.upper.size()) +
+                        "; the paper formulation needs " + std::to_string(nx) +
+                        " lower and upper bounds for its big-Ms (see DefaultR50StateBounds(), "
+                        "ReachableStateBounds())");
+  HMPC_THROW_UNLESS(std::isfinite(paper.epsilon) && paper.epsilon > 0.0,
+                    "PaperEncoding::epsilon = " + Number(paper.epsilon) + "; must be > 0");
+  HMPC_THROW_UNLESS(
+      IsFiniteNonNegative(paper.delta_weight),
+      "PaperEncoding::delta_weight = " + Number(paper.delta_weight) + "; must be >= 0");
+  HMPC_THROW_UNLESS(IsFiniteNonNegative(paper.aux_weight),
+                    "PaperEncoding::aux_weight = " + Number(paper.aux_weight) + "; must be >= 0");
 }
 
 // The trap lemma of the header: with x_N = x_goal pinned, a goal position outside
@@ -151,10 +204,6 @@ void Validate(const HybridMpcSpec& spec) {
                     "HybridMpcSpec::weights.state = " + Number(w.state) + "; must be > 0");
   HMPC_THROW_UNLESS(IsFiniteNonNegative(w.input),
                     "HybridMpcSpec::weights.input = " + Number(w.input) + "; must be >= 0");
-  HMPC_THROW_UNLESS(IsFiniteNonNegative(w.delta),
-                    "HybridMpcSpec::weights.delta = " + Number(w.delta) + "; must be >= 0");
-  HMPC_THROW_UNLESS(IsFiniteNonNegative(w.aux),
-                    "HybridMpcSpec::weights.aux = " + Number(w.aux) + "; must be >= 0");
   HMPC_THROW_UNLESS(IsFiniteNonNegative(w.terminal),
                     "HybridMpcSpec::weights.terminal = " + Number(w.terminal) + "; must be >= 0");
   HMPC_THROW_UNLESS(spec.limits.bound.size() == 0 || spec.limits.bound.size() == nx,
@@ -165,50 +214,10 @@ void Validate(const HybridMpcSpec& spec) {
                       "HybridMpcSpec::limits.bound[" + std::to_string(i) +
                           "] = " + Number(spec.limits.bound[i]) + "; must be > 0 (+inf: no limit)");
   }
-  if (spec.path_safe) {
-    HMPC_THROW_UNLESS(spec.formulation == Formulation::kAvoid,
-                      "HybridMpcSpec::path_safe needs the avoid formulation");
-    const PathPointMaps& path = spec.path;
-    HMPC_THROW_UNLESS(path.points >= 1 && static_cast<int>(path.Phi.size()) == path.points &&
-                          static_cast<int>(path.Gamma.size()) == path.points,
-                      "HybridMpcSpec::path must hold q >= 1 point maps (SampleFlow::PointMaps())");
-    for (int i = 0; i < path.points; ++i) {
-      HMPC_THROW_UNLESS(
-          path.Phi[static_cast<std::size_t>(i)].rows() == nx &&
-              path.Phi[static_cast<std::size_t>(i)].cols() == nx &&
-              path.Gamma[static_cast<std::size_t>(i)].rows() == nx &&
-              path.Gamma[static_cast<std::size_t>(i)].cols() == nu,
-          "HybridMpcSpec::path point " + std::to_string(i + 1) + " has maps of the wrong size");
-    }
-    for (const PathMargins* margins : {&spec.path_margins, &spec.first_path_margins}) {
-      const bool optional = margins == &spec.first_path_margins && margins->state.size() == 0;
-      HMPC_THROW_UNLESS(optional || (margins->state.size() == nx && margins->state.allFinite() &&
-                                     (margins->state.array() >= 0.0).all()),
-                        "HybridMpcSpec::path_margins and first_path_margins must hold nx finite "
-                        "margins >= 0 (first_path_margins may be empty)");
-      if (optional) continue;
-      for (int i = 0; i < nx; ++i) {
-        if (spec.limits.bound.size() == 0 || !spec.limits.IsLimited(i)) continue;
-        HMPC_THROW_UNLESS(margins->state[i] < spec.limits.bound[i],
-                          "the flown path's margin of state '" +
-                              m.state_names[static_cast<std::size_t>(i)] + "' (" +
-                              Number(margins->state[i]) + ") is not below its limit (" +
-                              Number(spec.limits.bound[i]) + "): more path points are needed");
-      }
-    }
-  }
-  if (spec.formulation == Formulation::kPaper) {
-    HMPC_THROW_UNLESS(spec.state_bounds.lower.size() == nx && spec.state_bounds.upper.size() == nx,
-                      "HybridMpcSpec::state_bounds has sizes " +
-                          std::to_string(spec.state_bounds.lower.size()) + "/" +
-                          std::to_string(spec.state_bounds.upper.size()) +
-                          "; the paper "
-                          "formulation needs " +
-                          std::to_string(nx) +
-                          " lower and upper bounds for its big-Ms (see DefaultR50StateBounds(), "
-                          "ReachableStateBounds())");
-    HMPC_THROW_UNLESS(std::isfinite(spec.epsilon) && spec.epsilon > 0.0,
-                      "HybridMpcSpec::epsilon = " + Number(spec.epsilon) + "; must be > 0");
+  if (const AvoidEncoding* avoid = spec.avoid()) {
+    if (avoid->safety == AvoidSafety::kFlownPath) ValidateFlownPath(spec, *avoid);
+  } else {
+    ValidatePaper(spec, *spec.paper());
   }
 }
 
@@ -236,55 +245,43 @@ void AddSquaredBlock(int offset, int size, const Eigen::VectorXd& target, double
   b->constant += weight * target.squaredNorm();
 }
 
-// The seed's MLD for the paper formulation (x0 within the state bounds its
-// big-Ms assume), its values at the reference, and whether the trap lemma
-// removes the trap; *nd and *nz are the MLD's binaries and auxiliaries per step.
-void SetUpPaper(const HybridMpcSpec& spec, const Eigen::VectorXd& x0,
-                const std::array<int, 3>& position, const Eigen::VectorXd& x_ref,
-                HybridMpcProblem* P, int* nd, int* nz) {
-  const DiscreteModel& model = spec.model;
-  for (int i = 0; i < model.num_states(); ++i) {
-    HMPC_THROW_UNLESS(spec.state_bounds.lower[i] <= x0[i] && x0[i] <= spec.state_bounds.upper[i],
-                      "x0[" + std::to_string(i) + "] ('" +
-                          model.state_names[static_cast<std::size_t>(i)] + "') = " + Number(x0[i]) +
-                          " is outside the state bounds [" + Number(spec.state_bounds.lower[i]) +
-                          ", " + Number(spec.state_bounds.upper[i]) +
-                          "] that the paper formulation's big-Ms assume");
-  }
-  P->paper = BuildPaperObstacleModel(model, spec.obstacles, spec.state_bounds, spec.u_lower,
-                                     spec.u_upper, spec.epsilon);
-  *nd = P->paper->mld.num_binaries();
-  *nz = P->paper->mld.num_auxiliaries();
-  const MldEvaluation goal =
-      P->paper->builder.Evaluate(x_ref, Eigen::VectorXd::Zero(model.num_inputs()));
-  P->delta_goal = goal.delta;
-  P->aux_goal = goal.z;
-  P->trap_eliminated = spec.eliminate_trap && NoPlanIsTrapped(spec, *P->paper, x0, position);
-  if (P->trap_eliminated) *nz = 0;
+// The index of w (file comment): nd binaries and nz auxiliaries per step, the
+// binaries' steps from first_delta_step.
+HybridMpcIndex MakeIndex(int N, int nu, int nd, int nz, int first_delta_step) {
+  HybridMpcIndex index;
+  index.horizon = N;
+  index.num_inputs = nu;
+  index.num_deltas_per_step = nd;
+  index.num_aux_per_step = nz;
+  index.first_delta_step = first_delta_step;
+  index.delta_offset = N * nu;
+  index.aux_offset = index.delta_offset + N * nd;
+  index.num_variables = index.aux_offset + N * nz;
+  return index;
 }
 
-// The variables' bounds (inputs; binaries in [0, 1], δ_0 fixed by x0 and the
-// trap's fixed at 0 for the paper formulation), the binaries' labels and, with
-// the Miqp, every variable's name.
-void SetUpVariables(Build* bp) {
+// The variables' bounds (inputs; binaries in [0, 1]), the binaries' labels and,
+// with the Miqp, every variable's name: δ_k[d] is "d<k>_<delta_names[d]>", z_k[a]
+// "z<k>_<aux_names[a]>".
+void SetUpVariables(const std::vector<std::string>& delta_names,
+                    const std::vector<std::string>& aux_names, Build* bp) {
   Build& b = *bp;
   HybridMpcProblem& P = b.P;
   const HybridMpcIndex& index = P.index;
   const DiscreteModel& model = b.spec.model;
-  const bool paper = P.formulation == Formulation::kPaper;
   const int nd = index.num_deltas_per_step, nz = index.num_aux_per_step;
   b.x_lower = Eigen::VectorXd::Constant(b.n, -kInfinity);
   b.x_upper = Eigen::VectorXd::Constant(b.n, kInfinity);
   if (b.with_miqp) b.names.resize(static_cast<std::size_t>(b.n));
-  const auto name = [&](int v, std::string text) {
-    if (b.with_miqp) b.names[static_cast<std::size_t>(v)] = std::move(text);
+  const auto name = [&](int v, const char* kind, int k, const std::string& what) {
+    if (b.with_miqp) b.names[static_cast<std::size_t>(v)] = kind + std::to_string(k) + "_" + what;
   };
   for (int k = 0; k < b.N; ++k) {
     for (int i = 0; i < b.nu; ++i) {
       const int v = index.Input(k, i);
       b.x_lower[v] = b.spec.u_lower[i];
       b.x_upper[v] = b.spec.u_upper[i];
-      name(v, "u" + std::to_string(k) + "_" + model.input_names[static_cast<std::size_t>(i)]);
+      name(v, "u", k, model.input_names[static_cast<std::size_t>(i)]);
     }
   }
   for (int s = 0; s < b.N; ++s) {
@@ -295,46 +292,19 @@ void SetUpVariables(Build* bp) {
       b.x_upper[v] = 1.0;
       P.miqp.binary_indices.push_back(v);
       P.binaries.push_back(BinaryLabel{k, d});
-      if (!b.with_miqp) continue;
-      const std::string what = paper ? P.paper->mld.binary_names[static_cast<std::size_t>(d)]
-                                     : "box" + std::to_string(d / 6) + "_" +
-                                           kBoxFaceNames[static_cast<std::size_t>(d % 6)];
-      name(v, "d" + std::to_string(k) + "_" + what);
+      if (b.with_miqp) name(v, "d", k, delta_names[static_cast<std::size_t>(d)]);
     }
-    for (int a = 0; a < nz; ++a) {
-      name(index.Aux(s, a), "z" + std::to_string(s) + "_" +
-                                P.paper->mld.auxiliary_names[static_cast<std::size_t>(a)]);
-    }
-  }
-  if (paper && nd > 0) {
-    // δ_0 is a function of x0 alone (the propositions involve positions only), so
-    // its rows pin it anyway; fixing it keeps it out of the branching.
-    const MldEvaluation at_x0 = P.paper->builder.Evaluate(b.x0, Eigen::VectorXd::Zero(b.nu));
-    for (int d = 0; d < nd; ++d) {
-      b.x_lower[index.Delta(0, d)] = at_x0.delta[d];
-      b.x_upper[index.Delta(0, d)] = at_x0.delta[d];
-    }
-  }
-  if (P.trap_eliminated) {  // in_j = trapped = 0 at every step (NoPlanIsTrapped())
-    std::vector<int> never = P.paper->inside_binaries;
-    never.push_back(P.paper->trapped_binary);
-    for (int k = 0; k < b.N; ++k) {
-      for (const int d : never) b.x_upper[index.Delta(k, d)] = 0.0;
-    }
+    for (int a = 0; a < nz; ++a)
+      name(index.Aux(s, a), "z", s, aux_names[static_cast<std::size_t>(a)]);
   }
 }
 
-// The predictions x_k = S_k w + c_k (the MLD's dynamics for the paper
-// formulation, the model's for avoid).
-void Predict(Build* bp) {
+// The predictions x_k = S_k w + c_k: the model's, or the MLD's when given.
+void Predict(const MldSystem* mld, Build* bp) {
   Build& b = *bp;
   HybridMpcProblem& P = b.P;
   const HybridMpcIndex& index = P.index;
   const int nd = index.num_deltas_per_step, nz = index.num_aux_per_step;
-  const MldSystem* mld = nullptr;
-  if (P.formulation == Formulation::kPaper) {
-    mld = P.trap_eliminated ? &P.paper->never_trapped_mld : &P.paper->mld;
-  }
   P.state_maps.assign(static_cast<std::size_t>(b.N + 1), Eigen::MatrixXd::Zero(b.nx, b.cols));
   P.state_offsets.assign(static_cast<std::size_t>(b.N + 1), b.x0);
   for (int k = 0; k < b.N; ++k) {
@@ -356,14 +326,15 @@ void Predict(Build* bp) {
   }
 }
 
-// The cost J (file comment of hybrid_mpc_problem.h) over the leading `cols`
-// variables, toward x_ref (or the stage references).
-void AddCost(const Eigen::VectorXd& x_ref, Build* bp) {
+// The state, input and terminal terms of J (file comment of
+// hybrid_mpc_problem.h) over the leading `cols` variables, toward x_ref (or the
+// stage references), and the encoding's own terms of stage k from
+// stage_terms(k) after stage k's (if set), symmetrized.
+void AddCost(const Eigen::VectorXd& x_ref, const std::function<void(int k)>& stage_terms,
+             Build* bp) {
   Build& b = *bp;
   const HybridMpcSpec& spec = b.spec;
-  HybridMpcProblem& P = b.P;
-  const HybridMpcIndex& index = P.index;
-  const int nd = index.num_deltas_per_step, nz = index.num_aux_per_step;
+  const HybridMpcIndex& index = b.P.index;
   b.H = Eigen::MatrixXd::Zero(b.cols, b.cols);
   b.f = Eigen::VectorXd::Zero(b.cols);
   const HybridMpcWeights& wt = spec.weights;
@@ -374,12 +345,7 @@ void AddCost(const Eigen::VectorXd& x_ref, Build* bp) {
   for (int k = 0; k < b.N; ++k) {
     AddSquared(b.S(k), b.c(k) - stage_target(k), wt.state, &b);
     AddSquaredBlock(index.Input(k, 0), b.nu, Eigen::VectorXd::Zero(b.nu), wt.input, &b);
-    if (P.formulation == Formulation::kPaper) {
-      if (nd > 0) AddSquaredBlock(index.Delta(k, 0), nd, P.delta_goal, wt.delta, &b);
-      if (nz > 0) AddSquaredBlock(index.Aux(k, 0), nz, P.aux_goal, wt.aux, &b);
-      // Never trapped, z_k = Ad x_k + Bd u_k = x_{k+1}: the same term on x_{k+1}.
-      if (P.trap_eliminated) AddSquared(b.S(k + 1), b.c(k + 1) - P.aux_goal, wt.aux, &b);
-    }
+    if (stage_terms) stage_terms(k);
   }
   if (spec.terminal == TerminalKind::kCost) {
     AddSquared(b.S(b.N), b.c(b.N) - stage_target(b.N), wt.terminal, &b);
@@ -387,121 +353,218 @@ void AddCost(const Eigen::VectorXd& x_ref, Build* bp) {
   b.H = 0.5 * (b.H + b.H.transpose());  // exact symmetry for solvers and QPS
 }
 
+// The binaries' indices and bounds on the problem, from the variables' bounds.
+void RecordBinaries(const Build& b, HybridMpcProblem* P) {
+  P->binary_indices = P->miqp.binary_indices;
+  P->binary_lower.resize(P->num_binaries());
+  P->binary_upper.resize(P->num_binaries());
+  for (int k = 0; k < P->num_binaries(); ++k) {
+    P->binary_lower[k] = b.x_lower[P->binary_indices[static_cast<std::size_t>(k)]];
+    P->binary_upper[k] = b.x_upper[P->binary_indices[static_cast<std::size_t>(k)]];
+  }
+}
+
+// The avoid formulation: the disjunctive form and, with_miqp, its big-M Miqp.
+HybridMpcProblem BuildAvoidProblem(const HybridMpcSpec& spec, const AvoidEncoding& avoid,
+                                   const Eigen::VectorXd& x0, const std::array<int, 3>& position,
+                                   const Eigen::VectorXd& x_ref, bool with_miqp) {
+  const int nx = spec.model.num_states(), nu = spec.model.num_inputs(), N = spec.horizon;
+  const int J = static_cast<int>(spec.obstacles.size());
+  HybridMpcProblem P;
+  P.safety = avoid.safety;
+  P.x0 = x0;
+  P.obstacles = spec.obstacles;
+  P.index = MakeIndex(N, nu, 6 * J, 0, P.on_segments() ? 0 : 1);
+  const int n = P.index.num_variables;
+  // Without the MLD's δ and z in the dynamics, the state maps are zero beyond
+  // the inputs U: the work below runs on their leading N·nu columns.
+  Build b{spec, x0, P, nx, nu, N, n, N * nu, position, {}, {}, {}, {}, {}, 0.0, with_miqp};
+  std::vector<std::string> face_names;
+  if (with_miqp) {
+    for (int d = 0; d < 6 * J; ++d) {
+      face_names.push_back("box" + std::to_string(d / 6) + "_" +
+                           kBoxFaceNames[static_cast<std::size_t>(d % 6)]);
+    }
+  }
+  SetUpVariables(face_names, {}, &b);
+  Predict(nullptr, &b);
+  AddCost(x_ref, {}, &b);
+  internal::BuildAvoid(&b, with_miqp);
+  RecordBinaries(b, &P);
+  if (with_miqp) {
+    P.miqp.x_lower = b.x_lower;
+    P.miqp.x_upper = b.x_upper;
+    P.miqp.variable_names = std::move(b.names);
+    CheckShapes(P.miqp);
+  } else {
+    P.miqp = Miqp();  // the disjunctive form alone (the closed loop's avoid steps)
+  }
+  CheckShapes(P.disjunctive);
+  return P;
+}
+
+// The seed's MLD for the paper formulation (x0 within the state bounds its
+// big-Ms assume), its values at the reference, and whether the trap lemma
+// removes the trap.
+PaperStep SetUpPaper(const HybridMpcSpec& spec, const PaperEncoding& paper,
+                     const Eigen::VectorXd& x0, const std::array<int, 3>& position,
+                     const Eigen::VectorXd& x_ref) {
+  const DiscreteModel& model = spec.model;
+  for (int i = 0; i < model.num_states(); ++i) {
+    HMPC_THROW_UNLESS(paper.state_bounds.lower[i] <= x0[i] && x0[i] <= paper.state_bounds.upper[i],
+                      "x0[" + std::to_string(i) + "] ('" +
+                          model.state_names[static_cast<std::size_t>(i)] + "') = " + Number(x0[i]) +
+                          " is outside the state bounds [" + Number(paper.state_bounds.lower[i]) +
+                          ", " + Number(paper.state_bounds.upper[i]) +
+                          "] that the paper formulation's big-Ms assume");
+  }
+  PaperStep step{BuildPaperObstacleModel(model, spec.obstacles, paper.state_bounds, spec.u_lower,
+                                         spec.u_upper, paper.epsilon),
+                 false, Eigen::VectorXd(), Eigen::VectorXd()};
+  const MldEvaluation goal =
+      step.model.builder.Evaluate(x_ref, Eigen::VectorXd::Zero(model.num_inputs()));
+  step.delta_goal = goal.delta;
+  step.aux_goal = goal.z;
+  step.trap_eliminated = paper.eliminate_trap && NoPlanIsTrapped(spec, step.model, x0, position);
+  return step;
+}
+
+// The paper formulation's binaries that x0 decides: δ_0, a function of x0 alone
+// (the propositions involve positions only), whose rows pin it anyway: fixing
+// keeps it out of the branching; and in_j = trapped = 0 at every step when the
+// trap is eliminated (NoPlanIsTrapped()).
+void FixDecidedBinaries(Build* bp) {
+  Build& b = *bp;
+  const PaperStep& paper = *b.P.paper;
+  const HybridMpcIndex& index = b.P.index;
+  const int nd = index.num_deltas_per_step;
+  if (nd > 0) {
+    const MldEvaluation at_x0 = paper.model.builder.Evaluate(b.x0, Eigen::VectorXd::Zero(b.nu));
+    for (int d = 0; d < nd; ++d) {
+      b.x_lower[index.Delta(0, d)] = at_x0.delta[d];
+      b.x_upper[index.Delta(0, d)] = at_x0.delta[d];
+    }
+  }
+  if (paper.trap_eliminated) {
+    std::vector<int> never = paper.model.inside_binaries;
+    never.push_back(paper.model.trapped_binary);
+    for (int k = 0; k < b.N; ++k) {
+      for (const int d : never) b.x_upper[index.Delta(k, d)] = 0.0;
+    }
+  }
+}
+
+// The δ and z terms of J at stage k: w_delta ‖δ_k − δ_f‖² + w_aux ‖z_k − z_f‖².
+void AddPaperStageCost(const PaperEncoding& encoding, int k, Build* bp) {
+  Build& b = *bp;
+  const PaperStep& paper = *b.P.paper;
+  const HybridMpcIndex& index = b.P.index;
+  const int nd = index.num_deltas_per_step, nz = index.num_aux_per_step;
+  if (nd > 0) AddSquaredBlock(index.Delta(k, 0), nd, paper.delta_goal, encoding.delta_weight, &b);
+  if (nz > 0) AddSquaredBlock(index.Aux(k, 0), nz, paper.aux_goal, encoding.aux_weight, &b);
+  // Never trapped, z_k = Ad x_k + Bd u_k = x_{k+1}: the same term on x_{k+1}.
+  if (paper.trap_eliminated) {
+    AddSquared(b.S(k + 1), b.c(k + 1) - paper.aux_goal, encoding.aux_weight, &b);
+  }
+}
+
+// The paper formulation: a dense Miqp over U, Δ and Z.
+HybridMpcProblem BuildPaperProblem(const HybridMpcSpec& spec, const PaperEncoding& encoding,
+                                   const Eigen::VectorXd& x0, const std::array<int, 3>& position,
+                                   const Eigen::VectorXd& x_ref) {
+  const int nx = spec.model.num_states(), nu = spec.model.num_inputs(), N = spec.horizon;
+  HybridMpcProblem P;
+  P.x0 = x0;
+  P.obstacles = spec.obstacles;
+  P.paper = SetUpPaper(spec, encoding, x0, position, x_ref);
+  const MldSystem& mld = P.paper->model.mld;
+  const int nz = P.paper->trap_eliminated ? 0 : mld.num_auxiliaries();
+  P.index = MakeIndex(N, nu, mld.num_binaries(), nz, 0);
+  const int n = P.index.num_variables;
+  Build b{spec, x0, P, nx, nu, N, n, n, position, {}, {}, {}, {}, {}, 0.0, true};
+  SetUpVariables(mld.binary_names, mld.auxiliary_names, &b);
+  FixDecidedBinaries(&b);
+  Predict(&P.paper->dynamics(), &b);
+  AddCost(
+      x_ref,
+      [&](int k) {
+        AddPaperStageCost(encoding, k, &b);
+      },
+      &b);
+  internal::BuildPaper(&b);
+  RecordBinaries(b, &P);
+  P.miqp.variable_names = std::move(b.names);
+  CheckShapes(P.miqp);
+  return P;
+}
+
 }  // namespace
 
 HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::VectorXd& x0,
                                        bool with_miqp) {
   Validate(spec);
-  const DiscreteModel& model = spec.model;
-  const int nx = model.num_states(), nu = model.num_inputs(), N = spec.horizon;
-  const bool paper = spec.formulation == Formulation::kPaper;
+  const int nx = spec.model.num_states();
   HMPC_THROW_UNLESS(x0.size() == nx && x0.allFinite(), "x0 has " + std::to_string(x0.size()) +
                                                            " entries; expected " +
                                                            std::to_string(nx) + ", finite");
-  const std::array<int, 3> position = PositionStates(model.C);
+  const std::array<int, 3> position = PositionStates(spec.model.C);
   const Eigen::VectorXd& x_ref = spec.x_reference.size() > 0 ? spec.x_reference : spec.x_goal;
-
-  HybridMpcProblem P;
-  P.formulation = spec.formulation;
-  P.path_safe = !paper && spec.path_safe;
-  P.segment_safe = !paper && (spec.segment_safe || P.path_safe);
-  P.x0 = x0;
-  P.obstacles = spec.obstacles;
-  int nd = 6 * static_cast<int>(spec.obstacles.size()), nz = 0;
-  if (paper) SetUpPaper(spec, x0, position, x_ref, &P, &nd, &nz);
-
-  HybridMpcIndex& index = P.index;
-  index.horizon = N;
-  index.num_inputs = nu;
-  index.num_deltas_per_step = nd;
-  index.num_aux_per_step = nz;
-  index.first_delta_step = (paper || P.segment_safe) ? 0 : 1;
-  index.delta_offset = N * nu;
-  index.aux_offset = index.delta_offset + N * nd;
-  index.num_variables = index.aux_offset + N * nz;
-  const int n = index.num_variables;
-
-  // Without the MLD's δ and z in the dynamics (avoid), the state maps are zero
-  // beyond the inputs U: the work below runs on their leading `cols` columns.
-  Build b{spec,     x0, P,  nx, nu, N,  n,   paper ? n : N * nu,
-          position, {}, {}, {}, {}, {}, 0.0, with_miqp || paper};
-  SetUpVariables(&b);
-  Predict(&b);
-  AddCost(x_ref, &b);
-  Miqp& q = P.miqp;
-  if (paper) {
-    internal::BuildPaper(&b);
-  } else {
-    internal::BuildAvoid(&b, with_miqp);
-    if (with_miqp) {
-      q.x_lower = b.x_lower;
-      q.x_upper = b.x_upper;
-    }
+  if (const PaperEncoding* paper = spec.paper()) {
+    return BuildPaperProblem(spec, *paper, x0, position, x_ref);
   }
-  q.variable_names = std::move(b.names);
-  P.binary_indices = q.binary_indices;
-  P.binary_lower.resize(P.num_binaries());
-  P.binary_upper.resize(P.num_binaries());
-  for (int k = 0; k < P.num_binaries(); ++k) {
-    P.binary_lower[k] = b.x_lower[P.binary_indices[static_cast<std::size_t>(k)]];
-    P.binary_upper[k] = b.x_upper[P.binary_indices[static_cast<std::size_t>(k)]];
-  }
-  if (!paper && !with_miqp) {
-    q = Miqp();  // the disjunctive form alone (the closed loop's avoid steps)
-  } else {
-    CheckShapes(q);
-  }
-  if (!paper) CheckShapes(P.disjunctive);
-  return P;
+  return BuildAvoidProblem(spec, *spec.avoid(), x0, position, x_ref, with_miqp);
 }
 
-Eigen::VectorXi HintFromGuide(const HybridMpcProblem& problem,
-                              const std::vector<Eigen::Vector3d>& p_guide, bool every_group) {
-  const int N = problem.index.horizon;
-  HMPC_THROW_UNLESS(static_cast<int>(p_guide.size()) == N + 1,
-                    "p_guide has " + std::to_string(p_guide.size()) +
-                        " points; expected horizon + 1 = " + std::to_string(N + 1));
-  for (std::size_t k = 0; k < p_guide.size(); ++k) {
-    HMPC_THROW_UNLESS(p_guide[k].allFinite(), "p_guide[" + std::to_string(k) + "] is not finite");
+namespace {
+
+// Avoid: per group, the face the guide clears by the most (HintFromGuide()).
+void FaceHint(const HybridMpcProblem& problem, const std::vector<Eigen::Vector3d>& p_guide,
+              bool every_group, Eigen::VectorXi* hint_out) {
+  Eigen::VectorXi& hint = *hint_out;
+  const auto slot = [&](int variable) {
+    return variable - problem.index.delta_offset;
+  };
+  for (const DisjunctionGroup& group : problem.groups) {
+    const std::array<FaceHalfSpace, 6> faces =
+        BoxFaces(problem.obstacles[static_cast<std::size_t>(group.box)]);
+    int best = -1;
+    double best_margin = -kInfinity;
+    for (int f = 0; f < 6; ++f) {
+      const FaceHalfSpace& face = faces[static_cast<std::size_t>(f)];
+      const DisjunctionFace& df = group.faces[static_cast<std::size_t>(f)];
+      hint[slot(df.binary)] = 0;
+      if (df.impossible) continue;
+      double margin = face.h - face.g.dot(p_guide[static_cast<std::size_t>(group.step)]);
+      if (problem.on_segments()) {
+        margin = std::min(margin,
+                          face.h - face.g.dot(p_guide[static_cast<std::size_t>(group.step + 1)]));
+      }
+      if (margin > best_margin) {  // strict: ties keep the lowest face
+        best_margin = margin;
+        best = f;
+      }
+    }
+    if (best < 0 || (best_margin < -kGuideFaceTolerance_m && !every_group)) {
+      for (const DisjunctionFace& df : group.faces) {
+        if (!df.impossible) hint[slot(df.binary)] = -1;
+      }
+    } else {
+      hint[slot(group.faces[static_cast<std::size_t>(best)].binary)] = 1;
+    }
   }
+}
+
+// Paper: the MLD's logic at the guide's samples (HintFromGuide()).
+void MldHint(const HybridMpcProblem& problem, const std::vector<Eigen::Vector3d>& p_guide,
+             Eigen::VectorXi* hint_out) {
+  Eigen::VectorXi& hint = *hint_out;
   const HybridMpcIndex& index = problem.index;
-  Eigen::VectorXi hint = Eigen::VectorXi::Constant(problem.num_binaries(), -1);
+  const int N = index.horizon;
   const auto slot = [&](int variable) {
     return variable - index.delta_offset;
   };
-  if (problem.formulation == Formulation::kAvoid) {
-    for (const DisjunctionGroup& group : problem.groups) {
-      const std::array<FaceHalfSpace, 6> faces =
-          BoxFaces(problem.obstacles[static_cast<std::size_t>(group.box)]);
-      int best = -1;
-      double best_margin = -kInfinity;
-      for (int f = 0; f < 6; ++f) {
-        const FaceHalfSpace& face = faces[static_cast<std::size_t>(f)];
-        const DisjunctionFace& df = group.faces[static_cast<std::size_t>(f)];
-        hint[slot(df.binary)] = 0;
-        if (df.impossible) continue;
-        double margin = face.h - face.g.dot(p_guide[static_cast<std::size_t>(group.step)]);
-        if (problem.segment_safe) {
-          margin = std::min(margin,
-                            face.h - face.g.dot(p_guide[static_cast<std::size_t>(group.step + 1)]));
-        }
-        if (margin > best_margin) {  // strict: ties keep the lowest face
-          best_margin = margin;
-          best = f;
-        }
-      }
-      if (best < 0 || (best_margin < -kGuideFaceTolerance_m && !every_group)) {
-        for (const DisjunctionFace& df : group.faces) {
-          if (!df.impossible) hint[slot(df.binary)] = -1;
-        }
-      } else {
-        hint[slot(group.faces[static_cast<std::size_t>(best)].binary)] = 1;
-      }
-    }
-    return hint;
-  }
-  // Paper: the logic at the sample; δ_0 from x0 itself, which the rows pin.
-  const PaperObstacleModel& paper = *problem.paper;
+  // δ_0 from x0 itself, which the rows pin.
+  const PaperObstacleModel& paper = problem.paper->model;
   const int nx = paper.mld.num_states(), nu = paper.mld.num_inputs();
   const std::array<int, 3> position = PositionStates(paper.mld.C);
   for (int k = 0; k < N; ++k) {
@@ -517,6 +580,25 @@ Eigen::VectorXi HintFromGuide(const HybridMpcProblem& problem,
     for (int d = 0; d < index.num_deltas_per_step; ++d) {
       hint[slot(index.Delta(k, d))] = static_cast<int>(e.delta[d]);
     }
+  }
+}
+
+}  // namespace
+
+Eigen::VectorXi HintFromGuide(const HybridMpcProblem& problem,
+                              const std::vector<Eigen::Vector3d>& p_guide, bool every_group) {
+  const int N = problem.index.horizon;
+  HMPC_THROW_UNLESS(static_cast<int>(p_guide.size()) == N + 1,
+                    "p_guide has " + std::to_string(p_guide.size()) +
+                        " points; expected horizon + 1 = " + std::to_string(N + 1));
+  for (std::size_t k = 0; k < p_guide.size(); ++k) {
+    HMPC_THROW_UNLESS(p_guide[k].allFinite(), "p_guide[" + std::to_string(k) + "] is not finite");
+  }
+  Eigen::VectorXi hint = Eigen::VectorXi::Constant(problem.num_binaries(), -1);
+  if (problem.paper) {
+    MldHint(problem, p_guide, &hint);
+  } else {
+    FaceHint(problem, p_guide, every_group, &hint);
   }
   return hint;
 }

@@ -8,8 +8,8 @@
 /// Variables w (in this order; HybridMpcIndex maps them):
 ///   U = (u_0, …, u_{N−1})                                   always
 ///   Δ = (δ_s, …) for the steps s of the binaries            paper: s = 0..N−1 (the MLD's δ)
-///                                                           avoid: s = 1..N, or 0..N−1 if
-///                                                           segment_safe
+///                                                           avoid: s = 1..N (kSamples), or
+///                                                           0..N−1 (kSegments, kFlownPath)
 ///   Z = (z_0, …, z_{N−1})                                   paper only (the MLD's z),
 ///                                                           unless the trap is eliminated
 /// Predictions, condensed from x_0 = x0 (HybridMpcProblem::state_maps):
@@ -20,7 +20,8 @@
 ///   J = Σ_{k=0}^{N−1} [ w_state ‖x_k − x_f‖² + w_input ‖u_k‖² ]
 ///       + w_terminal ‖x_N − x_f‖²                           (terminal kCost only)
 ///   (with HybridMpcSpec::stage_references, x_f,k in place of x_f at stage k)
-///       + Σ_{k=0}^{N−1} [ w_delta ‖δ_k − δ_f‖² + w_aux ‖z_k − z_f‖² ]   (paper only)
+///       + Σ_{k=0}^{N−1} [ w_delta ‖δ_k − δ_f‖² + w_aux ‖z_k − z_f‖² ]   (paper only;
+///                                                 PaperEncoding's delta and aux weights)
 ///   with δ_f, z_f the values the MLD's logic gives at (x_f, u_f = 0). The k = 0
 ///   term is a constant. Miqp's ½ wᵀHw convention: H = 2 Σ weight·SᵀS.
 /// Constraints:
@@ -34,25 +35,25 @@
 ///          would pin it anyway; fixing keeps it out of the branching);
 ///          state_bounds on x_k, k = 1..N−1, as rows, for every bound that the
 ///          workspace rows do not already imply, so that every big-M of the MLD
-///          stays valid along the prediction (enforce_state_bounds).
-///   avoid: for every box j and step k (a group): face binaries δ_{k,j,f}, f = 0..5,
-///          big-M rows  g_f·p_k − h_f ≤ M_f (1 − δ_{k,j,f})  with
+///          stays valid along the prediction (PaperEncoding::enforce_state_bounds).
+///   avoid (AvoidEncoding): for every box j and step k (a group): face binaries
+///          δ_{k,j,f}, f = 0..5, big-M rows  g_f·p_k − h_f ≤ M_f (1 − δ_{k,j,f})  with
 ///          M_f = max of g_f·p − h_f over the workspace (the largest violation
 ///          there; p_k stays in the workspace by its rows), and Σ_f δ_{k,j,f} ≥ 1.
-///          segment_safe: the same binary also gets the row on p_{k+1}; for k = 0
+///          kSegments: the same binary also gets the row on p_{k+1}; for k = 0
 ///          the p_0 row is a constant: a face that p_0 violates is impossible and
 ///          its binary is fixed to 0 (x_upper = 0) and gets no rows; a face p_0
 ///          satisfies needs no p_0 row.
-///   path_safe (avoid; flown_path.h): every sample k = 0..N−1 is cut at the q + 1
+///   kFlownPath (avoid; flown_path.h): every sample k = 0..N−1 is cut at the q + 1
 ///          points τ_i = i·Ts/q, where x_{k,i} = Φ(τ_i) x_k + Γ(τ_i) u_k is affine
 ///          in w. The face of group (j, k) holds at all of them, on its side of
 ///          the box by the margin m_a of its axis (the flown curve deviates from
 ///          the polyline through the points by less): g_f·p_{k,i} ≤ h_f − m_a,
 ///          i = 0..q, one binary for all (i = 0 is p_k; for k = 0 a constant, as
-///          segment-safe). The workspace rows and the limit rows hold at every
+///          with kSegments). The workspace rows and the limit rows hold at every
 ///          point, each shrunk by the margin: |x_{k,i},s| ≤ L_s − m_s. A point
 ///          shared by samples k−1 and k takes the larger of their margins.
-///          Margins come from HybridMpcSpec::path_margins, and for sample 0 from
+///          Margins come from AvoidEncoding::path_margins, and for sample 0 from
 ///          first_path_margins when that is given (the loop's first step).
 ///
 /// The trap lemma (paper, terminal kEquality). A trapped step repeats the state,
@@ -71,7 +72,7 @@
 /// Rows that the variable bounds imply (all of step 0, whose δ_0 is fixed;
 /// in_j ≤ δ_{j,f} and the OR's rows, with in_j = trapped = 0) are left out.
 /// Like the paper formulation itself, this needs big-Ms that hold along the plan
-/// (state_bounds: ReachableStateBounds(), or enforce_state_bounds).
+/// (PaperEncoding::state_bounds: ReachableStateBounds(), or enforce_state_bounds).
 
 #include <array>
 #include <limits>
@@ -79,6 +80,7 @@
 #include <ostream>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 #include <Eigen/Core>
@@ -112,13 +114,59 @@ enum class TerminalKind {
 std::ostream& operator<<(std::ostream& out, Formulation value);
 std::ostream& operator<<(std::ostream& out, TerminalKind value);
 
-/// Weights of J (all ≥ 0, finite; state > 0 as in scenarios/FORMAT.md).
+/// Weights of J (all ≥ 0, finite; state > 0 as in scenarios/FORMAT.md). The
+/// paper formulation's δ and z weights are PaperEncoding's.
 struct HybridMpcWeights {
   double state = 1.0;     ///< Q = state·I.
   double input = 1.0;     ///< R = input·I.
-  double delta = 1.0;     ///< Paper only: weight of ‖δ_k − δ_f‖².
-  double aux = 1.0;       ///< Paper only: weight of ‖z_k − z_f‖².
   double terminal = 1.0;  ///< P = terminal·I (terminal kCost).
+};
+
+/// Where the face of an avoid group must hold.
+enum class AvoidSafety {
+  kSamples,    ///< At p_k, k = 1..N: the samples alone.
+  kSegments,   ///< At p_k and p_{k+1}, k = 0..N−1: the chord between samples too.
+  kFlownPath,  ///< At the q + 1 points of every sample, with margins: the flown curve.
+};
+
+/// The avoid formulation: hard face disjunctions with big-M (file comment).
+struct AvoidEncoding {
+  AvoidSafety safety = AvoidSafety::kSegments;
+  /// kFlownPath: the maps of the q points of a sample (SampleFlow::PointMaps()).
+  PathPointMaps path;
+  /// kFlownPath: the margins of a sample that follows a constrained sample
+  /// (ComputePathMargins() without x_first); nx entries.
+  PathMargins path_margins;
+  /// kFlownPath: the margins of sample 0 when x0 has no constrained predecessor
+  /// (the loop's first step: ComputePathMargins() with x_first = x0); empty
+  /// `state` = use path_margins.
+  PathMargins first_path_margins;
+  /// kFlownPath: |ṗ_a| ≤ path_speed_bound[a] holds along the flown path (the
+  /// velocity limits, when ṗ is those states: the R-50's u, v, w) [m/s]; +inf
+  /// where unknown. A box that sample k cannot reach from p_0 at that speed
+  /// (p_0 ± v (k + 1) Ts, grown by the face margins) gets no group at k: its
+  /// binaries are fixed at 0 and carry no rows (HybridMpcProblem::unreachable_groups).
+  Eigen::Vector3d path_speed_bound =
+      Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+};
+
+/// The paper formulation: the seed's PWA trap model as MLD (obstacle_encoding.h).
+struct PaperEncoding {
+  /// Required: the state bounds every big-M of the MLD is computed from (nx
+  /// each, finite on every state the MLD needs; positions must be finite). Use
+  /// DefaultR50StateBounds() (generous, documented) or ReachableStateBounds()
+  /// (tight for this x0); they are never guessed here.
+  StateBounds state_bounds;
+  /// Keep x_1..x_{N−1} within state_bounds with rows (see the file comment).
+  /// Turn off only with bounds that hold anyway: ReachableStateBounds() for
+  /// this x0 and horizon (see its proof of soundness).
+  bool enforce_state_bounds = true;
+  double epsilon = 1e-6;  ///< ε of the face propositions [m], > 0.
+  /// Build the MIQP without the trap when the trap lemma (file comment) shows
+  /// that no feasible plan is trapped; false keeps the MLD's z.
+  bool eliminate_trap = true;
+  double delta_weight = 1.0;  ///< Weight of ‖δ_k − δ_f‖² in J (≥ 0).
+  double aux_weight = 1.0;    ///< Weight of ‖z_k − z_f‖² in J (≥ 0).
 };
 
 /// Everything that defines one step's MIQP except x0.
@@ -141,44 +189,22 @@ struct HybridMpcSpec {
   std::vector<geometry::Box>
       obstacles;    ///< Already inflated by the caller; each meets the workspace.
   int horizon = 4;  ///< N ≥ 1.
-  Formulation formulation = Formulation::kAvoid;
   TerminalKind terminal = TerminalKind::kCost;
   HybridMpcWeights weights;
-  bool segment_safe = true;  ///< Avoid only: one face for both ends of every segment.
-  /// Paper only, required: the state bounds every big-M of the MLD is computed
-  /// from (nx each, finite on every state the MLD needs; positions must be
-  /// finite). Use DefaultR50StateBounds() (generous, documented) or
-  /// ReachableStateBounds() (tight for this x0); they are never guessed here.
-  StateBounds state_bounds;
-  /// Paper only: keep x_1..x_{N−1} within state_bounds with rows (see the file
-  /// comment). Turn off only with bounds that hold anyway: ReachableStateBounds()
-  /// for this x0 and horizon (see its proof of soundness).
-  bool enforce_state_bounds = true;
-  double epsilon = 1e-6;  ///< Paper only: ε of the face propositions [m], > 0.
-  /// Paper only: build the MIQP without the trap when the trap lemma (file
-  /// comment) shows that no feasible plan is trapped; false keeps the MLD's z.
-  bool eliminate_trap = true;
-  /// |x_i| ≤ L_i on x_1..x_N (and the path points with path_safe); empty = none.
+  /// |x_i| ≤ L_i on x_1..x_N (and the path points with kFlownPath); empty = none.
   StateLimits limits;
-  /// Avoid only: the flown path of every sample stays outside every box, and the
-  /// limits and the workspace hold along it (file comment). Needs `path`.
-  bool path_safe = false;
-  /// path_safe: the maps of the q points of a sample (SampleFlow::PointMaps()).
-  PathPointMaps path;
-  /// path_safe: the margins of a sample that follows a constrained sample
-  /// (ComputePathMargins() without x_first); nx entries.
-  PathMargins path_margins;
-  /// path_safe: the margins of sample 0 when x0 has no constrained predecessor
-  /// (the loop's first step: ComputePathMargins() with x_first = x0); empty
-  /// `state` = use path_margins.
-  PathMargins first_path_margins;
-  /// path_safe: |ṗ_a| ≤ path_speed_bound[a] holds along the flown path (the
-  /// velocity limits, when ṗ is those states: the R-50's u, v, w) [m/s]; +inf
-  /// where unknown. A box that sample k cannot reach from p_0 at that speed
-  /// (p_0 ± v (k + 1) Ts, grown by the face margins) gets no group at k: its
-  /// binaries are fixed at 0 and carry no rows (HybridMpcProblem::unreachable_groups).
-  Eigen::Vector3d path_speed_bound =
-      Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  /// How the obstacles enter, with the options of that formulation alone.
+  std::variant<AvoidEncoding, PaperEncoding> encoding;
+
+  [[nodiscard]] Formulation formulation() const {
+    return std::holds_alternative<PaperEncoding>(encoding) ? Formulation::kPaper
+                                                           : Formulation::kAvoid;
+  }
+  /// The formulation's options; nullptr for the other formulation.
+  [[nodiscard]] const AvoidEncoding* avoid() const { return std::get_if<AvoidEncoding>(&encoding); }
+  [[nodiscard]] AvoidEncoding* avoid() { return std::get_if<AvoidEncoding>(&encoding); }
+  [[nodiscard]] const PaperEncoding* paper() const { return std::get_if<PaperEncoding>(&encoding); }
+  [[nodiscard]] PaperEncoding* paper() { return std::get_if<PaperEncoding>(&encoding); }
 };
 
 /// @throws std::invalid_argument naming the first bad field (sizes, non-finite
@@ -247,13 +273,29 @@ struct BinaryLabel {
   int which = 0;  ///< Index within the step's δ block.
 };
 
+/// The paper formulation's part of one step's problem.
+struct PaperStep {
+  PaperObstacleModel model;  ///< The MLD and its logic.
+  /// The trap lemma applied (file comment): no Z block, rows and dynamics from
+  /// model.never_trapped_mld, in_j and trapped fixed at 0.
+  bool trap_eliminated = false;
+  Eigen::VectorXd delta_goal;  ///< δ_f.
+  Eigen::VectorXd aux_goal;    ///< z_f.
+
+  /// The MLD of the predictions and rows: the never-trapped one when the trap
+  /// is eliminated.
+  [[nodiscard]] const MldSystem& dynamics() const {
+    return trap_eliminated ? model.never_trapped_mld : model.mld;
+  }
+};
+
 /// One step's MIQP with its index map (see the file comment).
 struct HybridMpcProblem {
   Miqp miqp;
   HybridMpcIndex index;
-  Formulation formulation = Formulation::kAvoid;
-  bool segment_safe = false;  ///< Groups on segments (k = 0..N−1): segment_safe or path_safe.
-  bool path_safe = false;     ///< Faces hold at the q + 1 points of every sample.
+  /// Avoid: where the faces hold (AvoidEncoding::safety). Paper: kSamples, the
+  /// seed's MLD sees the samples alone.
+  AvoidSafety safety = AvoidSafety::kSamples;
   Eigen::VectorXd x0;
   std::vector<BinaryLabel> binaries;  ///< One per binary, in binary_indices order.
   /// The binaries' indices in w (increasing) and bounds, whether or not `miqp`
@@ -269,16 +311,16 @@ struct HybridMpcProblem {
   /// Avoid only: the MIQP without binaries and big-M rows, as FaceBranchAndBound
   /// takes it (disjunctive_qp.h); its groups are `groups` (same order).
   DisjunctiveQp disjunctive;
-  int unreachable_groups = 0;  ///< (box, step) pairs left out (HybridMpcSpec::path_speed_bound).
+  int unreachable_groups = 0;  ///< (box, step) pairs left out (AvoidEncoding::path_speed_bound).
   std::vector<geometry::Box> obstacles;  ///< As in the spec.
-  /// Paper only: the MLD and its logic, with δ_f and z_f.
-  std::optional<PaperObstacleModel> paper;
-  /// Paper only: the trap lemma applied (file comment): no Z block, rows and
-  /// dynamics from paper->never_trapped_mld, in_j and trapped fixed at 0.
-  bool trap_eliminated = false;
-  Eigen::VectorXd delta_goal;  ///< δ_f (paper), else empty.
-  Eigen::VectorXd aux_goal;    ///< z_f (paper), else empty.
+  std::optional<PaperStep> paper;        ///< Paper only.
 
+  [[nodiscard]] Formulation formulation() const {
+    return paper.has_value() ? Formulation::kPaper : Formulation::kAvoid;
+  }
+  /// Groups on segments (k = 0..N−1): kSegments or kFlownPath.
+  [[nodiscard]] bool on_segments() const { return safety != AvoidSafety::kSamples; }
+  [[nodiscard]] bool on_flown_path() const { return safety == AvoidSafety::kFlownPath; }
   [[nodiscard]] int num_binaries() const { return static_cast<int>(binary_indices.size()); }
 
   /// The predicted x_k at w, k = 0..N.

@@ -17,13 +17,14 @@ using geometry::kBoxFaceNames;
 // larger margin (tools/query/query.cc), so the real boxes stay clear.
 constexpr double kCurrentPositionTolerance_m = 1e-5;
 
-// True if box j can matter at sample k (path_safe with speed bounds): the flown
+// True if box j can matter at sample k (kFlownPath with speed bounds): the flown
 // path of samples 0..k stays within p_0 ± v·(k + 1)·Ts on every axis, as
 // |ṗ_a| ≤ v_a holds along it, so a box that this reach box does not meet (with
 // the face margins added) is outside every feasible plan's sample k anyway.
 bool MayReach(const Build& b, const geometry::Box& box, int k, const Eigen::VectorXd& margin) {
-  const Eigen::Vector3d& v = b.spec.path_speed_bound;
-  if (!b.P.path_safe || !v.allFinite()) return true;
+  if (!b.P.on_flown_path()) return true;
+  const Eigen::Vector3d& v = b.avoid().path_speed_bound;
+  if (!v.allFinite()) return true;
   const Eigen::Vector3d p0 = b.spec.model.C * b.x0;
   for (int a = 0; a < 3; ++a) {
     const double reach = v[a] * (k + 1) * b.spec.model.Ts;
@@ -59,8 +60,9 @@ void AddFaceRows(Build* bp, const PathPoints& points, const WorkspaceRows& works
   const HybridMpcSpec& spec = b.spec;
   const bool with_miqp = rows->named;
   const Eigen::VectorXd none = Eigen::VectorXd::Zero(b.nx);
-  const int q = P.path_safe ? spec.path.points : 0;
-  const int num_points = P.path_safe ? q + 1 : (P.segment_safe ? 2 : 1);
+  const bool on_path = P.on_flown_path();
+  const int q = on_path ? b.avoid().path.points : 0;
+  const int num_points = on_path ? q + 1 : (P.on_segments() ? 2 : 1);
   const int J = static_cast<int>(spec.obstacles.size());
   for (int s = 0; s < b.N; ++s) {
     const int k = s + P.index.first_delta_step;
@@ -98,7 +100,7 @@ void AddFaceRows(Build* bp, const PathPoints& points, const WorkspaceRows& works
         const int state = b.position[static_cast<std::size_t>(axis)];
         const double sign = face.g[axis];
         for (int e = 0; e < num_points; ++e) {
-          const double offset = P.path_safe ? points.StateOffset(k, e)[state] : b.c(k + e)[state];
+          const double offset = on_path ? points.StateOffset(k, e)[state] : b.c(k + e)[state];
           double h = face.h - margin - sign * offset;
           if (k == 0 && e == 0) {  // p_0 is a constant: no row, maybe impossible
             // In the closed loop p_0 is where the previous plan put the vehicle,
@@ -109,11 +111,11 @@ void AddFaceRows(Build* bp, const PathPoints& points, const WorkspaceRows& works
             if (out.impossible) b.x_upper[out.binary] = 0.0;
           } else if (!out.impossible) {  // a binary fixed at 0 needs no row
             out.big_m_rows.push_back(miqp_row++);
-            const std::string where = !with_miqp    ? std::string()
-                                      : P.path_safe ? std::to_string(k) + "." + std::to_string(e)
-                                                    : std::to_string(k + e);
+            const std::string where = !with_miqp ? std::string()
+                                      : on_path  ? std::to_string(k) + "." + std::to_string(e)
+                                                 : std::to_string(k + e);
             rows->row.push_back(
-                workspace_rows.OfGroupPoint(P.path_safe, k, e)[static_cast<std::size_t>(axis)]);
+                workspace_rows.OfGroupPoint(on_path, k, e)[static_cast<std::size_t>(axis)]);
             rows->sign.push_back(sign);
             rows->upper.push_back(h);
             rows->big_m.push_back(face_big_m);
@@ -124,7 +126,7 @@ void AddFaceRows(Build* bp, const PathPoints& points, const WorkspaceRows& works
           }
           if (with_miqp) {
             HalfSpaceRow half;
-            if (P.path_safe) {
+            if (on_path) {
               Eigen::MatrixXd map(b.nx, b.cols);
               points.StateMap(b, k, e, &map);
               half.g = sign * map.row(state).transpose();

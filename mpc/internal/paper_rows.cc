@@ -23,7 +23,9 @@ void BuildPaper(Build* bp) {
   Build& b = *bp;
   HybridMpcProblem& P = b.P;
   const HybridMpcSpec& spec = b.spec;
-  const MldSystem* mld = P.trap_eliminated ? &P.paper->never_trapped_mld : &P.paper->mld;
+  const PaperEncoding& encoding = b.paper();
+  const bool trap_eliminated = P.paper->trap_eliminated;
+  const MldSystem* mld = &P.paper->dynamics();
   const int nd = P.index.num_deltas_per_step, nz = P.index.num_aux_per_step;
   Miqp& q = P.miqp;
   q.H = b.H;
@@ -44,16 +46,16 @@ void BuildPaper(Build* bp) {
       const double upper = mld->E5[r] + mld->E4.row(r).dot(b.c(k));
       // Without the trap, the rows of fixed binaries (all of step 0, in_j ≤ δ_{j,f}
       // and the OR's) hold by the bounds; the seed's MLD keeps every row.
-      if (P.trap_eliminated && ImpliedByBounds(a, upper, q)) continue;
+      if (trap_eliminated && ImpliedByBounds(a, upper, q)) continue;
       rows.Add(a.transpose(), -kInfinity, upper,
                "k" + std::to_string(k) + "_" + mld->row_names[static_cast<std::size_t>(r)]);
     }
   }
-  if (spec.enforce_state_bounds) {
+  if (encoding.enforce_state_bounds) {
     for (int k = 1; k < b.N; ++k) {
       for (int i = 0; i < b.nx; ++i) {
-        double lo = spec.state_bounds.lower[i];
-        double up = spec.state_bounds.upper[i];
+        double lo = encoding.state_bounds.lower[i];
+        double up = encoding.state_bounds.upper[i];
         for (int r = 0; r < 3; ++r) {  // the workspace rows already imply these
           if (b.position[static_cast<std::size_t>(r)] != i) continue;
           if (lo <= spec.workspace.min_W[r]) lo = -kInfinity;

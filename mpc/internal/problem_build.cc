@@ -6,8 +6,9 @@ namespace hmpc::mpc::internal {
 
 PathPoints MakePathPoints(const Build& b) {
   PathPoints points;
-  if (!b.P.path_safe) return points;
-  const int q = b.spec.path.points;
+  if (!b.P.on_flown_path()) return points;
+  const PathPointMaps& path = b.avoid().path;
+  const int q = path.points;
   points.per_sample = q + 1;
   points.nx = b.nx;
   points.offsets.resize(b.N * (q + 1) * b.nx);
@@ -17,7 +18,7 @@ PathPoints MakePathPoints(const Build& b) {
       if (i == 0 || i == q) {
         offset = b.c(k + (i == 0 ? 0 : 1));
       } else {
-        offset.noalias() = b.spec.path.Phi[static_cast<std::size_t>(i - 1)] * b.c(k);
+        offset.noalias() = path.Phi[static_cast<std::size_t>(i - 1)] * b.c(k);
       }
     }
   }
@@ -29,18 +30,17 @@ PathPoints MakePathPoints(const Build& b) {
 int NumBaseRows(const Build& b) {
   int limited = 0;
   for (int i = 0; i < b.spec.limits.bound.size(); ++i) limited += b.spec.limits.IsLimited(i);
-  const int points = b.N + (b.P.path_safe ? b.N * (b.spec.path.points - 1) : 0);
+  const int points = b.N + (b.P.on_flown_path() ? b.N * (b.avoid().path.points - 1) : 0);
   return points * (3 + limited) + (b.spec.terminal == TerminalKind::kEquality ? b.nx : 0);
 }
 
 // The margins of sample k's points, and of the sample point x_k shared by
 // samples k − 1 and k (the larger); zero without path points.
 const Eigen::VectorXd& SampleMargin(const Build& b, const Eigen::VectorXd& none, int k) {
-  if (!b.P.path_safe) return none;
-  if (k == 0 && b.spec.first_path_margins.state.size() > 0) {
-    return b.spec.first_path_margins.state;
-  }
-  return b.spec.path_margins.state;
+  if (!b.P.on_flown_path()) return none;
+  const AvoidEncoding& avoid = b.avoid();
+  if (k == 0 && avoid.first_path_margins.state.size() > 0) return avoid.first_path_margins.state;
+  return avoid.path_margins.state;
 }
 
 // The rows that hold whatever the binaries: workspace and limits at p_1..p_N
@@ -88,9 +88,9 @@ void AddBaseRows(const Build& b, const PathPoints& points, Rows* rows,
     add_limits(b.S(k), b.c(k), margin, tag);
   }
   Eigen::MatrixXd map(b.nx, b.cols);
-  for (int k = 0; k < b.N && b.P.path_safe; ++k) {
+  for (int k = 0; k < b.N && b.P.on_flown_path(); ++k) {
     const Eigen::VectorXd& margin = SampleMargin(b, none, k);
-    for (int i = 1; i < b.spec.path.points; ++i) {
+    for (int i = 1; i < b.avoid().path.points; ++i) {
       points.StateMap(b, k, i, &map);
       const std::string tag =
           rows->named() ? std::to_string(k) + "." + std::to_string(i) : std::string();

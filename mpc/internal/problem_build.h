@@ -36,6 +36,10 @@ struct Build {
   double constant = 0.0;
   bool with_miqp = true;  // the Miqp, its names and the groups' half-spaces too
 
+  // The encoding's options (for the builder of that encoding alone).
+  [[nodiscard]] const AvoidEncoding& avoid() const { return *spec.avoid(); }
+  [[nodiscard]] const PaperEncoding& paper() const { return *spec.paper(); }
+
   [[nodiscard]] auto S(int k) const {
     return P.state_maps[static_cast<std::size_t>(k)].leftCols(cols);
   }
@@ -87,7 +91,7 @@ class Rows {
   bool named_;
 };
 
-// The points x_{k,i} of every sample (path_safe), affine in w; i = 0 is x_k and
+// The points x_{k,i} of every sample (kFlownPath), affine in w; i = 0 is x_k and
 // i = q is x_{k+1}. The offsets of all of them are kept (nx each); a map is
 // formed when asked (nx × cols), so that the points cost no more memory than
 // the rows written from them.
@@ -105,10 +109,9 @@ struct PathPoints {
       *map = b.S(k + (i == 0 ? 0 : 1));
       return;
     }
-    const Eigen::MatrixXd& Phi = b.spec.path.Phi[static_cast<std::size_t>(i - 1)];
-    map->noalias() = Phi * b.S(k);
-    map->middleCols(b.P.index.Input(k, 0), b.nu) +=
-        b.spec.path.Gamma[static_cast<std::size_t>(i - 1)];
+    const PathPointMaps& path = b.avoid().path;
+    map->noalias() = path.Phi[static_cast<std::size_t>(i - 1)] * b.S(k);
+    map->middleCols(b.P.index.Input(k, 0), b.nu) += path.Gamma[static_cast<std::size_t>(i - 1)];
   }
 };
 
@@ -120,8 +123,8 @@ struct WorkspaceRows {
   int per_sample = 0;                         // q + 1 (path-safe)
 
   // The rows of point e of the group at step k (DisjunctionFace::half_spaces).
-  [[nodiscard]] const std::array<int, 3>& OfGroupPoint(bool path_safe, int k, int e) const {
-    if (!path_safe) return at_sample[static_cast<std::size_t>(k + e)];
+  [[nodiscard]] const std::array<int, 3>& OfGroupPoint(bool on_flown_path, int k, int e) const {
+    if (!on_flown_path) return at_sample[static_cast<std::size_t>(k + e)];
     if (e == 0 || e == per_sample - 1) {
       return at_sample[static_cast<std::size_t>(k + (e == 0 ? 0 : 1))];
     }
@@ -129,7 +132,7 @@ struct WorkspaceRows {
   }
 };
 
-// The points of every sample (path-safe; empty otherwise), their offsets kept.
+// The points of every sample (kFlownPath; empty otherwise), their offsets kept.
 PathPoints MakePathPoints(const Build& b);
 
 // The base rows AddBaseRows() writes (its capacity, exact for the avoid

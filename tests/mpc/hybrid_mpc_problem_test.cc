@@ -41,11 +41,19 @@ HybridMpcSpec MakeSpec(Formulation formulation, TerminalKind terminal, bool segm
   spec.workspace = geometry::Box{Eigen::Vector3d::Constant(-200), Eigen::Vector3d::Constant(300)};
   spec.obstacles = {kBox};
   spec.horizon = 4;
-  spec.formulation = formulation;
   spec.terminal = terminal;
-  spec.segment_safe = segment_safe;
-  spec.weights = HybridMpcWeights{0.7, 1.3, 0.4, 0.9, 2.5};
-  spec.state_bounds = DefaultR50StateBounds(spec.model.state_names, spec.workspace);
+  spec.weights = HybridMpcWeights{0.7, 1.3, 2.5};
+  if (formulation == Formulation::kPaper) {
+    PaperEncoding paper;
+    paper.state_bounds = DefaultR50StateBounds(spec.model.state_names, spec.workspace);
+    paper.delta_weight = 0.4;
+    paper.aux_weight = 0.9;
+    spec.encoding = paper;
+  } else {
+    AvoidEncoding avoid;
+    avoid.safety = segment_safe ? AvoidSafety::kSegments : AvoidSafety::kSamples;
+    spec.encoding = avoid;
+  }
   return spec;
 }
 
@@ -90,8 +98,8 @@ std::vector<Eigen::VectorXd> Simulate(const HybridMpcSpec& spec, const HybridMpc
                                       const Eigen::VectorXd& x0, const Point& point) {
   std::vector<Eigen::VectorXd> x = {x0};
   for (int k = 0; k < spec.horizon; ++k) {
-    if (spec.formulation == Formulation::kPaper && !p.trap_eliminated) {
-      x.push_back(NextState(p.paper->mld, x.back(), point.u[k], point.delta[k], point.z[k]));
+    if (p.paper && !p.paper->trap_eliminated) {
+      x.push_back(NextState(p.paper->model.mld, x.back(), point.u[k], point.delta[k], point.z[k]));
     } else {
       x.push_back(spec.model.Ad * x.back() + spec.model.Bd * point.u[k]);
     }
@@ -106,10 +114,10 @@ double DirectJ(const HybridMpcSpec& spec, const HybridMpcProblem& p,
   double j = 0.0;
   for (int k = 0; k < spec.horizon; ++k) {
     j += w.state * (x[k] - spec.x_goal).squaredNorm() + w.input * point.u[k].squaredNorm();
-    if (spec.formulation == Formulation::kPaper) {
-      const Eigen::VectorXd& z = p.trap_eliminated ? x[k + 1] : point.z[k];
-      j += w.delta * (point.delta[k] - p.delta_goal).squaredNorm() +
-           w.aux * (z - p.aux_goal).squaredNorm();
+    if (const PaperEncoding* paper = spec.paper()) {
+      const Eigen::VectorXd& z = p.paper->trap_eliminated ? x[k + 1] : point.z[k];
+      j += paper->delta_weight * (point.delta[k] - p.paper->delta_goal).squaredNorm() +
+           paper->aux_weight * (z - p.paper->aux_goal).squaredNorm();
     }
   }
   if (spec.terminal == TerminalKind::kCost) {
@@ -127,7 +135,7 @@ struct Case {
 
 HybridMpcSpec MakeSpec(const Case& c) {
   HybridMpcSpec spec = MakeSpec(c.formulation, c.terminal, c.segment_safe);
-  spec.eliminate_trap = c.eliminate_trap;
+  if (PaperEncoding* paper = spec.paper()) paper->eliminate_trap = c.eliminate_trap;
   return spec;
 }
 
@@ -206,11 +214,11 @@ TEST(HybridMpcProblemTest, ReferenceMovesTheCostNotTheTerminalEquality) {
 TEST(HybridMpcProblemTest, PaperTargetValuesFollowTheLogic) {
   const HybridMpcSpec spec = MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false);
   const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
-  EXPECT_EQ(dut.delta_goal[dut.paper->inside_binaries[0]], 0.0);
-  EXPECT_TRUE(dut.aux_goal.isApprox(spec.model.Ad * spec.x_goal, 1e-14));
+  EXPECT_EQ(dut.paper->delta_goal[dut.paper->model.inside_binaries[0]], 0.0);
+  EXPECT_TRUE(dut.paper->aux_goal.isApprox(spec.model.Ad * spec.x_goal, 1e-14));
   // Goal (80, 80, 80) is beyond the max faces: "inner side of x_max" is false.
-  EXPECT_EQ(dut.delta_goal[dut.paper->face_binaries[0][0]], 1.0);  // x ≥ 40
-  EXPECT_EQ(dut.delta_goal[dut.paper->face_binaries[0][1]], 0.0);  // x ≤ 60
+  EXPECT_EQ(dut.paper->delta_goal[dut.paper->model.face_binaries[0][0]], 1.0);  // x ≥ 40
+  EXPECT_EQ(dut.paper->delta_goal[dut.paper->model.face_binaries[0][1]], 0.0);  // x ≤ 60
 }
 
 // The true (PWA) trajectory with its consistent δ, z satisfies every row of the
@@ -218,23 +226,23 @@ TEST(HybridMpcProblemTest, PaperTargetValuesFollowTheLogic) {
 // The big-Ms come from ReachableStateBounds() (no state-bound rows needed).
 TEST(HybridMpcProblemTest, PaperPwaTrajectorySatisfiesTheRows) {
   HybridMpcSpec spec = MakeSpec(Formulation::kPaper, TerminalKind::kCost, false);
-  spec.enforce_state_bounds = false;
+  spec.paper()->enforce_state_bounds = false;
   std::mt19937 rng(23);
   for (const bool trapped : {false, true}) {
     Eigen::VectorXd x0 = PaperStart();
     if (trapped) x0.head<3>() = Eigen::Vector3d(50, 45, 58);
-    spec.state_bounds = ReachableStateBounds(spec.model, x0, spec.u_lower, spec.u_upper,
-                                             spec.horizon, spec.workspace);
+    spec.paper()->state_bounds = ReachableStateBounds(spec.model, x0, spec.u_lower, spec.u_upper,
+                                                      spec.horizon, spec.workspace);
     const HybridMpcProblem dut = BuildHybridMpcProblem(spec, x0);
     EXPECT_EQ(dut.miqp.num_constraints(), 12 + 4 * 75);  // workspace and MLD rows only
     for (int trial = 0; trial < 20; ++trial) {
       Point point = RandomPoint(dut, 0.05, &rng);  // small: p stays in the workspace
       Eigen::VectorXd x = x0;
       for (int k = 0; k < spec.horizon; ++k) {
-        const MldEvaluation e = dut.paper->builder.Evaluate(x, point.u[k]);
+        const MldEvaluation e = dut.paper->model.builder.Evaluate(x, point.u[k]);
         point.delta[k] = e.delta;
         point.z[k] = e.z;
-        x = *NextState(dut.paper->pwa, x, point.u[k]);
+        x = *NextState(dut.paper->model.pwa, x, point.u[k]);
       }
       const Eigen::VectorXd w = Assemble(dut, point);
       const Eigen::VectorXd ax = dut.miqp.A * w;
@@ -258,9 +266,10 @@ TEST(HybridMpcProblemTest, PaperPwaTrajectorySatisfiesTheRows) {
 TEST(HybridMpcProblemTest, PaperBoxStepZeroHasAFeasiblePoint) {
   HybridMpcSpec spec = MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false);
   spec.weights = HybridMpcWeights{};
-  spec.state_bounds = ReachableStateBounds(spec.model, PaperStart(), spec.u_lower, spec.u_upper,
-                                           spec.horizon, spec.workspace);
-  spec.enforce_state_bounds = false;
+  spec.encoding = PaperEncoding{};
+  spec.paper()->state_bounds = ReachableStateBounds(spec.model, PaperStart(), spec.u_lower,
+                                                    spec.u_upper, spec.horizon, spec.workspace);
+  spec.paper()->enforce_state_bounds = false;
   const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
   const int N = spec.horizon;
   Eigen::MatrixXd G(14, 4 * N);
@@ -276,11 +285,11 @@ TEST(HybridMpcProblemTest, PaperBoxStepZeroHasAFeasiblePoint) {
   Eigen::VectorXd x = PaperStart();
   for (int k = 0; k < N; ++k) {
     point.u.push_back(U.segment(4 * k, 4));
-    const MldEvaluation e = dut.paper->builder.Evaluate(x, point.u[k]);
-    EXPECT_EQ(e.delta[dut.paper->trapped_binary], 0.0);
+    const MldEvaluation e = dut.paper->model.builder.Evaluate(x, point.u[k]);
+    EXPECT_EQ(e.delta[dut.paper->model.trapped_binary], 0.0);
     point.delta.push_back(e.delta);
     point.z.push_back(e.z);
-    x = *NextState(dut.paper->pwa, x, point.u[k]);
+    x = *NextState(dut.paper->model.pwa, x, point.u[k]);
   }
   EXPECT_TRUE(x.isApprox(spec.x_goal, 1e-9));
   const Eigen::VectorXd w = Assemble(dut, point);
@@ -315,8 +324,8 @@ TEST(HybridMpcProblemTest, StateBoundRowsAgreeWithTheSimulation) {
       const int k = name[2] - '0';
       int i = 0;
       while (spec.model.state_names[i] != name.substr(4)) ++i;
-      const bool in =
-          spec.state_bounds.lower[i] <= x[k][i] && x[k][i] <= spec.state_bounds.upper[i];
+      const StateBounds& bounds = spec.paper()->state_bounds;
+      const bool in = bounds.lower[i] <= x[k][i] && x[k][i] <= bounds.upper[i];
       (in ? held : broken)++;
       EXPECT_EQ(ax[r] >= dut.miqp.lower[r] - 1e-9 && ax[r] <= dut.miqp.upper[r] + 1e-9, in) << name;
     }
@@ -415,7 +424,7 @@ TEST(HybridMpcProblemTest, LimitRowsAgreeWithTheSimulation) {
     HybridMpcSpec spec = MakeSpec(formulation, TerminalKind::kCost, false);
     spec.limits = R50Limits();
     const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
-    ASSERT_TRUE(formulation == Formulation::kAvoid || !dut.trap_eliminated);
+    ASSERT_TRUE(formulation == Formulation::kAvoid || !dut.paper->trap_eliminated);
     std::mt19937 rng(31);
     int held = 0, broken = 0;
     for (int trial = 0; trial < 100; ++trial) {
@@ -423,7 +432,7 @@ TEST(HybridMpcProblemTest, LimitRowsAgreeWithTheSimulation) {
       if (formulation == Formulation::kPaper) {  // consistent δ, z: the MLD's own logic
         Eigen::VectorXd x = PaperStart();
         for (int k = 0; k < spec.horizon; ++k) {
-          const MldEvaluation e = dut.paper->builder.Evaluate(x, point.u[k]);
+          const MldEvaluation e = dut.paper->model.builder.Evaluate(x, point.u[k]);
           point.delta[k] = e.delta;
           point.z[k] = e.z;
           x = e.z;
@@ -460,16 +469,17 @@ TEST(HybridMpcProblemTest, PathSafeRowsAreTheFlownPathAtThePoints) {
   HybridMpcSpec spec = MakeSpec(Formulation::kAvoid, TerminalKind::kCost, true);
   spec.workspace = geometry::Box{Eigen::Vector3d::Constant(-60), Eigen::Vector3d::Constant(160)};
   spec.limits = R50Limits();
-  spec.path_safe = true;
-  spec.path = flow.PointMaps(q);
-  spec.path_margins.state = 0.1 * spec.limits.bound.unaryExpr([](double L) {
+  AvoidEncoding& avoid = *spec.avoid();
+  avoid.safety = AvoidSafety::kFlownPath;
+  avoid.path = flow.PointMaps(q);
+  avoid.path_margins.state = 0.1 * spec.limits.bound.unaryExpr([](double L) {
     return std::isfinite(L) ? L : 0.0;
   });
-  spec.path_margins.state.head(3) = Eigen::Vector3d(0.25, 0.5, 0.75);
-  spec.first_path_margins.state = 0.5 * spec.path_margins.state;
+  avoid.path_margins.state.head(3) = Eigen::Vector3d(0.25, 0.5, 0.75);
+  avoid.first_path_margins.state = 0.5 * avoid.path_margins.state;
   const HybridMpcProblem dut = BuildHybridMpcProblem(spec, PaperStart());
-  EXPECT_TRUE(dut.path_safe);
-  EXPECT_TRUE(dut.segment_safe);
+  EXPECT_TRUE(dut.on_flown_path());
+  EXPECT_TRUE(dut.on_segments());
   std::mt19937 rng(37);
   for (int trial = 0; trial < 20; ++trial) {
     const Point point = RandomPoint(dut, 0.02, &rng);
@@ -483,7 +493,7 @@ TEST(HybridMpcProblemTest, PathSafeRowsAreTheFlownPathAtThePoints) {
       x = at[k].back();
     }
     const auto margin = [&](int k) -> const Eigen::VectorXd& {
-      return k == 0 ? spec.first_path_margins.state : spec.path_margins.state;
+      return k == 0 ? avoid.first_path_margins.state : avoid.path_margins.state;
     };
     for (int k = 0; k < spec.horizon; ++k) {
       for (int i = 1; i <= q; ++i) {
@@ -581,9 +591,9 @@ TEST(HybridMpcProblemTest, Dimensions) {
   // Paper, terminal equality, the seed's MLD as it is: U 16, Δ 4·7, Z 4·14; rows:
   // 12 workspace, 14 goal, 4·75 MLD, and the 11 non-position state bounds at k = 1..3.
   HybridMpcSpec seed_mld = MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false);
-  seed_mld.eliminate_trap = false;
+  seed_mld.paper()->eliminate_trap = false;
   const HybridMpcProblem paper = BuildHybridMpcProblem(seed_mld, PaperStart());
-  EXPECT_FALSE(paper.trap_eliminated);
+  EXPECT_FALSE(paper.paper->trap_eliminated);
   EXPECT_EQ(paper.miqp.num_variables(), 16 + 28 + 56);
   EXPECT_EQ(paper.miqp.num_binaries(), 28);
   EXPECT_EQ(paper.miqp.num_constraints(), 12 + 14 + 300 + 33);
@@ -594,13 +604,13 @@ TEST(HybridMpcProblemTest, Dimensions) {
   // (in = 0) each; in_j ≤ δ_{j,f} and all of step 0 go.
   const HybridMpcProblem reduced = BuildHybridMpcProblem(
       MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false), PaperStart());
-  EXPECT_TRUE(reduced.trap_eliminated);
+  EXPECT_TRUE(reduced.paper->trap_eliminated);
   EXPECT_EQ(reduced.index.num_aux_per_step, 0);
   EXPECT_EQ(reduced.miqp.num_variables(), 16 + 28);
   EXPECT_EQ(reduced.miqp.num_binaries(), 28);
   EXPECT_EQ(reduced.miqp.num_constraints(), 12 + 14 + 3 * 13 + 33);
   for (int k = 0; k < 4; ++k) {
-    const int in = reduced.index.Delta(k, reduced.paper->trapped_binary);
+    const int in = reduced.index.Delta(k, reduced.paper->model.trapped_binary);
     EXPECT_EQ(reduced.miqp.x_upper[in], 0.0) << "k = " << k;
   }
   EXPECT_EQ(FindDataError(reduced.miqp), std::nullopt);
@@ -705,9 +715,9 @@ TEST(HybridMpcProblemTest, TimeGuideByPlanProjectsForwardNoFartherThanFlown) {
 TEST(HybridMpcProblemTest, PaperHintFollowsTheSamples) {
   const HybridMpcProblem dut = BuildHybridMpcProblem(
       MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false), PaperStart());
-  ASSERT_EQ(dut.paper->face_binaries.size(), 1u);
-  const std::array<int, 6>& face = dut.paper->face_binaries[0];
-  const int inside = dut.paper->inside_binaries[0];
+  ASSERT_EQ(dut.paper->model.face_binaries.size(), 1u);
+  const std::array<int, 6>& face = dut.paper->model.face_binaries[0];
+  const int inside = dut.paper->model.inside_binaries[0];
   const auto value = [&](const Eigen::VectorXi& hint, int k, int d) {
     return hint[dut.index.Delta(k, d) - dut.index.delta_offset];
   };
@@ -767,7 +777,7 @@ TEST(HybridMpcProblemTest, ShiftMovesEveryBinaryOneStep) {
 
 TEST(HybridMpcProblemTest, RejectsBadSpecs) {
   HybridMpcSpec no_bounds = MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false);
-  no_bounds.state_bounds = StateBounds{};
+  no_bounds.paper()->state_bounds = StateBounds{};
   EXPECT_THAT(
       [&] {
         (void)BuildHybridMpcProblem(no_bounds, PaperStart());
@@ -803,6 +813,52 @@ TEST(HybridMpcProblemTest, RejectsBadSpecs) {
         (void)BuildHybridMpcProblem(paper, fast);
       },
       ThrowsMessage<std::invalid_argument>(HasSubstr("outside the state bounds")));
+}
+
+// Each encoding checks its own options, and only its own: the paper formulation
+// has no flown-path maps to get wrong, the avoid formulation no δ weight.
+TEST(HybridMpcProblemTest, EachEncodingChecksItsOwnOptions) {
+  HybridMpcSpec paper = MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false);
+  EXPECT_EQ(paper.formulation(), Formulation::kPaper);
+  EXPECT_EQ(paper.avoid(), nullptr);
+  paper.paper()->delta_weight = -0.5;
+  EXPECT_THAT(
+      [&] {
+        (void)BuildHybridMpcProblem(paper, PaperStart());
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("delta_weight = -0.5")));
+  paper.paper()->delta_weight = 1.0;
+  paper.paper()->epsilon = 0.0;
+  EXPECT_THAT(
+      [&] {
+        (void)BuildHybridMpcProblem(paper, PaperStart());
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("epsilon = 0")));
+
+  HybridMpcSpec path = MakeSpec(Formulation::kAvoid, TerminalKind::kCost, true);
+  EXPECT_EQ(path.formulation(), Formulation::kAvoid);
+  EXPECT_EQ(path.paper(), nullptr);
+  path.avoid()->safety = AvoidSafety::kFlownPath;  // without its point maps
+  EXPECT_THAT(
+      [&] {
+        (void)BuildHybridMpcProblem(path, PaperStart());
+      },
+      ThrowsMessage<std::invalid_argument>(HasSubstr("AvoidEncoding::path must hold")));
+  // The same maps are not looked at where the faces hold at the samples or chords.
+  for (const AvoidSafety safety : {AvoidSafety::kSamples, AvoidSafety::kSegments}) {
+    path.avoid()->safety = safety;
+    const HybridMpcProblem built = BuildHybridMpcProblem(path, PaperStart());
+    EXPECT_EQ(built.safety, safety);
+    EXPECT_EQ(built.formulation(), Formulation::kAvoid);
+    EXPECT_EQ(built.on_segments(), safety == AvoidSafety::kSegments);
+    EXPECT_FALSE(built.on_flown_path());
+  }
+  // The paper formulation's problem says so, and constrains the samples.
+  const HybridMpcProblem seed = BuildHybridMpcProblem(
+      MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false), PaperStart());
+  EXPECT_EQ(seed.formulation(), Formulation::kPaper);
+  EXPECT_EQ(seed.safety, AvoidSafety::kSamples);
+  EXPECT_TRUE(seed.groups.empty());
 }
 
 }  // namespace

@@ -30,7 +30,7 @@ struct InstanceOptions {
   std::uint32_t seed = 1;
   double input_limit = 30.0;   ///< |u| bound in model units.
   bool seed_box = false;       ///< The seed's box [40, 60]³ instead of boxes on the path.
-  bool eliminate_trap = true;  ///< Paper: HybridMpcSpec::eliminate_trap.
+  bool eliminate_trap = true;  ///< Paper: PaperEncoding::eliminate_trap.
 };
 
 inline const DiscreteModel& Model() {
@@ -58,15 +58,19 @@ inline HybridMpcSpec BaseSpec(const InstanceOptions& options) {
   spec.u_upper = Eigen::VectorXd::Constant(4, options.input_limit);
   spec.workspace = geometry::Box{Eigen::Vector3d::Constant(-200), Eigen::Vector3d::Constant(300)};
   spec.horizon = options.horizon;
-  spec.formulation = options.formulation;
   spec.terminal = options.terminal;
-  spec.segment_safe = options.segment_safe;
-  spec.eliminate_trap = options.eliminate_trap;
   if (options.formulation == Formulation::kPaper) {
+    PaperEncoding paper;
+    paper.eliminate_trap = options.eliminate_trap;
     // The big-Ms need x_0..x_{N-1} (as the closed loop computes them, mpc/closed_loop.cc).
-    spec.state_bounds = ReachableStateBounds(spec.model, Start(), spec.u_lower, spec.u_upper,
-                                             std::max(spec.horizon, 2), spec.workspace);
-    spec.enforce_state_bounds = false;  // they hold for every admissible input (as there)
+    paper.state_bounds = ReachableStateBounds(spec.model, Start(), spec.u_lower, spec.u_upper,
+                                              std::max(spec.horizon, 2), spec.workspace);
+    paper.enforce_state_bounds = false;  // they hold for every admissible input (as there)
+    spec.encoding = paper;
+  } else {
+    AvoidEncoding avoid;
+    avoid.safety = options.segment_safe ? AvoidSafety::kSegments : AvoidSafety::kSamples;
+    spec.encoding = avoid;
   }
   return spec;
 }
@@ -74,7 +78,7 @@ inline HybridMpcSpec BaseSpec(const InstanceOptions& options) {
 /// p_0..p_N of the optimal obstacle-free plan.
 inline std::vector<Eigen::Vector3d> FreePath(HybridMpcSpec spec) {
   spec.obstacles.clear();
-  spec.formulation = Formulation::kAvoid;
+  spec.encoding = AvoidEncoding{};
   const HybridMpcProblem problem = BuildHybridMpcProblem(spec, Start());
   BranchAndBound solver(problem.miqp.num_variables(), problem.miqp.num_constraints(), 0);
   BnbResult result;

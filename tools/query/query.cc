@@ -106,20 +106,21 @@ std::string Rule(const std::invalid_argument& e) {
 }
 
 // path_safe: the maps of the points of a sample and their margins (flown_path.h).
-void AddPathConstraints(const scenarios::Scenario& scenario, mpc::HybridMpcSpec* spec) {
+void AddPathConstraints(const scenarios::Scenario& scenario, const mpc::HybridMpcSpec& spec,
+                        mpc::AvoidEncoding* avoid) {
   const mpc::SampleFlow flow(scenario.model.A, scenario.model.B, scenario.sample_time_s);
   const int q = scenario.mpc.path_points;
-  spec->path_safe = true;
-  spec->path = flow.PointMaps(q);
+  avoid->safety = mpc::AvoidSafety::kFlownPath;
+  avoid->path = flow.PointMaps(q);
   // The velocity limits hold along the flown path (the margins make sure), and
   // when the velocity states are ṗ they bound how far each sample can reach.
-  spec->path_speed_bound = MakeGuidePace(scenario).speed_limit_m_s;
-  const std::array<int, 3> positions = mpc::PositionStates(spec->model.C);
+  avoid->path_speed_bound = MakeGuidePace(scenario).speed_limit_m_s;
+  const std::array<int, 3> positions = mpc::PositionStates(spec.model.C);
   try {
-    spec->path_margins = mpc::ComputePathMargins(
-        flow, q, spec->u_lower, spec->u_upper, spec->limits, positions, scenario.model.state_names);
-    spec->first_path_margins =
-        mpc::ComputePathMargins(flow, q, spec->u_lower, spec->u_upper, spec->limits, positions,
+    avoid->path_margins = mpc::ComputePathMargins(flow, q, spec.u_lower, spec.u_upper, spec.limits,
+                                                  positions, scenario.model.state_names);
+    avoid->first_path_margins =
+        mpc::ComputePathMargins(flow, q, spec.u_lower, spec.u_upper, spec.limits, positions,
                                 scenario.model.state_names, &scenario.start.state);
   } catch (const std::invalid_argument& e) {
     throw KeyError(scenario, "mpc.path_safe",
@@ -128,9 +129,9 @@ void AddPathConstraints(const scenarios::Scenario& scenario, mpc::HybridMpcSpec*
                        "verified, not constrained)");
   }
   // A margin that reaches its limit leaves nothing to plan with.
-  for (const mpc::PathMargins* margins : {&spec->path_margins, &spec->first_path_margins}) {
-    for (int i = 0; i < spec->limits.bound.size(); ++i) {
-      if (!spec->limits.IsLimited(i) || margins->state[i] < spec->limits.bound[i]) continue;
+  for (const mpc::PathMargins* margins : {&avoid->path_margins, &avoid->first_path_margins}) {
+    for (int i = 0; i < spec.limits.bound.size(); ++i) {
+      if (!spec.limits.IsLimited(i) || margins->state[i] < spec.limits.bound[i]) continue;
       const std::string& name = scenario.model.state_names[static_cast<std::size_t>(i)];
       for (const mpc::LimitGroup& group : mpc::LimitGroups()) {
         const auto it = std::find(group.states.begin(), group.states.end(), name);
@@ -139,7 +140,7 @@ void AddPathConstraints(const scenarios::Scenario& scenario, mpc::HybridMpcSpec*
         rule << "between two of the " << q << " path points of a sample, '" << name
              << "' may swing by up to " << margins->state[i] / group.to_model_units << " "
              << group.unit << ", as much as its limit of "
-             << spec->limits.bound[i] / group.to_model_units << " " << group.unit
+             << spec.limits.bound[i] / group.to_model_units << " " << group.unit
              << ": raise mpc.path_points (or the limit)";
         throw KeyError(scenario, "limits." + std::string(group.key), rule.str());
       }
@@ -155,29 +156,31 @@ void AddPathConstraints(const scenarios::Scenario& scenario, mpc::HybridMpcSpec*
 // the box and how far out it must move.
 void CheckFixedPoints(const scenarios::Scenario& scenario, const mpc::HybridMpcSpec& spec) {
   const std::array<int, 3> positions = mpc::PositionStates(spec.model.C);
-  const auto position_margin = [&](const mpc::PathMargins& margins) {
+  const mpc::AvoidEncoding* avoid = spec.avoid();
+  const bool on_path = avoid != nullptr && avoid->safety == mpc::AvoidSafety::kFlownPath;
+  const auto position_margin = [&](const mpc::PathMargins* margins) {
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
-    if (!spec.path_safe || margins.state.size() == 0) return m;
-    for (int a = 0; a < 3; ++a) m[a] = margins.state[positions[static_cast<std::size_t>(a)]];
+    if (!on_path || margins->state.size() == 0) return m;
+    for (int a = 0; a < 3; ++a) m[a] = margins->state[positions[static_cast<std::size_t>(a)]];
     return m;
   };
-  const bool avoid = spec.formulation == mpc::Formulation::kAvoid;
   // The paper formulation's "outside" needs a face passed by its epsilon.
-  const double strict = avoid ? 0.0 : spec.epsilon;
+  const double strict = avoid != nullptr ? 0.0 : spec.paper()->epsilon;
   struct Fixed {
     const char* which;
     const scenarios::Endpoint* endpoint;
     Eigen::Vector3d margin;
   };
   std::vector<Fixed> fixed;
-  if (avoid && (spec.segment_safe || spec.path_safe)) {
+  if (avoid != nullptr && avoid->safety != mpc::AvoidSafety::kSamples) {
     fixed.push_back(
         {"start", &scenario.start,
-         position_margin(spec.first_path_margins.state.size() > 0 ? spec.first_path_margins
-                                                                  : spec.path_margins)});
+         position_margin(avoid->first_path_margins.state.size() > 0 ? &avoid->first_path_margins
+                                                                    : &avoid->path_margins)});
   }
   if (spec.terminal == mpc::TerminalKind::kEquality) {
-    fixed.push_back({"goal", &scenario.goal, position_margin(spec.path_margins)});
+    fixed.push_back({"goal", &scenario.goal,
+                     position_margin(avoid != nullptr ? &avoid->path_margins : nullptr)});
   }
   for (const Fixed& point : fixed) {
     const Eigen::Vector3d& p = point.endpoint->p_W;
@@ -230,21 +233,24 @@ mpc::HybridMpcSpec MakeSpec(const scenarios::Scenario& scenario) {
   spec.terminal = scenario.mpc.terminal;
   spec.weights.state = scenario.mpc.weights.state;
   spec.weights.input = scenario.mpc.weights.input;
-  spec.weights.delta = scenario.mpc.weights.delta;
-  spec.weights.aux = scenario.mpc.weights.aux;
   spec.weights.terminal = scenario.mpc.weights.terminal;
   spec.limits = scenario.limits.state;
-  spec.formulation = scenario.mpc.formulation;
   if (scenario.mpc.formulation == mpc::Formulation::kPaper) {
-    spec.segment_safe = false;
+    mpc::PaperEncoding paper;
     // The closed loop recomputes these from every step's state; these are the first step's.
-    spec.state_bounds = mpc::ReachableStateBounds(spec.model, scenario.start.state, spec.u_lower,
-                                                  spec.u_upper, spec.horizon, spec.workspace);
-    spec.enforce_state_bounds = false;
+    paper.state_bounds = mpc::ReachableStateBounds(spec.model, scenario.start.state, spec.u_lower,
+                                                   spec.u_upper, spec.horizon, spec.workspace);
+    paper.enforce_state_bounds = false;
+    paper.delta_weight = scenario.mpc.weights.delta;
+    paper.aux_weight = scenario.mpc.weights.aux;
+    spec.encoding = paper;
   } else {
-    spec.segment_safe = scenario.mpc.segment_safe;
+    mpc::AvoidEncoding avoid;
+    avoid.safety =
+        scenario.mpc.segment_safe ? mpc::AvoidSafety::kSegments : mpc::AvoidSafety::kSamples;
+    if (scenario.mpc.path_safe) AddPathConstraints(scenario, spec, &avoid);
+    spec.encoding = std::move(avoid);
   }
-  if (scenario.mpc.path_safe) AddPathConstraints(scenario, &spec);
   CheckFixedPoints(scenario, spec);
   return spec;
 }

@@ -575,10 +575,12 @@ TEST(FaceBranchAndBoundTest, GroupsOutOfReachCanBeLeftOut) {
   spec.workspace = geometry::Box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(100, 100, 30)};
   spec.horizon = 6;
   spec.limits = MakeStateLimits(model.state_names, model.default_limits);
-  spec.path_safe = true;
-  spec.path = flow.PointMaps(6);
+  AvoidEncoding avoid;
+  avoid.safety = AvoidSafety::kFlownPath;
+  avoid.path = flow.PointMaps(6);
   const Eigen::VectorXd upper = Eigen::VectorXd::Ones(4);
-  spec.path_margins = ComputePathMargins(flow, 6, -upper, upper, spec.limits, {0, 1, 2});
+  avoid.path_margins = ComputePathMargins(flow, 6, -upper, upper, spec.limits, {0, 1, 2});
+  spec.encoding = avoid;
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(14);
   x0.head(3) = Eigen::Vector3d(10, 10, 15);
   x0[3] = 4.0;  // flying along x at 4 m/s
@@ -595,7 +597,7 @@ TEST(FaceBranchAndBoundTest, GroupsOutOfReachCanBeLeftOut) {
       spec.obstacles.push_back(box);
     }
     HybridMpcSpec reach = spec;
-    reach.path_speed_bound = Eigen::Vector3d(5, 5, 3);
+    reach.avoid()->path_speed_bound = Eigen::Vector3d(5, 5, 3);
     const HybridMpcProblem full = BuildHybridMpcProblem(spec, x0);  // with the half-spaces
     const HybridMpcProblem pruned = BuildHybridMpcProblem(reach, x0, false);
     EXPECT_EQ(full.unreachable_groups, 0);
@@ -761,13 +763,13 @@ TEST(BranchAndBoundR50Test, TrapEliminationKeepsTheOptimum) {
         if (seed == 2) {  // δ_f and z_f from a reference off the goal; state-bound rows
           spec.x_reference = spec.x_goal;
           spec.x_reference.head<3>() += Eigen::Vector3d(-20, 10, 5);
-          spec.enforce_state_bounds = true;
+          spec.paper()->enforce_state_bounds = true;
         }
         const HybridMpcProblem reduced = BuildHybridMpcProblem(spec, r50::Start());
-        spec.eliminate_trap = false;
+        spec.paper()->eliminate_trap = false;
         const HybridMpcProblem full = BuildHybridMpcProblem(spec, r50::Start());
-        ASSERT_TRUE(reduced.trap_eliminated);
-        ASSERT_FALSE(full.trap_eliminated);
+        ASSERT_TRUE(reduced.paper->trap_eliminated);
+        ASSERT_FALSE(full.paper->trap_eliminated);
         EXPECT_EQ(reduced.miqp.num_binaries(), full.miqp.num_binaries());
 
         const auto solve = [](const HybridMpcProblem& problem) {
@@ -816,30 +818,30 @@ TEST(BranchAndBoundR50Test, TrapIsKeptWhenTheLemmaDoesNotApply) {
   options.seed_box = true;
   HybridMpcSpec spec = r50::BaseSpec(options);
   spec.obstacles = {geometry::Box{Eigen::Vector3d::Constant(40), Eigen::Vector3d::Constant(60)}};
-  EXPECT_TRUE(BuildHybridMpcProblem(spec, r50::Start()).trap_eliminated);
+  EXPECT_TRUE(BuildHybridMpcProblem(spec, r50::Start()).paper->trap_eliminated);
 
   HybridMpcSpec cost = spec;
   cost.terminal = TerminalKind::kCost;
-  EXPECT_FALSE(BuildHybridMpcProblem(cost, r50::Start()).trap_eliminated);
+  EXPECT_FALSE(BuildHybridMpcProblem(cost, r50::Start()).paper->trap_eliminated);
 
   HybridMpcSpec goal_on_face = spec;  // the closed box holds its faces
   goal_on_face.obstacles = {
       geometry::Box{Eigen::Vector3d::Constant(60), Eigen::Vector3d::Constant(80)}};
-  EXPECT_FALSE(BuildHybridMpcProblem(goal_on_face, r50::Start()).trap_eliminated);
+  EXPECT_FALSE(BuildHybridMpcProblem(goal_on_face, r50::Start()).paper->trap_eliminated);
 
   HybridMpcSpec start_inside = spec;  // trapped from the start: infeasible, said by the MLD
   start_inside.obstacles = {
       geometry::Box{Eigen::Vector3d::Constant(0), Eigen::Vector3d::Constant(10)}};
   const HybridMpcProblem trapped = BuildHybridMpcProblem(start_inside, r50::Start());
-  EXPECT_FALSE(trapped.trap_eliminated);
+  EXPECT_FALSE(trapped.paper->trap_eliminated);
   const Miqp& q = trapped.miqp;
   BranchAndBound solver(q.num_variables(), q.num_constraints(), q.num_binaries());
   BnbResult result;
   EXPECT_EQ(solver.Solve(q, std::nullopt, &result), BnbStatus::kInfeasible);
 
   HybridMpcSpec off = spec;
-  off.eliminate_trap = false;
-  EXPECT_FALSE(BuildHybridMpcProblem(off, r50::Start()).trap_eliminated);
+  off.paper()->eliminate_trap = false;
+  EXPECT_FALSE(BuildHybridMpcProblem(off, r50::Start()).paper->trap_eliminated);
 }
 
 }  // namespace

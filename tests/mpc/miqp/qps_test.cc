@@ -114,9 +114,14 @@ TEST(QpsTest, RoundTripsHybridMpcProblems) {
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(14);
   x0.head<3>() = Eigen::Vector3d(5, 5, 5);
   for (const Formulation formulation : {Formulation::kAvoid, Formulation::kPaper}) {
-    spec.formulation = formulation;
     spec.terminal = TerminalKind::kEquality;
-    spec.state_bounds = DefaultR50StateBounds(spec.model.state_names, spec.workspace);
+    if (formulation == Formulation::kPaper) {
+      PaperEncoding paper;
+      paper.state_bounds = DefaultR50StateBounds(spec.model.state_names, spec.workspace);
+      spec.encoding = paper;
+    } else {
+      spec.encoding = AvoidEncoding{};
+    }
     const HybridMpcProblem p = BuildHybridMpcProblem(spec, x0);
     const Miqp back = ReadQps(WriteQps(p.miqp), "mpc.qps");
     ExpectSameProblem(p.miqp, back);

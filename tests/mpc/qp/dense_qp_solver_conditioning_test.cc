@@ -276,13 +276,13 @@ HybridMpcProblem MakePaperBoxProblem() {
   box.max_W = Eigen::Vector3d::Constant(60.0 + 1e-4);
   spec.obstacles = {box};
   spec.horizon = 4;
-  spec.formulation = Formulation::kPaper;
   spec.terminal = TerminalKind::kEquality;
-  spec.segment_safe = false;
-  spec.state_bounds = ReachableStateBounds(spec.model, x0, spec.u_lower, spec.u_upper, spec.horizon,
-                                           spec.workspace);
-  spec.enforce_state_bounds = false;
-  spec.eliminate_trap = false;  // the seed's MLD with its trap rows, as the failure had it
+  PaperEncoding paper;
+  paper.state_bounds = ReachableStateBounds(spec.model, x0, spec.u_lower, spec.u_upper,
+                                            spec.horizon, spec.workspace);
+  paper.enforce_state_bounds = false;
+  paper.eliminate_trap = false;  // the seed's MLD with its trap rows, as the failure had it
+  spec.encoding = paper;
   return BuildHybridMpcProblem(spec, x0);
 }
 
