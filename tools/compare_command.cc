@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -23,8 +24,6 @@
 namespace hmpc::tools {
 namespace {
 
-using nlohmann::json;
-
 struct CompareOptions {
   std::string file;
   std::string strategies = "none,guide,shift,guide+shift";
@@ -34,33 +33,26 @@ struct CompareOptions {
   ScenarioOverrideOptions overrides;
 };
 
-int RunCompare(const CompareOptions& options) {
-  scenarios::Scenario scenario;
-  std::vector<mpc::WarmStartStrategy> strategies;
-  try {
-    scenario = scenarios::LoadScenario(options.file);
-    scenarios::ApplyOverrides(&scenario, options.overrides.Given());
-  } catch (const scenarios::ScenarioError& e) {
-    std::cerr << "hmpc compare: " << e.what() << "\n";
-    return kExitBadInput;
-  }
-  std::stringstream names(options.strategies);
+// The strategies of --strategies, or a message naming the bad one.
+std::optional<std::string> ParseStrategies(const std::string& list,
+                                           std::vector<mpc::WarmStartStrategy>* strategies) {
+  std::stringstream names(list);
   for (std::string name; std::getline(names, name, ',');) {
     const std::optional<mpc::WarmStartStrategy> s = query::ParseStrategy(name);
     if (!s) {
-      std::cerr << "hmpc compare: --strategies: unknown strategy \"" << name
-                << "\"; must be none, guide, shift, guide+shift or optimal\n";
-      return kExitBadInput;
+      return "--strategies: unknown strategy \"" + name +
+             "\"; must be none, guide, shift, guide+shift or optimal";
     }
-    strategies.push_back(*s);
+    strategies->push_back(*s);
   }
-  if (strategies.empty()) {
-    std::cerr << "hmpc compare: --strategies: must name at least one strategy\n";
-    return kExitBadInput;
-  }
-  std::vector<int> budgets;
-  std::stringstream budget_list(options.budgets);
-  for (std::string item; std::getline(budget_list, item, ',');) {
+  if (strategies->empty()) return "--strategies: must name at least one strategy";
+  return std::nullopt;
+}
+
+// The QP budgets of --budgets, or a message naming the bad one.
+std::optional<std::string> ParseBudgets(const std::string& list, std::vector<int>* budgets) {
+  std::stringstream items(list);
+  for (std::string item; std::getline(items, item, ',');) {
     std::size_t used = 0;
     int value = 0;
     try {
@@ -69,37 +61,30 @@ int RunCompare(const CompareOptions& options) {
       used = 0;
     }
     if (used == 0 || used != item.size() || value < 1) {
-      std::cerr << "hmpc compare: --budgets: \"" << item
-                << "\" is not a QP budget; must be comma-separated integers >= 1\n";
-      return kExitBadInput;
+      return "--budgets: \"" + item +
+             "\" is not a QP budget; must be comma-separated integers >= 1";
     }
-    budgets.push_back(value);
+    budgets->push_back(value);
   }
+  return std::nullopt;
+}
+
+// Whether --out and --svg can be written, before any work is done.
+std::optional<std::string> CheckOutputs(const CompareOptions& options) {
   for (const std::string& path : {options.out, options.svg}) {
     if (path.empty()) continue;
-    if (std::optional<std::string> error = CheckWritable(path)) {
-      std::cerr << "hmpc compare: " << *error << "\n";
-      return kExitBadInput;
-    }
+    if (std::optional<std::string> error = CheckWritable(path)) return error;
   }
   if (options.out == "-" && options.svg == "-") {
-    std::cerr << "hmpc compare: --out and --svg: only one of them can be - (standard output)\n";
-    return kExitBadInput;
+    return "--out and --svg: only one of them can be - (standard output)";
   }
-  // With an output on stdout, the tables go to stderr.
-  std::FILE* const text = options.out == "-" || options.svg == "-" ? stderr : stdout;
+  return std::nullopt;
+}
 
-  query::Comparison comparison;
-  try {
-    comparison = query::Compare(scenario, strategies, budgets);
-  } catch (const scenarios::ScenarioError& e) {  // the path margins need more than the file gives
-    std::cerr << "hmpc compare: " << e.what() << "\n";
-    return kExitBadInput;
-  }
-  const std::vector<query::StrategyRun>& runs = comparison.runs;
-  const std::string& disagreement = comparison.disagreement;
+// The unlimited loops: per strategy its status, nodes, QP solves and times.
+void PrintStrategyTable(std::FILE* text, const scenarios::Scenario& scenario,
+                        const query::Comparison& comparison) {
   const planning::GuidePath& guide = comparison.guide;
-
   std::fprintf(text, "%s (%s, horizon %d, guide: %s %s, %.1f ms)\n", scenario.name.c_str(),
                std::string(mpc::ToString(scenario.mpc.formulation)).c_str(), scenario.mpc.horizon,
                std::string(planning::ToString(scenario.planner.algorithm)).c_str(),
@@ -107,7 +92,7 @@ int RunCompare(const CompareOptions& options) {
   std::fprintf(text, "%-12s %-12s %5s | %8s %6s %6s %6s | %8s %6s %6s %6s | %9s %9s | %11s | %s\n",
                "strategy", "status", "steps", "nodes", "first", "median", "max", "QPs", "first",
                "median", "max", "t med ms", "t max ms", "1st+guide", "all optimal");
-  for (const query::StrategyRun& run : runs) {
+  for (const query::StrategyRun& run : comparison.runs) {
     const mpc::ClosedLoopResult& loop = run.outcome.loop;
     std::vector<double> nodes, qps, times_ms;
     bool all_optimal = !loop.steps.empty();
@@ -129,12 +114,15 @@ int RunCompare(const CompareOptions& options) {
         qps.empty() ? 0.0 : qps.front(), Median(qps), Max(qps), Median(times_ms), Max(times_ms),
         first_ms + guide_ms, all_optimal ? "yes" : "no");
   }
-  // The same loops under a QP budget per step: what a real-time step gets.
+}
+
+// The same loops under a QP budget per step (what a real-time step gets);
+// returns the budget runs that collided or exceeded a limit.
+std::vector<std::string> PrintBudgetTable(std::FILE* text, const query::Comparison& comparison) {
   std::vector<std::string> unsafe;
-  if (!comparison.budget_runs.empty()) {
-    std::fprintf(text, "\n%-8s %-12s %-12s %5s %10s %9s %9s %13s\n", "budget", "strategy", "status",
-                 "steps", "collisions", "at limit", "fallbacks", "cost/unlim.");
-  }
+  if (comparison.budget_runs.empty()) return unsafe;
+  std::fprintf(text, "\n%-8s %-12s %-12s %5s %10s %9s %9s %13s\n", "budget", "strategy", "status",
+               "steps", "collisions", "at limit", "fallbacks", "cost/unlim.");
   for (const query::BudgetRun& run : comparison.budget_runs) {
     const mpc::ClosedLoopResult& loop = run.outcome.loop;
     const int collisions = run.outcome.check.sample_collisions +
@@ -148,38 +136,39 @@ int RunCompare(const CompareOptions& options) {
                  std::string(mpc::ToString(loop.status)).c_str(), loop.steps.size(), collisions,
                  loop.steps_at_limit, loop.fallbacks, run.cost_vs_unlimited);
   }
-  const json result = ComparisonJson(scenario, comparison);
-  try {
-    if (!options.out.empty()) WriteOutput(options.out, result.dump(1) + "\n");
-    if (!options.svg.empty()) {
-      std::vector<AnytimeSeries> series;
-      for (const query::StrategyRun& run : runs) {
-        AnytimeSeries one;
-        one.name = std::string(mpc::ToString(run.strategy));
-        const std::vector<mpc::StepReport>& steps = run.outcome.loop.steps;
-        if (!steps.empty()) {
-          for (const mpc::BnbTraceEvent& event : steps.front().info.trace) {
-            if (!std::isfinite(event.incumbent) || !std::isfinite(event.bound)) continue;
-            // The gap of bnb_types.h.
-            one.first_step_gap.emplace_back(event.qp_solves,
-                                            std::max(0.0, event.incumbent - event.bound) /
-                                                std::max(1.0, std::abs(event.incumbent)));
-          }
-        }
-        for (const mpc::StepReport& step : steps)
-          one.qp_solves_per_step.push_back(step.info.qp_solves);
-        series.push_back(std::move(one));
+  return unsafe;
+}
+
+// Per strategy, the first step's relative gap (bnb_types.h) against QP solves
+// and the QP solves of every step: the anytime plot's series.
+std::vector<AnytimeSeries> AnytimeSeriesOf(const std::vector<query::StrategyRun>& runs) {
+  std::vector<AnytimeSeries> series;
+  for (const query::StrategyRun& run : runs) {
+    AnytimeSeries one;
+    one.name = std::string(mpc::ToString(run.strategy));
+    const std::vector<mpc::StepReport>& steps = run.outcome.loop.steps;
+    if (!steps.empty()) {
+      for (const mpc::BnbTraceEvent& event : steps.front().info.trace) {
+        if (!std::isfinite(event.incumbent) || !std::isfinite(event.bound)) continue;
+        one.first_step_gap.emplace_back(event.qp_solves,
+                                        std::max(0.0, event.incumbent - event.bound) /
+                                            std::max(1.0, std::abs(event.incumbent)));
       }
-      WriteOutput(options.svg,
-                  RenderAnytimeSvg(scenario.name + ": the search over QP solves", series));
     }
-  } catch (const std::runtime_error& e) {
-    std::cerr << "hmpc compare: " << e.what() << "\n";
-    return kExitFailed;
+    for (const mpc::StepReport& step : steps) one.qp_solves_per_step.push_back(step.info.qp_solves);
+    series.push_back(std::move(one));
   }
-  if (!disagreement.empty()) {
-    std::fprintf(text, "objectives: DISAGREE (%s)\n", disagreement.c_str());
-    std::cerr << "hmpc compare: the strategies' optima disagree: " << disagreement << "\n";
+  return series;
+}
+
+// The exit status: the strategies' optima agree, every budget run is safe,
+// and every strategy reaches the goal safely (as `hmpc plan`).
+int Verdict(std::FILE* text, const query::Comparison& comparison,
+            const std::vector<std::string>& unsafe) {
+  if (!comparison.disagreement.empty()) {
+    std::fprintf(text, "objectives: DISAGREE (%s)\n", comparison.disagreement.c_str());
+    std::cerr << "hmpc compare: the strategies' optima disagree: " << comparison.disagreement
+              << "\n";
     return kExitFailed;
   }
   std::fprintf(
@@ -187,9 +176,8 @@ int RunCompare(const CompareOptions& options) {
       "objectives: every step agrees across strategies (to %g relative, while the loops are at "
       "the same state)\n",
       query::kAgreementTolerance);
-  // As `hmpc plan`: success is every strategy reaching the goal safely.
   std::vector<std::string> failed;
-  for (const query::StrategyRun& run : runs) {
+  for (const query::StrategyRun& run : comparison.runs) {
     if (run.outcome.loop.status != mpc::ClosedLoopStatus::kReached || !run.outcome.IsSafe()) {
       failed.push_back(std::string(mpc::ToString(run.strategy)) + " " +
                        std::string(mpc::ToString(run.outcome.loop.status)) +
@@ -209,6 +197,51 @@ int RunCompare(const CompareOptions& options) {
     return kExitFailed;
   }
   return kExitOk;
+}
+
+int RunCompare(const CompareOptions& options) {
+  scenarios::Scenario scenario;
+  try {
+    scenario = scenarios::LoadScenario(options.file);
+    scenarios::ApplyOverrides(&scenario, options.overrides.Given());
+  } catch (const scenarios::ScenarioError& e) {
+    std::cerr << "hmpc compare: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  std::vector<mpc::WarmStartStrategy> strategies;
+  std::vector<int> budgets;
+  std::optional<std::string> error = ParseStrategies(options.strategies, &strategies);
+  if (!error) error = ParseBudgets(options.budgets, &budgets);
+  if (!error) error = CheckOutputs(options);
+  if (error) {
+    std::cerr << "hmpc compare: " << *error << "\n";
+    return kExitBadInput;
+  }
+  // With an output on stdout, the tables go to stderr.
+  std::FILE* const text = options.out == "-" || options.svg == "-" ? stderr : stdout;
+
+  query::Comparison comparison;
+  try {
+    comparison = query::Compare(scenario, strategies, budgets);
+  } catch (const scenarios::ScenarioError& e) {  // the path margins need more than the file gives
+    std::cerr << "hmpc compare: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  PrintStrategyTable(text, scenario, comparison);
+  const std::vector<std::string> unsafe = PrintBudgetTable(text, comparison);
+  try {
+    if (!options.out.empty()) {
+      WriteOutput(options.out, ComparisonJson(scenario, comparison).dump(1) + "\n");
+    }
+    if (!options.svg.empty()) {
+      WriteOutput(options.svg, RenderAnytimeSvg(scenario.name + ": the search over QP solves",
+                                                AnytimeSeriesOf(comparison.runs)));
+    }
+  } catch (const std::runtime_error& e) {
+    std::cerr << "hmpc compare: " << e.what() << "\n";
+    return kExitFailed;
+  }
+  return Verdict(text, comparison, unsafe);
 }
 
 }  // namespace
