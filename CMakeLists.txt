@@ -23,6 +23,16 @@ include(GNUInstallDirs)  # CMAKE_INSTALL_LIBDIR etc., which the folders' install
 include(HmpcWarnings)
 include(HmpcDependencies)
 
+# Every header is included as "hmpc/<folder>/<file>.h", in the build as from an install: the
+# build tree's include/hmpc/ holds links to the source folders (the install copies their public
+# headers to include/hmpc/), and hmpc::geometry_types, which every library links, adds it.
+set(HMPC_BUILD_INCLUDE_DIR "${PROJECT_BINARY_DIR}/include")
+file(MAKE_DIRECTORY "${HMPC_BUILD_INCLUDE_DIR}/hmpc")
+foreach(folder geometry planning mpc scenarios tools)
+  file(CREATE_LINK "${PROJECT_SOURCE_DIR}/${folder}" "${HMPC_BUILD_INCLUDE_DIR}/hmpc/${folder}"
+       SYMBOLIC)
+endforeach()
+
 add_subdirectory(geometry)
 add_subdirectory(planning)
 add_subdirectory(mpc)

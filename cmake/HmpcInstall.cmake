@@ -14,7 +14,7 @@ install(TARGETS hmpc_warnings hmpc_ompl hmpc_geometry_types hmpc_geometry hmpc_p
         INCLUDES DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
 install(TARGETS hmpc RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 install(DIRECTORY geometry planning mpc scenarios
-        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
+        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/hmpc"
         FILES_MATCHING PATTERN "*.h"
         PATTERN "planning/internal" EXCLUDE
         PATTERN "mpc/internal" EXCLUDE
@@ -22,8 +22,8 @@ install(DIRECTORY geometry planning mpc scenarios
         PATTERN "scenarios/internal" EXCLUDE)
 # The query's headers, and its writers'; the command-line tool's own files stay out.
 install(FILES tools/query/query.h tools/query/comparison.h
-        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/tools/query")
-install(FILES tools/outputs.h tools/svg_plot.h DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/tools")
+        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/hmpc/tools/query")
+install(FILES tools/outputs.h tools/svg_plot.h DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/hmpc/tools")
 # The scenario suite and its format, for the README's quick start from an install.
 install(DIRECTORY scenarios/ DESTINATION "${CMAKE_INSTALL_DATADIR}/hmpc/scenarios"
         FILES_MATCHING PATTERN "*.yaml" PATTERN "*.md")

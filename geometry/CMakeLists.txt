@@ -3,7 +3,7 @@ add_library(hmpc_geometry_types INTERFACE)
 add_library(hmpc::geometry_types ALIAS hmpc_geometry_types)
 set_target_properties(hmpc_geometry_types PROPERTIES EXPORT_NAME geometry_types)
 target_include_directories(hmpc_geometry_types INTERFACE
-  "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>" "$<INSTALL_INTERFACE:include>")
+  "$<BUILD_INTERFACE:${HMPC_BUILD_INCLUDE_DIR}>" "$<INSTALL_INTERFACE:include>")
 target_compile_features(hmpc_geometry_types INTERFACE cxx_std_17)
 target_link_libraries(hmpc_geometry_types INTERFACE Eigen3::Eigen)
 

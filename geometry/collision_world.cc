@@ -1,4 +1,4 @@
-#include "geometry/collision_world.h"
+#include "hmpc/geometry/collision_world.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,7 +20,7 @@
 #include <fcl/narrowphase/collision_request.h>
 #include <fcl/narrowphase/collision_result.h>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::geometry {
 namespace {

@@ -1,11 +1,11 @@
-#include "geometry/curve_check.h"
+#include "hmpc/geometry/curve_check.h"
 
 #include <algorithm>
 #include <cmath>
 #include <queue>
 #include <string>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::geometry {
 namespace {

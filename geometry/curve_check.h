@@ -30,8 +30,8 @@
 
 #include <Eigen/Core>
 
-#include "geometry/box.h"
-#include "geometry/path_checks.h"
+#include "hmpc/geometry/box.h"
+#include "hmpc/geometry/path_checks.h"
 
 namespace hmpc::geometry {
 

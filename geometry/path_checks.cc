@@ -1,4 +1,4 @@
-#include "geometry/path_checks.h"
+#include "hmpc/geometry/path_checks.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <string>
 #include <utility>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::geometry {
 namespace {

@@ -19,7 +19,7 @@
 
 #include <Eigen/Core>
 
-#include "geometry/box.h"
+#include "hmpc/geometry/box.h"
 
 namespace hmpc::geometry {
 

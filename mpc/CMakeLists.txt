@@ -43,7 +43,6 @@ add_library(hmpc_mpc
 add_library(hmpc::mpc ALIAS hmpc_mpc)
 set_target_properties(hmpc_mpc PROPERTIES EXPORT_NAME mpc)
 target_compile_features(hmpc_mpc PUBLIC cxx_std_17)
-target_include_directories(hmpc_mpc PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(hmpc_mpc
   PUBLIC hmpc::geometry_types hmpc::mpc_qp Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json hmpc::warnings)

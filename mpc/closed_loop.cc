@@ -1,4 +1,4 @@
-#include "mpc/closed_loop.h"
+#include "hmpc/mpc/closed_loop.h"
 
 #include <algorithm>
 #include <array>
@@ -9,9 +9,9 @@
 #include <sstream>
 #include <utility>
 
-#include "geometry/contract.h"
-#include "mpc/miqp/branch_and_bound.h"
-#include "mpc/miqp/face_branch_and_bound.h"
+#include "hmpc/geometry/contract.h"
+#include "hmpc/mpc/miqp/branch_and_bound.h"
+#include "hmpc/mpc/miqp/face_branch_and_bound.h"
 
 namespace hmpc::mpc {
 namespace {

@@ -25,8 +25,8 @@
 
 #include <Eigen/Core>
 
-#include "mpc/hybrid_mpc_problem.h"
-#include "mpc/miqp/bnb_types.h"
+#include "hmpc/mpc/hybrid_mpc_problem.h"
+#include "hmpc/mpc/miqp/bnb_types.h"
 
 namespace hmpc::mpc {
 

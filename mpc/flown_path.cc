@@ -1,4 +1,4 @@
-#include "mpc/flown_path.h"
+#include "hmpc/mpc/flown_path.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,9 @@
 
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "geometry/contract.h"
-#include "mpc/qp/dense_qp.h"
-#include "mpc/qp/dense_qp_solver.h"
+#include "hmpc/geometry/contract.h"
+#include "hmpc/mpc/qp/dense_qp.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 namespace hmpc::mpc {
 namespace {

@@ -69,7 +69,7 @@
 
 #include <Eigen/Core>
 
-#include "mpc/state_limits.h"
+#include "hmpc/mpc/state_limits.h"
 
 namespace hmpc::mpc {
 

@@ -1,12 +1,12 @@
-#include "mpc/hybrid_mpc_problem.h"
+#include "hmpc/mpc/hybrid_mpc_problem.h"
 
 #include <algorithm>
 #include <cmath>
 #include <functional>
 #include <sstream>
 
-#include "geometry/contract.h"
-#include "mpc/internal/problem_build.h"
+#include "hmpc/geometry/contract.h"
+#include "hmpc/mpc/internal/problem_build.h"
 
 namespace hmpc::mpc {
 namespace {

@@ -85,13 +85,13 @@
 
 #include <Eigen/Core>
 
-#include "geometry/box.h"
-#include "mpc/flown_path.h"
-#include "mpc/miqp/disjunctive_qp.h"
-#include "mpc/miqp/miqp.h"
-#include "mpc/mld/obstacle_encoding.h"
-#include "mpc/model.h"
-#include "mpc/state_limits.h"
+#include "hmpc/geometry/box.h"
+#include "hmpc/mpc/flown_path.h"
+#include "hmpc/mpc/miqp/disjunctive_qp.h"
+#include "hmpc/mpc/miqp/miqp.h"
+#include "hmpc/mpc/mld/obstacle_encoding.h"
+#include "hmpc/mpc/model.h"
+#include "hmpc/mpc/state_limits.h"
 
 namespace hmpc::mpc {
 

@@ -1,4 +1,4 @@
-#include "mpc/model.h"
+#include "hmpc/mpc/model.h"
 
 #include <cmath>
 #include <fstream>
@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::mpc {
 namespace internal {

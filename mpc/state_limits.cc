@@ -1,11 +1,11 @@
-#include "mpc/state_limits.h"
+#include "hmpc/mpc/state_limits.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::mpc {
 namespace {

@@ -1,4 +1,4 @@
-#include "planning/guide_path.h"
+#include "hmpc/planning/guide_path.h"
 
 namespace hmpc::planning {
 

@@ -1,4 +1,4 @@
-#include "planning/guide_path_planner.h"
+#include "hmpc/planning/guide_path_planner.h"
 
 #include <algorithm>
 #include <array>
@@ -27,10 +27,10 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 
-#include "geometry/contract.h"
-#include "planning/internal/fcl_state_validity_checker.h"
-#include "planning/internal/ompl_conversions.h"
-#include "planning/internal/ompl_session.h"
+#include "hmpc/geometry/contract.h"
+#include "hmpc/planning/internal/fcl_state_validity_checker.h"
+#include "hmpc/planning/internal/ompl_conversions.h"
+#include "hmpc/planning/internal/ompl_session.h"
 
 namespace hmpc::planning {
 namespace {

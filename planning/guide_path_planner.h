@@ -6,9 +6,9 @@
 
 #include <Eigen/Core>
 
-#include "geometry/collision_world.h"
-#include "planning/guide_path.h"
-#include "planning/guide_settings.h"
+#include "hmpc/geometry/collision_world.h"
+#include "hmpc/planning/guide_path.h"
+#include "hmpc/planning/guide_settings.h"
 
 namespace hmpc::planning {
 

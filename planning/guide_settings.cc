@@ -1,4 +1,4 @@
-#include "planning/guide_settings.h"
+#include "hmpc/planning/guide_settings.h"
 
 #include <array>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "planning/resample.h"
+#include "hmpc/planning/resample.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <string>
 #include <utility>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::planning {
 namespace {

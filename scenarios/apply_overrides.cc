@@ -4,9 +4,9 @@
 #include <utility>
 #include <vector>
 
-#include "geometry/contract.h"
-#include "scenarios/internal/loader_rules.h"
-#include "scenarios/load_scenario.h"
+#include "hmpc/geometry/contract.h"
+#include "hmpc/scenarios/internal/loader_rules.h"
+#include "hmpc/scenarios/load_scenario.h"
 
 namespace hmpc::scenarios {
 

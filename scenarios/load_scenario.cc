@@ -1,4 +1,4 @@
-#include "scenarios/load_scenario.h"
+#include "hmpc/scenarios/load_scenario.h"
 
 #include <algorithm>
 #include <array>
@@ -21,9 +21,9 @@
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
-#include "mpc/model.h"
-#include "mpc/state_limits.h"
-#include "scenarios/internal/loader_rules.h"
+#include "hmpc/mpc/model.h"
+#include "hmpc/mpc/state_limits.h"
+#include "hmpc/scenarios/internal/loader_rules.h"
 
 namespace hmpc::scenarios {
 namespace {

@@ -44,8 +44,8 @@
 #include <utility>
 #include <vector>
 
-#include "mpc/model.h"
-#include "scenarios/scenario.h"
+#include "hmpc/mpc/model.h"
+#include "hmpc/scenarios/scenario.h"
 
 namespace hmpc::scenarios {
 

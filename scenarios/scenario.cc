@@ -1,4 +1,4 @@
-#include "scenarios/scenario.h"
+#include "hmpc/scenarios/scenario.h"
 
 #include <unistd.h>
 

@@ -21,12 +21,12 @@
 
 #include <Eigen/Core>
 
-#include "geometry/box.h"
-#include "mpc/closed_loop.h"
-#include "mpc/hybrid_mpc_problem.h"
-#include "mpc/model.h"
-#include "mpc/state_limits.h"
-#include "planning/guide_settings.h"
+#include "hmpc/geometry/box.h"
+#include "hmpc/mpc/closed_loop.h"
+#include "hmpc/mpc/hybrid_mpc_problem.h"
+#include "hmpc/mpc/model.h"
+#include "hmpc/mpc/state_limits.h"
+#include "hmpc/planning/guide_settings.h"
 
 namespace hmpc::scenarios {
 

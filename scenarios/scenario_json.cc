@@ -5,8 +5,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "scenarios/internal/loader_rules.h"
-#include "scenarios/load_scenario.h"
+#include "hmpc/scenarios/internal/loader_rules.h"
+#include "hmpc/scenarios/load_scenario.h"
 
 namespace hmpc::scenarios {
 

@@ -13,13 +13,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "scenarios/load_scenario.h"
-#include "tools/commands.h"
-#include "tools/outputs.h"
-#include "tools/query/comparison.h"
-#include "tools/query/query.h"
-#include "tools/scenario_overrides.h"
-#include "tools/svg_plot.h"
+#include "hmpc/scenarios/load_scenario.h"
+#include "hmpc/tools/commands.h"
+#include "hmpc/tools/outputs.h"
+#include "hmpc/tools/query/comparison.h"
+#include "hmpc/tools/query/query.h"
+#include "hmpc/tools/scenario_overrides.h"
+#include "hmpc/tools/svg_plot.h"
 
 namespace hmpc::tools {
 namespace {

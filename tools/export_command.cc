@@ -11,12 +11,12 @@
 #include <stdexcept>
 #include <string>
 
-#include "mpc/hybrid_mpc_problem.h"
-#include "mpc/miqp/qps.h"
-#include "scenarios/load_scenario.h"
-#include "tools/commands.h"
-#include "tools/query/query.h"
-#include "tools/scenario_overrides.h"
+#include "hmpc/mpc/hybrid_mpc_problem.h"
+#include "hmpc/mpc/miqp/qps.h"
+#include "hmpc/scenarios/load_scenario.h"
+#include "hmpc/tools/commands.h"
+#include "hmpc/tools/query/query.h"
+#include "hmpc/tools/scenario_overrides.h"
 
 namespace hmpc::tools {
 namespace {

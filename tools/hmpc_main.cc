@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "tools/commands.h"
-#include "tools/outputs.h"
+#include "hmpc/tools/commands.h"
+#include "hmpc/tools/outputs.h"
 
 namespace {
 

@@ -7,9 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "mpc/model.h"
-#include "tools/commands.h"
-#include "tools/outputs.h"
+#include "hmpc/mpc/model.h"
+#include "hmpc/tools/commands.h"
+#include "hmpc/tools/outputs.h"
 
 namespace hmpc::tools {
 namespace {

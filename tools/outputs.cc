@@ -1,4 +1,4 @@
-#include "tools/outputs.h"
+#include "hmpc/tools/outputs.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -12,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "mpc/flown_path.h"
+#include "hmpc/mpc/flown_path.h"
 
 #include <unistd.h>
 

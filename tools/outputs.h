@@ -10,13 +10,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "mpc/miqp/bnb_types.h"
-#include "planning/guide_path.h"
-#include "scenarios/load_scenario.h"
-#include "scenarios/scenario.h"
-#include "tools/query/comparison.h"
-#include "tools/query/query.h"
-#include "tools/svg_plot.h"
+#include "hmpc/mpc/miqp/bnb_types.h"
+#include "hmpc/planning/guide_path.h"
+#include "hmpc/scenarios/load_scenario.h"
+#include "hmpc/scenarios/scenario.h"
+#include "hmpc/tools/query/comparison.h"
+#include "hmpc/tools/query/query.h"
+#include "hmpc/tools/svg_plot.h"
 
 namespace hmpc::tools {
 

@@ -1,8 +1,8 @@
-#include "tools/scenario_overrides.h"
+#include "hmpc/tools/scenario_overrides.h"
 
 #include <algorithm>
 
-#include "scenarios/load_scenario.h"
+#include "hmpc/scenarios/load_scenario.h"
 
 namespace hmpc::tools {
 

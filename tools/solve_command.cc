@@ -21,10 +21,10 @@
 #include <string>
 #include <vector>
 
-#include "mpc/miqp/branch_and_bound.h"
-#include "mpc/miqp/qps.h"
-#include "tools/commands.h"
-#include "tools/outputs.h"
+#include "hmpc/mpc/miqp/branch_and_bound.h"
+#include "hmpc/mpc/miqp/qps.h"
+#include "hmpc/tools/commands.h"
+#include "hmpc/tools/outputs.h"
 
 namespace hmpc::tools {
 namespace {

@@ -15,7 +15,7 @@
 
 #include <Eigen/Core>
 
-#include "geometry/box.h"
+#include "hmpc/geometry/box.h"
 
 namespace hmpc::tools {
 

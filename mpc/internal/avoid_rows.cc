@@ -3,9 +3,9 @@
 #include <utility>
 #include <vector>
 
-#include "geometry/box.h"
-#include "geometry/contract.h"
-#include "mpc/internal/problem_build.h"
+#include "hmpc/geometry/box.h"
+#include "hmpc/geometry/contract.h"
+#include "hmpc/mpc/internal/problem_build.h"
 
 namespace hmpc::mpc::internal {
 namespace {

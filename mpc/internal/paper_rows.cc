@@ -1,7 +1,7 @@
 #include <cmath>
 #include <string>
 
-#include "mpc/internal/problem_build.h"
+#include "hmpc/mpc/internal/problem_build.h"
 
 namespace hmpc::mpc::internal {
 namespace {

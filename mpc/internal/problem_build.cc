@@ -1,4 +1,4 @@
-#include "mpc/internal/problem_build.h"
+#include "hmpc/mpc/internal/problem_build.h"
 
 #include <string>
 

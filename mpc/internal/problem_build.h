@@ -16,7 +16,7 @@
 
 #include <Eigen/Core>
 
-#include "mpc/hybrid_mpc_problem.h"
+#include "hmpc/mpc/hybrid_mpc_problem.h"
 
 namespace hmpc::mpc::internal {
 

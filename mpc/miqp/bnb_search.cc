@@ -1,9 +1,9 @@
-#include "mpc/miqp/internal/bnb_search.h"
+#include "hmpc/mpc/miqp/internal/bnb_search.h"
 
 #include <algorithm>
 #include <string>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::mpc::internal {
 

@@ -1,4 +1,4 @@
-#include "mpc/miqp/bnb_types.h"
+#include "hmpc/mpc/miqp/bnb_types.h"
 
 #include <algorithm>
 #include <cmath>

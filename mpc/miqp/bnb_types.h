@@ -24,8 +24,8 @@
 
 #include <Eigen/Core>
 
-#include "mpc/miqp/miqp.h"
-#include "mpc/qp/qp_settings.h"
+#include "hmpc/mpc/miqp/miqp.h"
+#include "hmpc/mpc/qp/qp_settings.h"
 
 namespace hmpc::mpc {
 

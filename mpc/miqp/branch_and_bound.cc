@@ -1,11 +1,11 @@
-#include "mpc/miqp/branch_and_bound.h"
+#include "hmpc/mpc/miqp/branch_and_bound.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::mpc {
 

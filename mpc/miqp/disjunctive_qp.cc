@@ -1,9 +1,9 @@
-#include "mpc/miqp/disjunctive_qp.h"
+#include "hmpc/mpc/miqp/disjunctive_qp.h"
 
 #include <algorithm>
 #include <string>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::mpc {
 

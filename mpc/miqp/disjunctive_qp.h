@@ -35,7 +35,7 @@
 
 #include <Eigen/Core>
 
-#include "mpc/qp/dense_qp.h"
+#include "hmpc/mpc/qp/dense_qp.h"
 
 namespace hmpc::mpc {
 

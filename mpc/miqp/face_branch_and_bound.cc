@@ -1,4 +1,4 @@
-#include "mpc/miqp/face_branch_and_bound.h"
+#include "hmpc/mpc/miqp/face_branch_and_bound.h"
 
 #include <algorithm>
 #include <array>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <string>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::mpc {
 namespace {

@@ -67,11 +67,11 @@
 
 #include <Eigen/Core>
 
-#include "mpc/miqp/bnb_types.h"
-#include "mpc/miqp/disjunctive_qp.h"
-#include "mpc/miqp/internal/bnb_search.h"
-#include "mpc/qp/dense_qp.h"
-#include "mpc/qp/dense_qp_solver.h"
+#include "hmpc/mpc/miqp/bnb_types.h"
+#include "hmpc/mpc/miqp/disjunctive_qp.h"
+#include "hmpc/mpc/miqp/internal/bnb_search.h"
+#include "hmpc/mpc/qp/dense_qp.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 namespace hmpc::mpc {
 

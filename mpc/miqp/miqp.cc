@@ -1,9 +1,9 @@
-#include "mpc/miqp/miqp.h"
+#include "hmpc/mpc/miqp/miqp.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::mpc {
 namespace {

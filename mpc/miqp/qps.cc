@@ -1,4 +1,4 @@
-#include "mpc/miqp/qps.h"
+#include "hmpc/mpc/miqp/qps.h"
 
 #include <cctype>
 #include <cerrno>
@@ -12,7 +12,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::mpc {
 namespace {

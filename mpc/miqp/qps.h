@@ -28,7 +28,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "mpc/miqp/miqp.h"
+#include "hmpc/mpc/miqp/miqp.h"
 
 namespace hmpc::mpc {
 

@@ -1,9 +1,9 @@
-#include "mpc/mld/mld_builder.h"
+#include "hmpc/mpc/mld/mld_builder.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::mpc {
 namespace {

@@ -48,7 +48,7 @@
 
 #include <Eigen/Core>
 
-#include "mpc/mld/mld_system.h"
+#include "hmpc/mpc/mld/mld_system.h"
 
 namespace hmpc::mpc {
 

@@ -1,6 +1,6 @@
-#include "mpc/mld/mld_system.h"
+#include "hmpc/mpc/mld/mld_system.h"
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::mpc {
 namespace {

@@ -1,10 +1,10 @@
-#include "mpc/mld/obstacle_encoding.h"
+#include "hmpc/mpc/mld/obstacle_encoding.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "geometry/contract.h"
-#include "mpc/miqp/miqp.h"
+#include "hmpc/geometry/contract.h"
+#include "hmpc/mpc/miqp/miqp.h"
 
 namespace hmpc::mpc {
 namespace {

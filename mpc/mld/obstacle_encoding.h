@@ -35,11 +35,11 @@
 
 #include <Eigen/Core>
 
-#include "geometry/box.h"
-#include "mpc/mld/mld_builder.h"
-#include "mpc/mld/mld_system.h"
-#include "mpc/mld/pwa_system.h"
-#include "mpc/model.h"
+#include "hmpc/geometry/box.h"
+#include "hmpc/mpc/mld/mld_builder.h"
+#include "hmpc/mpc/mld/mld_system.h"
+#include "hmpc/mpc/mld/pwa_system.h"
+#include "hmpc/mpc/model.h"
 
 namespace hmpc::mpc {
 

@@ -1,9 +1,9 @@
-#include "mpc/mld/pwa_system.h"
+#include "hmpc/mpc/mld/pwa_system.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::mpc {
 namespace {

@@ -24,8 +24,8 @@
 
 #include <Eigen/Core>
 
-#include "mpc/mld/mld_builder.h"
-#include "mpc/mld/mld_system.h"
+#include "hmpc/mpc/mld/mld_builder.h"
+#include "hmpc/mpc/mld/mld_system.h"
 
 namespace hmpc::mpc {
 

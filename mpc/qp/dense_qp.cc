@@ -1,9 +1,9 @@
-#include "mpc/qp/dense_qp.h"
+#include "hmpc/mpc/qp/dense_qp.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "geometry/contract.h"
+#include "hmpc/geometry/contract.h"
 
 namespace hmpc::mpc {
 namespace {

@@ -1,4 +1,4 @@
-#include "mpc/qp/dense_qp_solver.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 #include <algorithm>
 #include <chrono>
@@ -8,8 +8,8 @@
 #include <string>
 #include <utility>
 
-#include "geometry/contract.h"
-#include "mpc/qp/internal/qp_workspace.h"
+#include "hmpc/geometry/contract.h"
+#include "hmpc/mpc/qp/internal/qp_workspace.h"
 
 namespace hmpc::mpc {
 namespace {

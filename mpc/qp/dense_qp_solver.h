@@ -63,9 +63,9 @@
 
 #include <Eigen/Core>
 
-#include "mpc/qp/dense_qp.h"
-#include "mpc/qp/qp_settings.h"
-#include "mpc/qp/qp_status.h"
+#include "hmpc/mpc/qp/dense_qp.h"
+#include "hmpc/mpc/qp/qp_settings.h"
+#include "hmpc/mpc/qp/qp_status.h"
 
 namespace hmpc::mpc {
 namespace internal {

@@ -1,4 +1,4 @@
-#include "mpc/qp/qp_settings.h"
+#include "hmpc/mpc/qp/qp_settings.h"
 
 #include <sstream>
 #include <string_view>

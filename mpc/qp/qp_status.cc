@@ -1,4 +1,4 @@
-#include "mpc/qp/qp_status.h"
+#include "hmpc/mpc/qp/qp_status.h"
 
 namespace hmpc::mpc {
 

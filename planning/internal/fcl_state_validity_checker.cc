@@ -1,6 +1,6 @@
-#include "planning/internal/fcl_state_validity_checker.h"
+#include "hmpc/planning/internal/fcl_state_validity_checker.h"
 
-#include "planning/internal/ompl_conversions.h"
+#include "hmpc/planning/internal/ompl_conversions.h"
 
 namespace hmpc::planning::internal {
 

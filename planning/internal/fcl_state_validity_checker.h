@@ -12,7 +12,7 @@
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateValidityChecker.h>
 
-#include "geometry/collision_world.h"
+#include "hmpc/geometry/collision_world.h"
 
 namespace hmpc::planning::internal {
 

@@ -1,4 +1,4 @@
-#include "planning/internal/ompl_conversions.h"
+#include "hmpc/planning/internal/ompl_conversions.h"
 
 namespace hmpc::planning::internal {
 

@@ -9,7 +9,7 @@
 #include <ompl/base/State.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
-#include "planning/guide_path.h"
+#include "hmpc/planning/guide_path.h"
 
 namespace hmpc::planning::internal {
 

@@ -1,4 +1,4 @@
-#include "planning/internal/ompl_session.h"
+#include "hmpc/planning/internal/ompl_session.h"
 
 #include <ompl/util/RandomNumbers.h>
 

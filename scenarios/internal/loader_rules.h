@@ -19,8 +19,8 @@
 #include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
 
-#include "scenarios/load_scenario.h"
-#include "scenarios/scenario.h"
+#include "hmpc/scenarios/load_scenario.h"
+#include "hmpc/scenarios/scenario.h"
 
 namespace hmpc::scenarios::internal {
 

@@ -15,7 +15,7 @@
 #include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
 
-#include "scenarios/internal/loader_rules.h"
+#include "hmpc/scenarios/internal/loader_rules.h"
 
 namespace hmpc::scenarios::internal {
 

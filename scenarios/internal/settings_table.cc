@@ -13,10 +13,10 @@
 
 #include <Eigen/Core>
 
-#include "geometry/box.h"
-#include "mpc/model.h"
-#include "mpc/state_limits.h"
-#include "scenarios/internal/loader_rules.h"
+#include "hmpc/geometry/box.h"
+#include "hmpc/mpc/model.h"
+#include "hmpc/mpc/state_limits.h"
+#include "hmpc/scenarios/internal/loader_rules.h"
 
 namespace hmpc::scenarios::internal {
 

@@ -2,8 +2,8 @@
 // outside the checkout by tests/cmake_export/run_export_test.sh.
 #include <iostream>
 
-#include "scenarios/load_scenario.h"
-#include "tools/query/query.h"
+#include "hmpc/scenarios/load_scenario.h"
+#include "hmpc/tools/query/query.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

@@ -17,8 +17,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "mpc/model.h"
-#include "scenarios/load_scenario.h"
+#include "hmpc/mpc/model.h"
+#include "hmpc/scenarios/load_scenario.h"
 
 namespace {
 

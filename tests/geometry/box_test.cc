@@ -1,4 +1,4 @@
-#include "geometry/box.h"
+#include "hmpc/geometry/box.h"
 
 #include <array>
 #include <cstddef>

@@ -1,4 +1,4 @@
-#include "geometry/collision_world.h"
+#include "hmpc/geometry/collision_world.h"
 
 #include <cmath>
 #include <limits>
@@ -11,7 +11,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "geometry/path_checks.h"
+#include "hmpc/geometry/path_checks.h"
 
 namespace hmpc::geometry {
 namespace {

@@ -1,4 +1,4 @@
-#include "geometry/curve_check.h"
+#include "hmpc/geometry/curve_check.h"
 
 #include <cmath>
 

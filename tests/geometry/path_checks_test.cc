@@ -1,4 +1,4 @@
-#include "geometry/path_checks.h"
+#include "hmpc/geometry/path_checks.h"
 
 #include <cmath>
 #include <limits>

@@ -13,9 +13,9 @@
 #include <Eigen/Core>
 #include <gtest/gtest.h>
 
-#include "scenarios/load_scenario.h"
+#include "hmpc/scenarios/load_scenario.h"
+#include "hmpc/tools/query/query.h"
 #include "tests/test_utilities/flown_replay.h"
-#include "tools/query/query.h"
 
 namespace hmpc::tools {
 namespace {

@@ -30,12 +30,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "geometry/path_checks.h"
-#include "mpc/hybrid_mpc_problem.h"
-#include "mpc/miqp/face_branch_and_bound.h"
-#include "scenarios/load_scenario.h"
+#include "hmpc/geometry/path_checks.h"
+#include "hmpc/mpc/hybrid_mpc_problem.h"
+#include "hmpc/mpc/miqp/face_branch_and_bound.h"
+#include "hmpc/scenarios/load_scenario.h"
+#include "hmpc/tools/query/query.h"
 #include "tests/test_utilities/flown_replay.h"
-#include "tools/query/query.h"
 
 namespace hmpc::tools {
 namespace {

@@ -12,10 +12,10 @@
 #include <Eigen/Core>
 #include <gtest/gtest.h>
 
-#include "geometry/path_checks.h"
-#include "scenarios/load_scenario.h"
+#include "hmpc/geometry/path_checks.h"
+#include "hmpc/scenarios/load_scenario.h"
+#include "hmpc/tools/query/query.h"
 #include "tests/test_utilities/flown_replay.h"
-#include "tools/query/query.h"
 
 namespace hmpc::tools {
 namespace {

@@ -1,4 +1,4 @@
-#include "mpc/flown_path.h"
+#include "hmpc/mpc/flown_path.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "mpc/model.h"
-#include "mpc/state_limits.h"
+#include "hmpc/mpc/model.h"
+#include "hmpc/mpc/state_limits.h"
 
 namespace hmpc::mpc {
 namespace {

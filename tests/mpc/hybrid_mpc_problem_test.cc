@@ -1,4 +1,4 @@
-#include "mpc/hybrid_mpc_problem.h"
+#include "hmpc/mpc/hybrid_mpc_problem.h"
 
 #include <algorithm>
 #include <array>

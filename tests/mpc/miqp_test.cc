@@ -1,4 +1,4 @@
-#include "mpc/miqp/miqp.h"
+#include "hmpc/mpc/miqp/miqp.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

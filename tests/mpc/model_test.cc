@@ -1,4 +1,4 @@
-#include "mpc/model.h"
+#include "hmpc/mpc/model.h"
 
 #include <cmath>
 #include <fstream>

@@ -1,4 +1,4 @@
-#include "planning/guide_path_planner.h"
+#include "hmpc/planning/guide_path_planner.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,10 +11,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "geometry/collision_world.h"
-#include "geometry/path_checks.h"
-#include "planning/guide_path.h"
-#include "planning/guide_settings.h"
+#include "hmpc/geometry/collision_world.h"
+#include "hmpc/geometry/path_checks.h"
+#include "hmpc/planning/guide_path.h"
+#include "hmpc/planning/guide_settings.h"
 
 namespace hmpc::planning {
 namespace {

@@ -1,4 +1,4 @@
-#include "planning/guide_settings.h"
+#include "hmpc/planning/guide_settings.h"
 
 #include <limits>
 #include <memory>
@@ -9,9 +9,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "geometry/collision_world.h"
-#include "planning/guide_path.h"
-#include "planning/guide_path_planner.h"
+#include "hmpc/geometry/collision_world.h"
+#include "hmpc/planning/guide_path.h"
+#include "hmpc/planning/guide_path_planner.h"
 
 namespace hmpc::planning {
 namespace {

@@ -12,10 +12,10 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
-#include "geometry/collision_world.h"
-#include "planning/internal/fcl_state_validity_checker.h"
-#include "planning/internal/ompl_conversions.h"
-#include "planning/internal/ompl_session.h"
+#include "hmpc/geometry/collision_world.h"
+#include "hmpc/planning/internal/fcl_state_validity_checker.h"
+#include "hmpc/planning/internal/ompl_conversions.h"
+#include "hmpc/planning/internal/ompl_session.h"
 
 namespace hmpc::planning::internal {
 namespace {

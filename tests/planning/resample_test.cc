@@ -1,4 +1,4 @@
-#include "planning/resample.h"
+#include "hmpc/planning/resample.h"
 
 #include <cmath>
 #include <limits>

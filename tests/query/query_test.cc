@@ -2,7 +2,7 @@
 // spacing and reference rules on hand-made guides, and the verification of an
 // executed trajectory against the obstacles as given.
 
-#include "tools/query/query.h"
+#include "hmpc/tools/query/query.h"
 
 #include <cmath>
 #include <limits>
@@ -14,15 +14,15 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "geometry/box.h"
-#include "geometry/collision_world.h"
-#include "geometry/path_checks.h"
-#include "mpc/closed_loop.h"
-#include "mpc/hybrid_mpc_problem.h"
-#include "mpc/miqp/face_branch_and_bound.h"
-#include "planning/guide_path.h"
-#include "scenarios/load_scenario.h"
-#include "scenarios/scenario.h"
+#include "hmpc/geometry/box.h"
+#include "hmpc/geometry/collision_world.h"
+#include "hmpc/geometry/path_checks.h"
+#include "hmpc/mpc/closed_loop.h"
+#include "hmpc/mpc/hybrid_mpc_problem.h"
+#include "hmpc/mpc/miqp/face_branch_and_bound.h"
+#include "hmpc/planning/guide_path.h"
+#include "hmpc/scenarios/load_scenario.h"
+#include "hmpc/scenarios/scenario.h"
 
 namespace hmpc::query {
 namespace {

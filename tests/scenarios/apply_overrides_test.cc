@@ -11,8 +11,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "planning/guide_settings.h"
-#include "scenarios/load_scenario.h"
+#include "hmpc/planning/guide_settings.h"
+#include "hmpc/scenarios/load_scenario.h"
 #include "tests/scenarios/scenario_texts.h"
 
 namespace hmpc::scenarios {

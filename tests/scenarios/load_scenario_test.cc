@@ -1,4 +1,4 @@
-#include "scenarios/load_scenario.h"
+#include "hmpc/scenarios/load_scenario.h"
 
 #include <cmath>
 #include <cstdio>
@@ -14,7 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "mpc/model.h"
+#include "hmpc/mpc/model.h"
 #include "tests/scenarios/scenario_texts.h"
 
 namespace hmpc::scenarios {

@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "scenarios/load_scenario.h"
+#include "hmpc/scenarios/load_scenario.h"
 
 namespace hmpc::scenarios::test {
 

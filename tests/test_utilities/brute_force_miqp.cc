@@ -5,8 +5,8 @@
 #include <memory>
 #include <vector>
 
-#include "mpc/qp/dense_qp.h"
-#include "mpc/qp/dense_qp_solver.h"
+#include "hmpc/mpc/qp/dense_qp.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 namespace hmpc::test {
 namespace {

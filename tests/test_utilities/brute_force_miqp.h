@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "mpc/miqp/miqp.h"
+#include "hmpc/mpc/miqp/miqp.h"
 
 namespace hmpc::test {
 

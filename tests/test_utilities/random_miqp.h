@@ -7,7 +7,7 @@
 
 #include <cstdint>
 
-#include "mpc/miqp/miqp.h"
+#include "hmpc/mpc/miqp/miqp.h"
 
 namespace hmpc::test {
 

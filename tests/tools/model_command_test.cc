@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "mpc/model.h"
+#include "hmpc/mpc/model.h"
 #include "tests/test_utilities/run_command.h"
 
 namespace hmpc::tools {

@@ -13,9 +13,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include "mpc/miqp/branch_and_bound.h"
-#include "mpc/miqp/face_branch_and_bound.h"
-#include "tools/benchmarks/r50_instances.h"
+#include "hmpc/mpc/miqp/branch_and_bound.h"
+#include "hmpc/mpc/miqp/face_branch_and_bound.h"
+#include "hmpc/tools/benchmarks/r50_instances.h"
 
 namespace hmpc::tools {
 namespace {

@@ -8,8 +8,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "mpc/qp/dense_qp_solver.h"
-#include "tools/benchmarks/qp_cases.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
+#include "hmpc/tools/benchmarks/qp_cases.h"
 
 namespace hmpc::tools {
 namespace {

@@ -1,4 +1,4 @@
-#include "tools/benchmarks/qp_cases.h"
+#include "hmpc/tools/benchmarks/qp_cases.h"
 
 #include <algorithm>
 #include <chrono>
@@ -7,9 +7,9 @@
 #include <random>
 #include <string>
 
-#include "geometry/contract.h"
-#include "mpc/model.h"
-#include "mpc/qp/dense_qp_solver.h"
+#include "hmpc/geometry/contract.h"
+#include "hmpc/mpc/model.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 namespace hmpc::tools {
 namespace {

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "mpc/qp/dense_qp.h"
+#include "hmpc/mpc/qp/dense_qp.h"
 
 namespace hmpc::tools {
 

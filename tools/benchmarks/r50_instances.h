@@ -14,10 +14,10 @@
 
 #include <Eigen/Core>
 
-#include "geometry/box.h"
-#include "mpc/hybrid_mpc_problem.h"
-#include "mpc/miqp/branch_and_bound.h"
-#include "mpc/model.h"
+#include "hmpc/geometry/box.h"
+#include "hmpc/mpc/hybrid_mpc_problem.h"
+#include "hmpc/mpc/miqp/branch_and_bound.h"
+#include "hmpc/mpc/model.h"
 
 namespace hmpc::mpc::r50 {
 

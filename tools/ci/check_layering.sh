@@ -7,7 +7,8 @@
 #   mpc/, mpc/miqp/ nothing but mpc/qp/ and itself; mpc/internal/ and mpc/qp/internal/ are
 #   included from mpc/ alone, scenarios/internal/ from scenarios/ alone;
 #   the house reads bottom-up: the libraries include nothing of tools/, and tools/query/ (the
-#   planning query) nothing of the rest of tools/ (the CLI and the writers).
+#   planning query) nothing of the rest of tools/ (the CLI and the writers);
+#   the project's headers are included with their hmpc/ prefix, as from an install.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
 status=0
@@ -17,7 +18,7 @@ check() {  # check <description> <grep -E pattern> <files...>
   local what=$1 pattern=$2
   shift 2
   local hits
-  hits=$(grep -HnE "^\s*#\s*include\s*[<\"]($pattern)" "$@" 2>/dev/null || true)
+  hits=$(grep -HnE "^\s*#\s*include\s*[<\"](hmpc/)?($pattern)" "$@" 2>/dev/null || true)
   [ -z "$hits" ] || violation "$what"$'\n'"$hits"
 }
 
@@ -52,6 +53,10 @@ check "the loader's internal rules are for scenarios/ alone" 'scenarios/internal
   "${outside_scenarios_files[@]}"
 check "geometry/, planning/, mpc/ and scenarios/ must not include tools/" 'tools/' \
   "${library_files[@]}"
+mapfile -t all_files < <(find geometry planning mpc scenarios tools tests \( -name '*.h' -o -name '*.cc' -o -name '*.cpp' -o -name '*.in' \))
+unprefixed=$(grep -HnE '^\s*#\s*include\s*"(geometry|planning|mpc|scenarios|tools)/' "${all_files[@]}" || true)
+[ -z "$unprefixed" ] || violation "the project's headers are included as \"hmpc/...\""$'\n'"$unprefixed"
+
 check "tools/query/ must not include the CLI or the writers" 'tools/(\w+\.h|python|benchmarks)' \
   "${query_files[@]}"
 

@@ -15,14 +15,14 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "mpc/miqp/branch_and_bound.h"
-#include "mpc/miqp/qps.h"
-#include "mpc/model.h"
-#include "scenarios/load_scenario.h"
-#include "scenarios/scenario.h"
-#include "tools/outputs.h"
-#include "tools/query/comparison.h"
-#include "tools/query/query.h"
+#include "hmpc/mpc/miqp/branch_and_bound.h"
+#include "hmpc/mpc/miqp/qps.h"
+#include "hmpc/mpc/model.h"
+#include "hmpc/scenarios/load_scenario.h"
+#include "hmpc/scenarios/scenario.h"
+#include "hmpc/tools/outputs.h"
+#include "hmpc/tools/query/comparison.h"
+#include "hmpc/tools/query/query.h"
 
 #include <pybind11/functional.h>
 #include <pybind11/pybind11.h>

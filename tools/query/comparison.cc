@@ -1,4 +1,4 @@
-#include "tools/query/comparison.h"
+#include "hmpc/tools/query/comparison.h"
 
 #include <algorithm>
 #include <cmath>

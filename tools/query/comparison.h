@@ -10,10 +10,10 @@
 #include <string_view>
 #include <vector>
 
-#include "mpc/closed_loop.h"
-#include "planning/guide_path.h"
-#include "scenarios/scenario.h"
-#include "tools/query/query.h"
+#include "hmpc/mpc/closed_loop.h"
+#include "hmpc/planning/guide_path.h"
+#include "hmpc/scenarios/scenario.h"
+#include "hmpc/tools/query/query.h"
 
 namespace hmpc::query {
 

@@ -1,4 +1,4 @@
-#include "tools/query/query.h"
+#include "hmpc/tools/query/query.h"
 
 #include <algorithm>
 #include <array>
@@ -12,13 +12,13 @@
 #include <utility>
 #include <vector>
 
-#include "geometry/contract.h"
-#include "geometry/curve_check.h"
-#include "mpc/flown_path.h"
-#include "mpc/mld/obstacle_encoding.h"
-#include "planning/guide_path_planner.h"
-#include "planning/resample.h"
-#include "scenarios/load_scenario.h"
+#include "hmpc/geometry/contract.h"
+#include "hmpc/geometry/curve_check.h"
+#include "hmpc/mpc/flown_path.h"
+#include "hmpc/mpc/mld/obstacle_encoding.h"
+#include "hmpc/planning/guide_path_planner.h"
+#include "hmpc/planning/resample.h"
+#include "hmpc/scenarios/load_scenario.h"
 
 namespace hmpc::query {
 namespace {

@@ -16,11 +16,11 @@
 
 #include <Eigen/Core>
 
-#include "geometry/collision_world.h"
-#include "mpc/closed_loop.h"
-#include "mpc/hybrid_mpc_problem.h"
-#include "planning/guide_path.h"
-#include "scenarios/scenario.h"
+#include "hmpc/geometry/collision_world.h"
+#include "hmpc/mpc/closed_loop.h"
+#include "hmpc/mpc/hybrid_mpc_problem.h"
+#include "hmpc/planning/guide_path.h"
+#include "hmpc/scenarios/scenario.h"
 
 namespace hmpc::query {
 

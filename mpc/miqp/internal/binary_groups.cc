@@ -1,4 +1,4 @@
-#include "mpc/miqp/internal/binary_groups.h"
+#include "hmpc/mpc/miqp/internal/binary_groups.h"
 
 #include <algorithm>
 #include <cmath>

@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "mpc/miqp/bnb_types.h"
-#include "mpc/miqp/internal/bnb_tree.h"
-#include "mpc/qp/dense_qp.h"
-#include "mpc/qp/dense_qp_solver.h"
+#include "hmpc/mpc/miqp/bnb_types.h"
+#include "hmpc/mpc/miqp/internal/bnb_tree.h"
+#include "hmpc/mpc/qp/dense_qp.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 namespace hmpc::mpc::internal {
 

@@ -13,8 +13,8 @@
 
 #include <Eigen/Core>
 
-#include "mpc/miqp/bnb_types.h"
-#include "mpc/qp/dense_qp_solver.h"
+#include "hmpc/mpc/miqp/bnb_types.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 namespace hmpc::mpc::internal {
 

@@ -15,7 +15,7 @@
 
 #include <Eigen/Core>
 
-#include "mpc/qp/dense_qp.h"
+#include "hmpc/mpc/qp/dense_qp.h"
 
 namespace hmpc::mpc::internal {
 

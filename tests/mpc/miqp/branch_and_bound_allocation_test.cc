@@ -4,11 +4,11 @@
 
 #include <gtest/gtest.h>
 
-#include "mpc/miqp/branch_and_bound.h"
-#include "mpc/miqp/face_branch_and_bound.h"
+#include "hmpc/mpc/miqp/branch_and_bound.h"
+#include "hmpc/mpc/miqp/face_branch_and_bound.h"
+#include "hmpc/tools/benchmarks/r50_instances.h"
 #include "tests/test_utilities/counting_new.h"
 #include "tests/test_utilities/random_miqp.h"
-#include "tools/benchmarks/r50_instances.h"
 
 namespace hmpc::mpc {
 namespace {

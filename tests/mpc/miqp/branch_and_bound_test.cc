@@ -1,4 +1,4 @@
-#include "mpc/miqp/branch_and_bound.h"
+#include "hmpc/mpc/miqp/branch_and_bound.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,9 +10,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "hmpc/tools/benchmarks/r50_instances.h"
 #include "tests/test_utilities/brute_force_miqp.h"
 #include "tests/test_utilities/random_miqp.h"
-#include "tools/benchmarks/r50_instances.h"
 
 namespace hmpc::mpc {
 namespace {

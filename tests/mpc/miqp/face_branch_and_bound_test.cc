@@ -1,4 +1,4 @@
-#include "mpc/miqp/face_branch_and_bound.h"
+#include "hmpc/mpc/miqp/face_branch_and_bound.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,12 +9,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "mpc/flown_path.h"
-#include "mpc/miqp/branch_and_bound.h"
-#include "mpc/model.h"
-#include "mpc/state_limits.h"
+#include "hmpc/mpc/flown_path.h"
+#include "hmpc/mpc/miqp/branch_and_bound.h"
+#include "hmpc/mpc/model.h"
+#include "hmpc/mpc/state_limits.h"
+#include "hmpc/tools/benchmarks/r50_instances.h"
 #include "tests/test_utilities/brute_force_miqp.h"
-#include "tools/benchmarks/r50_instances.h"
 
 namespace hmpc::mpc {
 namespace {

@@ -1,11 +1,11 @@
-#include "mpc/miqp/qps.h"
+#include "hmpc/mpc/miqp/qps.h"
 
 #include <random>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "mpc/hybrid_mpc_problem.h"
+#include "hmpc/mpc/hybrid_mpc_problem.h"
 
 namespace hmpc::mpc {
 namespace {

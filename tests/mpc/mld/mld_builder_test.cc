@@ -1,4 +1,4 @@
-#include "mpc/mld/mld_builder.h"
+#include "hmpc/mpc/mld/mld_builder.h"
 
 #include <cmath>
 #include <random>
@@ -6,7 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "mpc/miqp/miqp.h"
+#include "hmpc/mpc/miqp/miqp.h"
 
 namespace hmpc::mpc {
 namespace {

@@ -1,11 +1,11 @@
-#include "mpc/mld/pwa_system.h"
+#include "hmpc/mpc/mld/pwa_system.h"
 
 #include <random>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "mpc/miqp/miqp.h"
+#include "hmpc/mpc/miqp/miqp.h"
 
 namespace hmpc::mpc {
 namespace {

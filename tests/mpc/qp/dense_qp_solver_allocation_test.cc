@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mpc/qp/dense_qp_solver.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 #include "tests/mpc/qp/qp_test_problems.h"
 #include "tests/test_utilities/counting_new.h"
 

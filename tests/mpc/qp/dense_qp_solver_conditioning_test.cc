@@ -12,13 +12,13 @@
 #include <Eigen/QR>
 #include <gtest/gtest.h>
 
-#include "geometry/box.h"
-#include "mpc/hybrid_mpc_problem.h"
-#include "mpc/miqp/branch_and_bound.h"
-#include "mpc/miqp/miqp.h"
-#include "mpc/mld/obstacle_encoding.h"
-#include "mpc/model.h"
-#include "mpc/qp/dense_qp_solver.h"
+#include "hmpc/geometry/box.h"
+#include "hmpc/mpc/hybrid_mpc_problem.h"
+#include "hmpc/mpc/miqp/branch_and_bound.h"
+#include "hmpc/mpc/miqp/miqp.h"
+#include "hmpc/mpc/mld/obstacle_encoding.h"
+#include "hmpc/mpc/model.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 #include "tests/mpc/qp/qp_test_problems.h"
 #include "tests/test_utilities/brute_force_miqp.h"
 #include "tests/test_utilities/random_miqp.h"

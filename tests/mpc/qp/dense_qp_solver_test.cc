@@ -1,4 +1,4 @@
-#include "mpc/qp/dense_qp_solver.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 #include <cmath>
 #include <limits>

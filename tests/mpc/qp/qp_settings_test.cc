@@ -1,4 +1,4 @@
-#include "mpc/qp/qp_settings.h"
+#include "hmpc/mpc/qp/qp_settings.h"
 
 #include <limits>
 #include <stdexcept>
@@ -6,7 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "mpc/qp/dense_qp_solver.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 namespace hmpc::mpc {
 namespace {

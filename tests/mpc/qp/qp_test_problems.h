@@ -14,8 +14,8 @@
 #include <Eigen/Core>
 #include <gtest/gtest.h>
 
-#include "mpc/qp/dense_qp.h"
-#include "mpc/qp/dense_qp_solver.h"
+#include "hmpc/mpc/qp/dense_qp.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 namespace hmpc::mpc::testing_qp {
 
