@@ -16,10 +16,7 @@ install(TARGETS hmpc RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 install(DIRECTORY geometry planning mpc scenarios
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/hmpc"
         FILES_MATCHING PATTERN "*.h"
-        PATTERN "planning/internal" EXCLUDE
-        PATTERN "mpc/internal" EXCLUDE
-        PATTERN "qp/internal" EXCLUDE
-        PATTERN "scenarios/internal" EXCLUDE)
+        PATTERN "internal" EXCLUDE)  # every internal/ folder: no public header includes one
 # The query's headers, and its writers'; the command-line tool's own files stay out.
 install(FILES tools/query/query.h tools/query/comparison.h
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/hmpc/tools/query")

@@ -4,13 +4,118 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "hmpc/geometry/contract.h"
+#include "hmpc/mpc/miqp/internal/binary_groups.h"
+#include "hmpc/mpc/miqp/internal/bnb_search.h"
+#include "hmpc/mpc/qp/dense_qp.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 namespace hmpc::mpc {
 
-BranchAndBound::BranchAndBound(int max_variables, int max_constraints, int max_binaries,
-                               BnbSettings settings)
+// The search of BranchAndBound: its settings, sizes and workspaces, sized once
+// (the file comment of the header). Private to this file, so its members are
+// open to BranchAndBound's forwarding calls.
+class BranchAndBound::Impl {
+ public:
+  Impl(int max_variables, int max_constraints, int max_binaries, BnbSettings settings);
+  BnbStatus Solve(const Miqp& problem, const BinaryHint& hint, BnbResult* result);
+  void set_settings(const BnbSettings& settings);
+
+  // Forms qp_ over the free variables (kept_) with the fixed ones moved into f,
+  // the row bounds and the returned constant; regularizes and rounds the binaries.
+  // Returns false, with a message, if a binary has no integer value.
+  bool FormRelaxation(const Miqp& problem, double* constant, BnbResult* result);
+  // Sets the binaries' bounds of qp_ for the path ending at `decision`, and
+  // drops the rows of the groups the path leaves undecided (decided_).
+  void ApplyPath(int decision);
+  // The problem's point (n) of a relaxation's point, fixed variables and group
+  // members (member_value_) inserted, into scratch_.
+  void ExpandToScratch(int n, const Eigen::VectorXd& reduced_x);
+  // Offers a relaxation's point (reduced), binaries rounded, as an incumbent.
+  void OfferIncumbent(const Miqp& problem, const Eigen::VectorXd& reduced_x, bool from_hint,
+                      BnbResult* result);
+  // Offers scratch_'s head (the problem's point), binaries rounded.
+  void OfferScratch(const Miqp& problem, bool from_hint, BnbResult* result);
+  // Branches the relaxed `node` (cost with the constant), or polishes a point
+  // integral within the tolerance and offers it.
+  internal::Expansion Expand(const Miqp& problem, const BinaryHint& hint,
+                             const internal::OpenNode& node, double cost, BnbResult* result);
+  // Branches the relaxed `node` as Branch() does; at a root that gives no
+  // incumbent, then tries RoundRoot() (BnbSettings::root_rounding).
+  // Branch: the relaxed `node` (cost with the constant) is branched, or polished
+  // or completed into an incumbent (see the file comment).
+  internal::Expansion Branch(const Miqp& problem, const BinaryHint& hint,
+                             const internal::OpenNode& node, double cost, BnbResult* result);
+  // The rounding heuristic at the root (see the file comment): one QP.
+  internal::Expansion RoundRoot(const Miqp& problem, BnbResult* result);
+  // Expands a node whose binaries outside groups are integral within the
+  // tolerance while some group is undecided (see the file comment).
+  internal::Expansion ExpandGroups(const Miqp& problem, const BinaryHint& hint,
+                                   const internal::OpenNode& node, double cost, BnbResult* result);
+  // The largest relative violation of member j's rows (groups_) at the reduced
+  // point x with member j at 1 and its group's other members at 0, relative to
+  // the rows' bounds with the members' values moved into them.
+  [[nodiscard]] double MemberViolation(int j, const Eigen::VectorXd& x) const;
+  // The largest relative violation of the problem's rows at its point x, each
+  // relative to its bound with the binaries' part moved into it (uses activity_).
+  [[nodiscard]] double RowViolation(const Miqp& problem,
+                                    const Eigen::Ref<const Eigen::VectorXd>& x);
+  // Fixes every binary of qp_ at values[k] (binary order) and moves the groups'
+  // members' values into their rows, none dropped: the QP of one full assignment.
+  void FixAllBinaries(const Eigen::Ref<const Eigen::VectorXd>& values);
+  // Sets the bounds of the groups' rows of qp_ from member_value_ and row_drops_.
+  void ApplyGroupRows();
+  // Writes x and delta of the incumbent (NaN / -1 without one) into *result.
+  void WriteSolution(const Miqp& problem, BnbResult* result) const;
+
+  int max_variables_ = 0;
+  int max_constraints_ = 0;
+  int max_binaries_ = 0;
+  BnbSettings settings_;
+  internal::BnbSearch search_;
+
+  // Per-Solve state, kept for its capacity.
+  DenseQp qp_;                    // the regularized relaxation of the current node
+  std::vector<int> kept_;         // qp_'s variable r is the problem's kept_[r]
+  std::vector<int> binary_slot_;  // binary k's variable in qp_, or -1 if the problem fixes it
+  Eigen::VectorXd fixed_x_;       // the fixed variables' values (0 elsewhere), n
+  Eigen::VectorXd full_lower_;    // the problem's bounds, binaries' rounded, n
+  Eigen::VectorXd full_upper_;
+  Eigen::VectorXd row_shift_;     // A x_F, m
+  Eigen::VectorXd binary_lower_;  // rounded-in original bounds of each binary
+  Eigen::VectorXd binary_upper_;
+  Eigen::VectorXd incumbent_x_;
+  Eigen::VectorXd scratch_;
+  Eigen::VectorXd node_x_;
+  Eigen::VectorXd hx_;
+  WorkingSet polish_warm_;
+  // Groups (internal/binary_groups.h) of the current problem.
+  internal::BinaryGroups groups_;
+  std::vector<int> column_binary_;  // per variable: binary k, -1 continuous, -2 fixed
+  std::vector<char> costless_;      // per binary: zero column of H, zero f
+  Eigen::VectorXd row_lower_;       // the rows' bounds less the fixed variables' part
+  Eigen::VectorXd row_upper_;
+  Eigen::VectorXd group_shift_;           // per row: the decided members' part at this node
+  std::vector<int> row_drops_;            // per row: undecided groups that drop it at this node
+  std::vector<char> decided_;             // per group: decided on the current node's path
+  std::vector<int> chosen_;               // per group: the member that holds at the node's point
+  std::vector<double> member_value_;      // per member: its value at the current node
+  Eigen::VectorXd binary_values_;         // per binary: a full assignment being fixed
+  std::vector<double> node_values_;       // member_value_ kept while a candidate is formed
+  std::vector<double> member_violation_;  // per member, at the node's point
+  std::vector<int> children_;
+  Eigen::VectorXd root_x_;    // the root's relaxed point (reduced), for RoundRoot()
+  bool branched_ = false;     // Branch() pushed children
+  Eigen::VectorXd row_norm_;  // per row: ‖A_r‖
+  Eigen::VectorXd activity_;  // per row: A_r x at RoundRoot()'s point
+};
+
+BranchAndBound::Impl::Impl(int max_variables, int max_constraints, int max_binaries,
+                           BnbSettings settings)
     : max_variables_(
           internal::CheckedSizes("BranchAndBound", max_variables, max_constraints, max_binaries)),
       max_constraints_(max_constraints),
@@ -35,13 +140,13 @@ BranchAndBound::BranchAndBound(int max_variables, int max_constraints, int max_b
   polish_warm_.bounds.reserve(static_cast<size_t>(max_variables));
 }
 
-void BranchAndBound::set_settings(const BnbSettings& settings) {
+void BranchAndBound::Impl::set_settings(const BnbSettings& settings) {
   internal::ValidatedSettings(settings);
   search_.set_settings(settings);
   settings_ = settings;
 }
 
-void BranchAndBound::ApplyPath(int decision) {
+void BranchAndBound::Impl::ApplyPath(int decision) {
   const int nb = static_cast<int>(binary_slot_.size());
   for (int k = 0; k < nb; ++k) {
     const int i = binary_slot_[static_cast<size_t>(k)];
@@ -79,7 +184,7 @@ void BranchAndBound::ApplyPath(int decision) {
   ApplyGroupRows();
 }
 
-void BranchAndBound::FixAllBinaries(const Eigen::Ref<const Eigen::VectorXd>& values) {
+void BranchAndBound::Impl::FixAllBinaries(const Eigen::Ref<const Eigen::VectorXd>& values) {
   for (size_t k = 0; k < binary_slot_.size(); ++k) {
     const int i = binary_slot_[k];
     if (i < 0) continue;
@@ -95,7 +200,7 @@ void BranchAndBound::FixAllBinaries(const Eigen::Ref<const Eigen::VectorXd>& val
   }
 }
 
-void BranchAndBound::ApplyGroupRows() {
+void BranchAndBound::Impl::ApplyGroupRows() {
   for (const int r : groups_.rows) group_shift_[r] = 0.0;
   for (int g = 0; g < groups_.num_groups(); ++g) {
     const internal::BinaryGroup& group = groups_.groups[static_cast<size_t>(g)];
@@ -116,7 +221,7 @@ void BranchAndBound::ApplyGroupRows() {
   }
 }
 
-void BranchAndBound::ExpandToScratch(int n, const Eigen::VectorXd& reduced_x) {
+void BranchAndBound::Impl::ExpandToScratch(int n, const Eigen::VectorXd& reduced_x) {
   scratch_.head(n) = fixed_x_.head(n);
   for (size_t r = 0; r < kept_.size(); ++r) {
     scratch_[kept_[r]] = reduced_x[static_cast<Eigen::Index>(r)];
@@ -126,13 +231,13 @@ void BranchAndBound::ExpandToScratch(int n, const Eigen::VectorXd& reduced_x) {
   }
 }
 
-void BranchAndBound::OfferIncumbent(const Miqp& problem, const Eigen::VectorXd& reduced_x,
-                                    bool from_hint, BnbResult* result) {
+void BranchAndBound::Impl::OfferIncumbent(const Miqp& problem, const Eigen::VectorXd& reduced_x,
+                                          bool from_hint, BnbResult* result) {
   ExpandToScratch(problem.num_variables(), reduced_x);
   OfferScratch(problem, from_hint, result);
 }
 
-void BranchAndBound::OfferScratch(const Miqp& problem, bool from_hint, BnbResult* result) {
+void BranchAndBound::Impl::OfferScratch(const Miqp& problem, bool from_hint, BnbResult* result) {
   // The workspaces keep the constructor's sizes (a later problem may be larger): heads only.
   const int n = problem.num_variables();
   auto x = scratch_.head(n);
@@ -145,9 +250,9 @@ void BranchAndBound::OfferScratch(const Miqp& problem, bool from_hint, BnbResult
   search_.AcceptIncumbent(cost, from_hint, result);
 }
 
-internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint& hint,
-                                           const internal::OpenNode& node, double cost,
-                                           BnbResult* result) {
+internal::Expansion BranchAndBound::Impl::Expand(const Miqp& problem, const BinaryHint& hint,
+                                                 const internal::OpenNode& node, double cost,
+                                                 BnbResult* result) {
   // Not on problems whose binaries are all in groups: there the search dives to
   // good incumbents by itself, and measured, an early rounded one only made the
   // best-bound phase start sooner with a worse incumbent.
@@ -164,7 +269,7 @@ internal::Expansion BranchAndBound::Expand(const Miqp& problem, const BinaryHint
   return RoundRoot(problem, result);
 }
 
-internal::Expansion BranchAndBound::RoundRoot(const Miqp& problem, BnbResult* result) {
+internal::Expansion BranchAndBound::Impl::RoundRoot(const Miqp& problem, BnbResult* result) {
   // The root's point, every binary rounded, then binaries flipped one at a
   // time while a flip lowers the rows' summed violation (each row's relative
   // to its norm), in at most three passes; then its QP with the binaries fixed.
@@ -227,9 +332,9 @@ internal::Expansion BranchAndBound::RoundRoot(const Miqp& problem, BnbResult* re
   return internal::Expansion::kFailed;
 }
 
-internal::Expansion BranchAndBound::Branch(const Miqp& problem, const BinaryHint& hint,
-                                           const internal::OpenNode& node, double cost,
-                                           BnbResult* result) {
+internal::Expansion BranchAndBound::Impl::Branch(const Miqp& problem, const BinaryHint& hint,
+                                                 const internal::OpenNode& node, double cost,
+                                                 BnbResult* result) {
   const int nb = problem.num_binaries();
   const double tol = settings_.integrality_tolerance;
   const QpResult& relaxed = search_.qp_result();
@@ -318,7 +423,7 @@ internal::Expansion BranchAndBound::Branch(const Miqp& problem, const BinaryHint
   return internal::Expansion::kNext;
 }
 
-double BranchAndBound::MemberViolation(int j, const Eigen::VectorXd& x) const {
+double BranchAndBound::Impl::MemberViolation(int j, const Eigen::VectorXd& x) const {
   const int first = groups_.member_first[static_cast<size_t>(j)];
   double worst = 0.0;
   for (int e = first; e < first + groups_.member_count[static_cast<size_t>(j)]; ++e) {
@@ -336,8 +441,8 @@ double BranchAndBound::MemberViolation(int j, const Eigen::VectorXd& x) const {
   return worst;
 }
 
-double BranchAndBound::RowViolation(const Miqp& problem,
-                                    const Eigen::Ref<const Eigen::VectorXd>& x) {
+double BranchAndBound::Impl::RowViolation(const Miqp& problem,
+                                          const Eigen::Ref<const Eigen::VectorXd>& x) {
   // Relative to each row's bounds with the binaries' part moved into them, as
   // the QP with every binary fixed would hold the row.
   const int m = problem.num_constraints();
@@ -356,9 +461,9 @@ double BranchAndBound::RowViolation(const Miqp& problem,
   return worst;
 }
 
-internal::Expansion BranchAndBound::ExpandGroups(const Miqp& problem, const BinaryHint& hint,
-                                                 const internal::OpenNode& node, double cost,
-                                                 BnbResult* result) {
+internal::Expansion BranchAndBound::Impl::ExpandGroups(const Miqp& problem, const BinaryHint& hint,
+                                                       const internal::OpenNode& node, double cost,
+                                                       BnbResult* result) {
   const QpResult& relaxed = search_.qp_result();
   const Eigen::VectorXd& x = relaxed.x;
   const double tolerance = settings_.qp.primal_tolerance;
@@ -436,7 +541,8 @@ internal::Expansion BranchAndBound::ExpandGroups(const Miqp& problem, const Bina
   return internal::Expansion::kNext;
 }
 
-bool BranchAndBound::FormRelaxation(const Miqp& problem, double* constant, BnbResult* result) {
+bool BranchAndBound::Impl::FormRelaxation(const Miqp& problem, double* constant,
+                                          BnbResult* result) {
   const int n = problem.num_variables();
   const int m = problem.num_constraints();
   const int nb = problem.num_binaries();
@@ -556,7 +662,7 @@ bool BranchAndBound::FormRelaxation(const Miqp& problem, double* constant, BnbRe
   return true;
 }
 
-void BranchAndBound::WriteSolution(const Miqp& problem, BnbResult* result) const {
+void BranchAndBound::Impl::WriteSolution(const Miqp& problem, BnbResult* result) const {
   const int n = problem.num_variables();
   const int nb = problem.num_binaries();
   if (search_.has_incumbent() && result->status != BnbStatus::kInvalidInput) {
@@ -572,8 +678,9 @@ void BranchAndBound::WriteSolution(const Miqp& problem, BnbResult* result) const
   }
 }
 
-BnbStatus BranchAndBound::Solve(const Miqp& problem, const BinaryHint& hint, BnbResult* result) {
-  HMPC_THROW_UNLESS(result != nullptr, "BranchAndBound::Solve: result is null");
+BnbStatus BranchAndBound::Impl::Solve(const Miqp& problem, const BinaryHint& hint,
+                                      BnbResult* result) {
+  HMPC_THROW_UNLESS(result != nullptr, "BranchAndBound::Impl::Solve: result is null");
   CheckShapes(problem);
   const int n = problem.num_variables();
   const int m = problem.num_constraints();
@@ -634,6 +741,37 @@ BnbStatus BranchAndBound::Solve(const Miqp& problem, const BinaryHint& hint, Bnb
       result);
   WriteSolution(problem, result);
   return result->status;
+}
+
+BranchAndBound::BranchAndBound(int max_variables, int max_constraints, int max_binaries,
+                               BnbSettings settings)
+    : impl_(std::make_unique<Impl>(max_variables, max_constraints, max_binaries, settings)) {}
+BranchAndBound::~BranchAndBound() = default;
+BranchAndBound::BranchAndBound(BranchAndBound&&) noexcept = default;
+BranchAndBound& BranchAndBound::operator=(BranchAndBound&&) noexcept = default;
+
+BnbStatus BranchAndBound::Solve(const Miqp& problem, const BinaryHint& hint, BnbResult* result) {
+  return impl_->Solve(problem, hint, result);
+}
+
+const BnbSettings& BranchAndBound::settings() const {
+  return impl_->settings_;
+}
+
+void BranchAndBound::set_settings(const BnbSettings& settings) {
+  impl_->set_settings(settings);
+}
+
+int BranchAndBound::max_variables() const {
+  return impl_->max_variables_;
+}
+
+int BranchAndBound::max_constraints() const {
+  return impl_->max_constraints_;
+}
+
+int BranchAndBound::max_binaries() const {
+  return impl_->max_binaries_;
 }
 
 }  // namespace hmpc::mpc

@@ -80,16 +80,10 @@
 /// when best-bound search holds more open nodes than ever before in this
 /// instance. Not thread-safe: one instance per thread.
 
-#include <vector>
-
-#include <Eigen/Core>
+#include <memory>
 
 #include "hmpc/mpc/miqp/bnb_types.h"
-#include "hmpc/mpc/miqp/internal/binary_groups.h"
-#include "hmpc/mpc/miqp/internal/bnb_search.h"
 #include "hmpc/mpc/miqp/miqp.h"
-#include "hmpc/mpc/qp/dense_qp.h"
-#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 namespace hmpc::mpc {
 
@@ -100,6 +94,9 @@ class BranchAndBound {
   ///         max_variables, or settings.Validate() fails.
   BranchAndBound(int max_variables, int max_constraints, int max_binaries,
                  BnbSettings settings = {});
+  ~BranchAndBound();
+  BranchAndBound(BranchAndBound&&) noexcept;
+  BranchAndBound& operator=(BranchAndBound&&) noexcept;
 
   /// Solves `problem` and overwrites *result; returns result->status.
   /// Bad values (NaN/Inf, lower > upper, a non-symmetric H, H not positive
@@ -110,102 +107,17 @@ class BranchAndBound {
   ///         length or an entry outside {-1, 0, 1}, or result is null.
   BnbStatus Solve(const Miqp& problem, const BinaryHint& hint, BnbResult* result);
 
-  [[nodiscard]] const BnbSettings& settings() const { return settings_; }
+  [[nodiscard]] const BnbSettings& settings() const;
   /// @throws std::invalid_argument if settings.Validate() fails (nothing changes then).
   void set_settings(const BnbSettings& settings);
 
-  [[nodiscard]] int max_variables() const { return max_variables_; }
-  [[nodiscard]] int max_constraints() const { return max_constraints_; }
-  [[nodiscard]] int max_binaries() const { return max_binaries_; }
+  [[nodiscard]] int max_variables() const;
+  [[nodiscard]] int max_constraints() const;
+  [[nodiscard]] int max_binaries() const;
 
  private:
-  // Forms qp_ over the free variables (kept_) with the fixed ones moved into f,
-  // the row bounds and the returned constant; regularizes and rounds the binaries.
-  // Returns false, with a message, if a binary has no integer value.
-  bool FormRelaxation(const Miqp& problem, double* constant, BnbResult* result);
-  // Sets the binaries' bounds of qp_ for the path ending at `decision`, and
-  // drops the rows of the groups the path leaves undecided (decided_).
-  void ApplyPath(int decision);
-  // The problem's point (n) of a relaxation's point, fixed variables and group
-  // members (member_value_) inserted, into scratch_.
-  void ExpandToScratch(int n, const Eigen::VectorXd& reduced_x);
-  // Offers a relaxation's point (reduced), binaries rounded, as an incumbent.
-  void OfferIncumbent(const Miqp& problem, const Eigen::VectorXd& reduced_x, bool from_hint,
-                      BnbResult* result);
-  // Offers scratch_'s head (the problem's point), binaries rounded.
-  void OfferScratch(const Miqp& problem, bool from_hint, BnbResult* result);
-  // Branches the relaxed `node` (cost with the constant), or polishes a point
-  // integral within the tolerance and offers it.
-  internal::Expansion Expand(const Miqp& problem, const BinaryHint& hint,
-                             const internal::OpenNode& node, double cost, BnbResult* result);
-  // Branches the relaxed `node` as Branch() does; at a root that gives no
-  // incumbent, then tries RoundRoot() (BnbSettings::root_rounding).
-  // Branch: the relaxed `node` (cost with the constant) is branched, or polished
-  // or completed into an incumbent (see the file comment).
-  internal::Expansion Branch(const Miqp& problem, const BinaryHint& hint,
-                             const internal::OpenNode& node, double cost, BnbResult* result);
-  // The rounding heuristic at the root (see the file comment): one QP.
-  internal::Expansion RoundRoot(const Miqp& problem, BnbResult* result);
-  // Expands a node whose binaries outside groups are integral within the
-  // tolerance while some group is undecided (see the file comment).
-  internal::Expansion ExpandGroups(const Miqp& problem, const BinaryHint& hint,
-                                   const internal::OpenNode& node, double cost, BnbResult* result);
-  // The largest relative violation of member j's rows (groups_) at the reduced
-  // point x with member j at 1 and its group's other members at 0, relative to
-  // the rows' bounds with the members' values moved into them.
-  [[nodiscard]] double MemberViolation(int j, const Eigen::VectorXd& x) const;
-  // The largest relative violation of the problem's rows at its point x, each
-  // relative to its bound with the binaries' part moved into it (uses activity_).
-  [[nodiscard]] double RowViolation(const Miqp& problem,
-                                    const Eigen::Ref<const Eigen::VectorXd>& x);
-  // Fixes every binary of qp_ at values[k] (binary order) and moves the groups'
-  // members' values into their rows, none dropped: the QP of one full assignment.
-  void FixAllBinaries(const Eigen::Ref<const Eigen::VectorXd>& values);
-  // Sets the bounds of the groups' rows of qp_ from member_value_ and row_drops_.
-  void ApplyGroupRows();
-  // Writes x and delta of the incumbent (NaN / -1 without one) into *result.
-  void WriteSolution(const Miqp& problem, BnbResult* result) const;
-
-  int max_variables_ = 0;
-  int max_constraints_ = 0;
-  int max_binaries_ = 0;
-  BnbSettings settings_;
-  internal::BnbSearch search_;
-
-  // Per-Solve state, kept for its capacity.
-  DenseQp qp_;                    // the regularized relaxation of the current node
-  std::vector<int> kept_;         // qp_'s variable r is the problem's kept_[r]
-  std::vector<int> binary_slot_;  // binary k's variable in qp_, or -1 if the problem fixes it
-  Eigen::VectorXd fixed_x_;       // the fixed variables' values (0 elsewhere), n
-  Eigen::VectorXd full_lower_;    // the problem's bounds, binaries' rounded, n
-  Eigen::VectorXd full_upper_;
-  Eigen::VectorXd row_shift_;     // A x_F, m
-  Eigen::VectorXd binary_lower_;  // rounded-in original bounds of each binary
-  Eigen::VectorXd binary_upper_;
-  Eigen::VectorXd incumbent_x_;
-  Eigen::VectorXd scratch_;
-  Eigen::VectorXd node_x_;
-  Eigen::VectorXd hx_;
-  WorkingSet polish_warm_;
-  // Groups (internal/binary_groups.h) of the current problem.
-  internal::BinaryGroups groups_;
-  std::vector<int> column_binary_;  // per variable: binary k, -1 continuous, -2 fixed
-  std::vector<char> costless_;      // per binary: zero column of H, zero f
-  Eigen::VectorXd row_lower_;       // the rows' bounds less the fixed variables' part
-  Eigen::VectorXd row_upper_;
-  Eigen::VectorXd group_shift_;           // per row: the decided members' part at this node
-  std::vector<int> row_drops_;            // per row: undecided groups that drop it at this node
-  std::vector<char> decided_;             // per group: decided on the current node's path
-  std::vector<int> chosen_;               // per group: the member that holds at the node's point
-  std::vector<double> member_value_;      // per member: its value at the current node
-  Eigen::VectorXd binary_values_;         // per binary: a full assignment being fixed
-  std::vector<double> node_values_;       // member_value_ kept while a candidate is formed
-  std::vector<double> member_violation_;  // per member, at the node's point
-  std::vector<int> children_;
-  Eigen::VectorXd root_x_;    // the root's relaxed point (reduced), for RoundRoot()
-  bool branched_ = false;     // Branch() pushed children
-  Eigen::VectorXd row_norm_;  // per row: ‖A_r‖
-  Eigen::VectorXd activity_;  // per row: A_r x at RoundRoot()'s point
+  class Impl;  // the search's state and workspaces (the .cc file)
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace hmpc::mpc

@@ -5,8 +5,12 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "hmpc/geometry/contract.h"
+#include "hmpc/mpc/miqp/internal/bnb_search.h"
+#include "hmpc/mpc/qp/dense_qp.h"
+#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 namespace hmpc::mpc {
 namespace {
@@ -15,8 +19,83 @@ constexpr int kFaces = 6;
 
 }  // namespace
 
-FaceBranchAndBound::FaceBranchAndBound(int max_continuous, int max_rows, int max_binaries,
-                                       BnbSettings settings)
+// The search of FaceBranchAndBound: its settings, sizes and workspaces, sized
+// once (the file comment of the header). Private to this file, so its members
+// are open to FaceBranchAndBound's forwarding calls.
+class FaceBranchAndBound::Impl {
+ public:
+  Impl(int max_continuous, int max_rows, int max_binaries, BnbSettings settings);
+  BnbStatus Solve(const DisjunctiveQp& problem, const BinaryHint& hint, BnbResult* result,
+                  Eigen::VectorXi* faces, const Eigen::VectorXd* initial_point,
+                  const RootHint* root_hint);
+  void set_settings(const BnbSettings& settings);
+
+  struct FaceRows {
+    int first_row = 0;  // in the problem's face rows
+    int num_rows = 0;
+    bool possible = true;
+  };
+
+  // faces_ (which faces are possible: the problem's flag and an interval test
+  // of each row over the variable bounds) and group_order_ (by step, box).
+  void SetUpFaces(const DisjunctiveQp& problem);
+  // The rows and bounds of qp_ that `point` meets with equality (within the
+  // QP's tolerance), at most one per variable, in initial_.
+  const WorkingSet& TightAt(const Eigen::VectorXd& point);
+  // Sets qp_'s row bounds to the base's tightened by the faces of the path
+  // ending at `decision`; false if they leave a row no room (infeasible).
+  bool ApplyPath(int decision);
+  // Starts judging faces at a new point: the rows' cached values are stale.
+  void JudgeAt();
+  // Largest violation of face f of group g at the relaxed x (−∞ if it has no
+  // row); x must be the point since the last JudgeAt().
+  [[nodiscard]] double FaceViolation(int group, int face, const Eigen::VectorXd& x);
+  // Offers qp_result_.x as an incumbent (every group satisfied).
+  void OfferIncumbent(bool from_hint, BnbResult* result);
+  // Appends the hint's faces as a chain of decisions; returns its last one.
+  int HintPath();
+  // Reads a hint into hint_face_; returns true iff it names a face for every group.
+  bool ParseHint(const Eigen::VectorXi& hint);
+  // Relaxes the full hint's QP from `start` and offers its point.
+  internal::Expansion TryHint(const WorkingSet& start, BnbResult* result);
+  // Branches the relaxed `node` (cost with the constant) on its first violated
+  // group, or offers its point when every group holds; at the root, tries the
+  // full hint first.
+  internal::Expansion Expand(const internal::OpenNode& node, double cost, BnbResult* result);
+  // Writes x, delta (and the faces) of the incumbent, or NaN / -1 without one.
+  void WriteSolution(const DisjunctiveQp& problem, BnbResult* result, Eigen::VectorXi* faces) const;
+
+  int max_variables_ = 0;
+  int max_continuous_ = 0;
+  int max_constraints_ = 0;
+  int max_binaries_ = 0;
+  BnbSettings settings_;
+  internal::BnbSearch search_;
+
+  DenseQp qp_;                       // over the continuous variables: the base rows
+  std::vector<int> continuous_;      // continuous variable a is w[continuous_[a]]
+  std::vector<FaceRows> faces_;      // 6 per group
+  std::vector<int> group_order_;     // groups by (step, box)
+  std::vector<int> decided_;         // per group: face decided on the current path, or -1
+  std::vector<int> hint_face_;       // per group: the hint's face, or -1
+  Eigen::VectorXd incumbent_x_;      // over the continuous variables
+  std::vector<double> row_value_;    // a·x of base row r at the judged point (FaceViolation)
+  std::vector<unsigned> row_stamp_;  // row_value_[r] is current iff row_stamp_[r] == stamp_
+  unsigned stamp_ = 0;
+  std::vector<int> incumbent_faces_;
+  WorkingSet initial_;                      // from Solve()'s initial_point
+  const DisjunctiveQp* problem_ = nullptr;  // during Solve()
+  const RootHint* root_hint_ = nullptr;     // during Solve()
+  Eigen::VectorXi root_hint_values_;        // the root hint's answer
+  Eigen::VectorXd root_x_;                  // the root's relaxed point
+  WorkingSet cold_;                         // empty: a cold start
+  bool full_hint_ = false;                  // the hint names a face for every group
+  bool hint_tried_ = false;                 // the full hint's QP has been solved
+  WorkingSet root_working_set_;  // the root's, kept across the hint's QP for its children
+};
+
+FaceBranchAndBound::Impl::Impl(int max_continuous, int max_rows, int max_binaries,
+                               BnbSettings settings)
     : max_variables_(internal::CheckedSizes("FaceBranchAndBound", max_continuous + max_binaries,
                                             max_rows, max_binaries)),
       max_continuous_(max_continuous),
@@ -43,13 +122,13 @@ FaceBranchAndBound::FaceBranchAndBound(int max_continuous, int max_rows, int max
   root_working_set_.bounds.reserve(static_cast<size_t>(max_continuous));
 }
 
-void FaceBranchAndBound::set_settings(const BnbSettings& settings) {
+void FaceBranchAndBound::Impl::set_settings(const BnbSettings& settings) {
   internal::ValidatedSettings(settings);
   search_.set_settings(settings);
   settings_ = settings;
 }
 
-bool FaceBranchAndBound::ApplyPath(int decision) {
+bool FaceBranchAndBound::Impl::ApplyPath(int decision) {
   const DisjunctiveQp& problem = *problem_;
   qp_.lower = problem.base.lower;
   qp_.upper = problem.base.upper;
@@ -85,14 +164,14 @@ bool FaceBranchAndBound::ApplyPath(int decision) {
   return true;
 }
 
-void FaceBranchAndBound::JudgeAt() {
+void FaceBranchAndBound::Impl::JudgeAt() {
   if (++stamp_ == 0) {  // wrapped: no value is current
     std::fill(row_stamp_.begin(), row_stamp_.end(), 0U);
     stamp_ = 1;
   }
 }
 
-double FaceBranchAndBound::FaceViolation(int group, int face, const Eigen::VectorXd& x) {
+double FaceBranchAndBound::Impl::FaceViolation(int group, int face, const Eigen::VectorXd& x) {
   const DisjunctiveQp& problem = *problem_;
   const FaceRows& rows = faces_[static_cast<size_t>(kFaces * group + face)];
   double violation = -kInfinity;
@@ -108,7 +187,7 @@ double FaceBranchAndBound::FaceViolation(int group, int face, const Eigen::Vecto
   return violation;
 }
 
-void FaceBranchAndBound::OfferIncumbent(bool from_hint, BnbResult* result) {
+void FaceBranchAndBound::Impl::OfferIncumbent(bool from_hint, BnbResult* result) {
   const Eigen::VectorXd& x = search_.qp_result().x;
   // The relaxation's cost is the MIQP's: the binaries carry no cost.
   const double cost = search_.RelaxedCost();
@@ -134,7 +213,7 @@ void FaceBranchAndBound::OfferIncumbent(bool from_hint, BnbResult* result) {
   search_.AcceptIncumbent(cost, from_hint, result);
 }
 
-void FaceBranchAndBound::SetUpFaces(const DisjunctiveQp& problem) {
+void FaceBranchAndBound::Impl::SetUpFaces(const DisjunctiveQp& problem) {
   const int num_groups = static_cast<int>(problem.groups.size());
   const int nc = problem.num_continuous();
   // A face is possible unless the problem says otherwise or a row of it cannot
@@ -174,7 +253,7 @@ void FaceBranchAndBound::SetUpFaces(const DisjunctiveQp& problem) {
   });
 }
 
-const WorkingSet& FaceBranchAndBound::TightAt(const Eigen::VectorXd& point) {
+const WorkingSet& FaceBranchAndBound::Impl::TightAt(const Eigen::VectorXd& point) {
   const int nc = static_cast<int>(point.size());
   const int num_base_rows = static_cast<int>(qp_.upper.size());
   // The base rows and bounds that the point meets with equality; the solver
@@ -202,11 +281,11 @@ const WorkingSet& FaceBranchAndBound::TightAt(const Eigen::VectorXd& point) {
   return initial_;
 }
 
-BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHint& hint,
-                                    BnbResult* result, Eigen::VectorXi* faces,
-                                    const Eigen::VectorXd* initial_point,
-                                    const RootHint* root_hint) {
-  HMPC_THROW_UNLESS(result != nullptr, "FaceBranchAndBound::Solve: result is null");
+BnbStatus FaceBranchAndBound::Impl::Solve(const DisjunctiveQp& problem, const BinaryHint& hint,
+                                          BnbResult* result, Eigen::VectorXi* faces,
+                                          const Eigen::VectorXd* initial_point,
+                                          const RootHint* root_hint) {
+  HMPC_THROW_UNLESS(result != nullptr, "FaceBranchAndBound::Impl::Solve: result is null");
   HMPC_THROW_UNLESS(problem.num_variables > 0,
                     "FaceBranchAndBound needs the disjunctive form of the avoid formulation "
                     "(the paper formulation has none; use BranchAndBound on its Miqp)");
@@ -295,8 +374,8 @@ BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHi
   return result->status;
 }
 
-internal::Expansion FaceBranchAndBound::Expand(const internal::OpenNode& node, double cost,
-                                               BnbResult* result) {
+internal::Expansion FaceBranchAndBound::Impl::Expand(const internal::OpenNode& node, double cost,
+                                                     BnbResult* result) {
   const Eigen::VectorXd& x = search_.qp_result().x;
   const double tolerance = settings_.qp.primal_tolerance;
   JudgeAt();
@@ -375,7 +454,7 @@ internal::Expansion FaceBranchAndBound::Expand(const internal::OpenNode& node, d
   return internal::Expansion::kNext;
 }
 
-int FaceBranchAndBound::HintPath() {
+int FaceBranchAndBound::Impl::HintPath() {
   int last = -1;
   for (size_t g = 0; g < hint_face_.size(); ++g) {
     last = search_.AddDecision({last, static_cast<int>(g), hint_face_[g]});
@@ -383,7 +462,7 @@ int FaceBranchAndBound::HintPath() {
   return last;
 }
 
-bool FaceBranchAndBound::ParseHint(const Eigen::VectorXi& hint) {
+bool FaceBranchAndBound::Impl::ParseHint(const Eigen::VectorXi& hint) {
   const DisjunctiveQp& problem = *problem_;
   internal::CheckHint(hint, problem.num_binaries());
   bool full = true;
@@ -403,7 +482,7 @@ bool FaceBranchAndBound::ParseHint(const Eigen::VectorXi& hint) {
   return full;
 }
 
-internal::Expansion FaceBranchAndBound::TryHint(const WorkingSet& start, BnbResult* result) {
+internal::Expansion FaceBranchAndBound::Impl::TryHint(const WorkingSet& start, BnbResult* result) {
   hint_tried_ = true;
   if (!ApplyPath(HintPath())) return internal::Expansion::kNext;  // its faces conflict
   switch (search_.Relax(qp_, start, result)) {
@@ -424,8 +503,8 @@ internal::Expansion FaceBranchAndBound::TryHint(const WorkingSet& start, BnbResu
   return internal::Expansion::kFailed;
 }
 
-void FaceBranchAndBound::WriteSolution(const DisjunctiveQp& problem, BnbResult* result,
-                                       Eigen::VectorXi* faces) const {
+void FaceBranchAndBound::Impl::WriteSolution(const DisjunctiveQp& problem, BnbResult* result,
+                                             Eigen::VectorXi* faces) const {
   const int n = problem.num_variables;
   const int nb = problem.num_binaries();
   const int num_groups = static_cast<int>(problem.groups.size());
@@ -454,6 +533,44 @@ void FaceBranchAndBound::WriteSolution(const DisjunctiveQp& problem, BnbResult* 
     result->delta.setConstant(nb, -1);
     if (faces != nullptr) faces->setConstant(num_groups, -1);
   }
+}
+
+FaceBranchAndBound::FaceBranchAndBound(int max_continuous, int max_rows, int max_binaries,
+                                       BnbSettings settings)
+    : impl_(std::make_unique<Impl>(max_continuous, max_rows, max_binaries, settings)) {}
+FaceBranchAndBound::~FaceBranchAndBound() = default;
+FaceBranchAndBound::FaceBranchAndBound(FaceBranchAndBound&&) noexcept = default;
+FaceBranchAndBound& FaceBranchAndBound::operator=(FaceBranchAndBound&&) noexcept = default;
+
+BnbStatus FaceBranchAndBound::Solve(const DisjunctiveQp& problem, const BinaryHint& hint,
+                                    BnbResult* result, Eigen::VectorXi* faces,
+                                    const Eigen::VectorXd* initial_point,
+                                    const RootHint* root_hint) {
+  return impl_->Solve(problem, hint, result, faces, initial_point, root_hint);
+}
+
+const BnbSettings& FaceBranchAndBound::settings() const {
+  return impl_->settings_;
+}
+
+void FaceBranchAndBound::set_settings(const BnbSettings& settings) {
+  impl_->set_settings(settings);
+}
+
+int FaceBranchAndBound::max_variables() const {
+  return impl_->max_variables_;
+}
+
+int FaceBranchAndBound::max_continuous() const {
+  return impl_->max_continuous_;
+}
+
+int FaceBranchAndBound::max_constraints() const {
+  return impl_->max_constraints_;
+}
+
+int FaceBranchAndBound::max_binaries() const {
+  return impl_->max_binaries_;
 }
 
 }  // namespace hmpc::mpc

@@ -63,15 +63,12 @@
 /// growth); one instance per thread.
 
 #include <functional>
-#include <vector>
+#include <memory>
 
 #include <Eigen/Core>
 
 #include "hmpc/mpc/miqp/bnb_types.h"
 #include "hmpc/mpc/miqp/disjunctive_qp.h"
-#include "hmpc/mpc/miqp/internal/bnb_search.h"
-#include "hmpc/mpc/qp/dense_qp.h"
-#include "hmpc/mpc/qp/dense_qp_solver.h"
 
 namespace hmpc::mpc {
 
@@ -97,6 +94,9 @@ class FaceBranchAndBound {
   /// O(groups · max_continuous) for the parents' working sets.
   /// @throws std::invalid_argument if a size is negative or settings.Validate() fails.
   FaceBranchAndBound(int max_continuous, int max_rows, int max_binaries, BnbSettings settings = {});
+  ~FaceBranchAndBound();
+  FaceBranchAndBound(FaceBranchAndBound&&) noexcept;
+  FaceBranchAndBound& operator=(FaceBranchAndBound&&) noexcept;
 
   /// Solves `problem`; overwrites *result and returns result->status. Bad
   /// values give kInvalidInput, never a throw.
@@ -120,80 +120,18 @@ class FaceBranchAndBound {
                   Eigen::VectorXi* faces = nullptr, const Eigen::VectorXd* initial_point = nullptr,
                   const RootHint* root_hint = nullptr);
 
-  [[nodiscard]] const BnbSettings& settings() const { return settings_; }
+  [[nodiscard]] const BnbSettings& settings() const;
   /// @throws std::invalid_argument if settings.Validate() fails (nothing changes then).
   void set_settings(const BnbSettings& settings);
 
-  [[nodiscard]] int max_variables() const {
-    return max_variables_;
-  }  ///< max_continuous + max_binaries
-  [[nodiscard]] int max_continuous() const { return max_continuous_; }
-  [[nodiscard]] int max_constraints() const { return max_constraints_; }
-  [[nodiscard]] int max_binaries() const { return max_binaries_; }
+  [[nodiscard]] int max_variables() const;  ///< max_continuous + max_binaries
+  [[nodiscard]] int max_continuous() const;
+  [[nodiscard]] int max_constraints() const;
+  [[nodiscard]] int max_binaries() const;
 
  private:
-  struct FaceRows {
-    int first_row = 0;  // in the problem's face rows
-    int num_rows = 0;
-    bool possible = true;
-  };
-
-  // faces_ (which faces are possible: the problem's flag and an interval test
-  // of each row over the variable bounds) and group_order_ (by step, box).
-  void SetUpFaces(const DisjunctiveQp& problem);
-  // The rows and bounds of qp_ that `point` meets with equality (within the
-  // QP's tolerance), at most one per variable, in initial_.
-  const WorkingSet& TightAt(const Eigen::VectorXd& point);
-  // Sets qp_'s row bounds to the base's tightened by the faces of the path
-  // ending at `decision`; false if they leave a row no room (infeasible).
-  bool ApplyPath(int decision);
-  // Starts judging faces at a new point: the rows' cached values are stale.
-  void JudgeAt();
-  // Largest violation of face f of group g at the relaxed x (−∞ if it has no
-  // row); x must be the point since the last JudgeAt().
-  [[nodiscard]] double FaceViolation(int group, int face, const Eigen::VectorXd& x);
-  // Offers qp_result_.x as an incumbent (every group satisfied).
-  void OfferIncumbent(bool from_hint, BnbResult* result);
-  // Appends the hint's faces as a chain of decisions; returns its last one.
-  int HintPath();
-  // Reads a hint into hint_face_; returns true iff it names a face for every group.
-  bool ParseHint(const Eigen::VectorXi& hint);
-  // Relaxes the full hint's QP from `start` and offers its point.
-  internal::Expansion TryHint(const WorkingSet& start, BnbResult* result);
-  // Branches the relaxed `node` (cost with the constant) on its first violated
-  // group, or offers its point when every group holds; at the root, tries the
-  // full hint first.
-  internal::Expansion Expand(const internal::OpenNode& node, double cost, BnbResult* result);
-  // Writes x, delta (and the faces) of the incumbent, or NaN / -1 without one.
-  void WriteSolution(const DisjunctiveQp& problem, BnbResult* result, Eigen::VectorXi* faces) const;
-
-  int max_variables_ = 0;
-  int max_continuous_ = 0;
-  int max_constraints_ = 0;
-  int max_binaries_ = 0;
-  BnbSettings settings_;
-  internal::BnbSearch search_;
-
-  DenseQp qp_;                       // over the continuous variables: the base rows
-  std::vector<int> continuous_;      // continuous variable a is w[continuous_[a]]
-  std::vector<FaceRows> faces_;      // 6 per group
-  std::vector<int> group_order_;     // groups by (step, box)
-  std::vector<int> decided_;         // per group: face decided on the current path, or -1
-  std::vector<int> hint_face_;       // per group: the hint's face, or -1
-  Eigen::VectorXd incumbent_x_;      // over the continuous variables
-  std::vector<double> row_value_;    // a·x of base row r at the judged point (FaceViolation)
-  std::vector<unsigned> row_stamp_;  // row_value_[r] is current iff row_stamp_[r] == stamp_
-  unsigned stamp_ = 0;
-  std::vector<int> incumbent_faces_;
-  WorkingSet initial_;                      // from Solve()'s initial_point
-  const DisjunctiveQp* problem_ = nullptr;  // during Solve()
-  const RootHint* root_hint_ = nullptr;     // during Solve()
-  Eigen::VectorXi root_hint_values_;        // the root hint's answer
-  Eigen::VectorXd root_x_;                  // the root's relaxed point
-  WorkingSet cold_;                         // empty: a cold start
-  bool full_hint_ = false;                  // the hint names a face for every group
-  bool hint_tried_ = false;                 // the full hint's QP has been solved
-  WorkingSet root_working_set_;  // the root's, kept across the hint's QP for its children
+  class Impl;  // the search's state and workspaces (the .cc file)
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace hmpc::mpc

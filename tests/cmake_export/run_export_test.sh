@@ -11,10 +11,11 @@ cmake --install "$build_dir" --prefix "$work/prefix" >/dev/null
 cmake -S "$source_dir/tests/cmake_export" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" \
   -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$work/build" >/dev/null
-# The headers sit under include/hmpc/ alone, as the sources include them.
+# The headers sit under include/hmpc/ alone, as the sources include them, without the internal ones.
 test "$(ls "$work/prefix/include")" = hmpc
 test -f "$work/prefix/include/hmpc/tools/query/query.h"
 test -f "$work/prefix/include/hmpc/mpc/miqp/face_branch_and_bound.h"
+test -z "$(find "$work/prefix/include" -path '*/internal/*' -print -quit)"
 # Everything below runs outside the checkout, on the installed files only.
 cd "$work"
 scenarios=$work/prefix/share/hmpc/scenarios

@@ -8,7 +8,8 @@
 #   included from mpc/ alone, scenarios/internal/ from scenarios/ alone;
 #   the house reads bottom-up: the libraries include nothing of tools/, and tools/query/ (the
 #   planning query) nothing of the rest of tools/ (the CLI and the writers);
-#   the project's headers are included with their hmpc/ prefix, as from an install.
+#   no public header includes an internal/ one (those are not installed); the project's headers
+#   are included with their hmpc/ prefix, as from an install.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
 status=0
@@ -53,6 +54,10 @@ check "the loader's internal rules are for scenarios/ alone" 'scenarios/internal
   "${outside_scenarios_files[@]}"
 check "geometry/, planning/, mpc/ and scenarios/ must not include tools/" 'tools/' \
   "${library_files[@]}"
+mapfile -t public_headers < <(find geometry planning mpc scenarios tools -name '*.h' -not -path '*/internal/*')
+check "a public header must not include an internal one (internal/ is not installed)" \
+  '[a-z_/]+/internal/' "${public_headers[@]}"
+
 mapfile -t all_files < <(find geometry planning mpc scenarios tools tests \( -name '*.h' -o -name '*.cc' -o -name '*.cpp' -o -name '*.in' \))
 unprefixed=$(grep -HnE '^\s*#\s*include\s*"(geometry|planning|mpc|scenarios|tools)/' "${all_files[@]}" || true)
 [ -z "$unprefixed" ] || violation "the project's headers are included as \"hmpc/...\""$'\n'"$unprefixed"
