@@ -34,11 +34,14 @@ hmpc_add_test(mpc/mld/mld_builder_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/mld/pwa_system_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/mld/obstacle_encoding_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/hybrid_mpc_problem_test.cc hmpc::mpc GTest::gmock_main)
+hmpc_add_test(mpc/binary_hints_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/flown_path_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/miqp/qps_test.cc hmpc::mpc GTest::gmock_main)
 # The branch and bound searches.
 hmpc_add_test(mpc/miqp/branch_and_bound_test.cc hmpc::mpc GTest::gmock_main)
+hmpc_add_test(mpc/miqp/bnb_types_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/miqp/face_branch_and_bound_test.cc hmpc::mpc GTest::gmock_main)
+hmpc_add_test(mpc/miqp/paper_formulation_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/miqp/branch_and_bound_allocation_test.cc hmpc::mpc GTest::gtest_main)
 target_sources(mpc_miqp_branch_and_bound_allocation_test PRIVATE test_utilities/counting_new.cc)
 # Geometry.
@@ -60,6 +63,7 @@ hmpc_add_test(scenarios/load_scenario_test.cc hmpc::scenarios nlohmann_json::nlo
               GTest::gmock_main)
 hmpc_add_test(scenarios/apply_overrides_test.cc hmpc::scenarios nlohmann_json::nlohmann_json
               GTest::gmock_main)
+hmpc_add_test(scenarios/load_model_and_limits_test.cc hmpc::scenarios GTest::gmock_main)
 if(HMPC_BUILD_FUZZERS)
   add_subdirectory(fuzz)  # libFuzzer targets, run by tools/fuzz_scenario.sh
 endif()

@@ -11,6 +11,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/mpc/hybrid_mpc_specs.h"
+
 namespace hmpc::mpc {
 namespace {
 
@@ -21,41 +23,9 @@ using ::testing::ThrowsMessage;
 constexpr double kRelativeTolerance = 1e-10;
 constexpr double kRowTolerance = 1e-6;  // rows hold big-Ms of O(1e4)
 
-const geometry::Box kBox{Eigen::Vector3d::Constant(40), Eigen::Vector3d::Constant(60)};
-
-Eigen::VectorXd PaperStart() {
-  Eigen::VectorXd x(14);
-  x << 5, 5, 5, 4, 0.001, 0, -0.0145, 0.0001, 0, 0, 0, 0, 0, 0;
-  return x;
-}
-
-// The seed's setup (Section V) with a wide workspace (DESIGN.md, seed note 2) and
-// weights that are not all 1, so that a misplaced weight shows.
-HybridMpcSpec MakeSpec(Formulation formulation, TerminalKind terminal, bool segment_safe) {
-  HybridMpcSpec spec;
-  spec.model = Discretize(BuiltinModel("r50"), 1.0);
-  spec.x_goal.resize(14);
-  spec.x_goal << 80, 80, 80, 1, 0.001, 0, -0.0145, 0.0001, 0, 0, 0, 0, 0, 0;
-  spec.u_lower = Eigen::VectorXd::Constant(4, -30);
-  spec.u_upper = Eigen::VectorXd::Constant(4, 30);
-  spec.workspace = geometry::Box{Eigen::Vector3d::Constant(-200), Eigen::Vector3d::Constant(300)};
-  spec.obstacles = {kBox};
-  spec.horizon = 4;
-  spec.terminal = terminal;
-  spec.weights = HybridMpcWeights{0.7, 1.3, 2.5};
-  if (formulation == Formulation::kPaper) {
-    PaperEncoding paper;
-    paper.state_bounds = DefaultR50StateBounds(spec.model.state_names, spec.workspace);
-    paper.delta_weight = 0.4;
-    paper.aux_weight = 0.9;
-    spec.encoding = paper;
-  } else {
-    AvoidEncoding avoid;
-    avoid.safety = segment_safe ? AvoidSafety::kSegments : AvoidSafety::kSamples;
-    spec.encoding = avoid;
-  }
-  return spec;
-}
+using test::kBox;
+using test::MakeSpec;
+using test::PaperStart;
 
 struct Point {
   std::vector<Eigen::VectorXd> u, delta, z;  // per step of the variables
@@ -614,165 +584,6 @@ TEST(HybridMpcProblemTest, Dimensions) {
     EXPECT_EQ(reduced.miqp.x_upper[in], 0.0) << "k = " << k;
   }
   EXPECT_EQ(FindDataError(reduced.miqp), std::nullopt);
-}
-
-// A guide around the box: (5,5,5) → (30,5,70) → (70,30,75) → (80,60,80) → (80,80,80).
-std::vector<Eigen::Vector3d> Guide() {
-  return {{5, 5, 5}, {30, 5, 70}, {70, 30, 75}, {80, 60, 80}, {80, 80, 80}};
-}
-
-TEST(HybridMpcProblemTest, HintPicksTheFaceWithTheLargestMargin) {
-  const HybridMpcProblem point = BuildHybridMpcProblem(
-      MakeSpec(Formulation::kAvoid, TerminalKind::kCost, false), PaperStart());
-  const Eigen::VectorXi hint = HintFromGuide(point, Guide());
-  ASSERT_EQ(hint.size(), point.miqp.num_binaries());
-  // p_1 = (30, 5, 70): margins 10, −30, 35, −55, −30, 10: face 2 (y ≤ 40).
-  // p_2 = (70, 30, 75): margins −30, 10, 10, −30, −35, 15: face 5 (z ≥ 60).
-  // p_3 = (80, 60, 80): margins −40, 20, −20, 0, −40, 20: faces 1 and 5 tie → 1.
-  // p_4 = (80, 80, 80): faces 1, 3, 5 tie at 20 → 1.
-  const std::vector<int> expected_face = {2, 5, 1, 1};
-  for (std::size_t g = 0; g < point.groups.size(); ++g) {
-    int ones = 0, best = -1;
-    for (int f = 0; f < 6; ++f) {
-      const int v = hint[point.groups[g].faces[f].binary - point.index.delta_offset];
-      EXPECT_TRUE(v == 0 || v == 1);
-      if (v == 1) {
-        ++ones;
-        best = f;
-      }
-    }
-    EXPECT_EQ(ones, 1);
-    EXPECT_EQ(best, expected_face[g]) << "group " << g;
-  }
-  // A guide point inside the box has no opinion.
-  std::vector<Eigen::Vector3d> through = Guide();
-  through[2] = Eigen::Vector3d(50, 50, 50);
-  const Eigen::VectorXi blind = HintFromGuide(point, through);
-  for (int f = 0; f < 6; ++f) {
-    EXPECT_EQ(blind[point.groups[1].faces[f].binary - point.index.delta_offset], -1);
-  }
-  // Segment-safe: k = 0 uses min(margin at p0, at p1): 10, 35, −30 on the min faces.
-  const HybridMpcProblem segment =
-      BuildHybridMpcProblem(MakeSpec(Formulation::kAvoid, TerminalKind::kCost, true), PaperStart());
-  const Eigen::VectorXi seg = HintFromGuide(segment, Guide());
-  EXPECT_EQ(seg[segment.groups[0].faces[2].binary - segment.index.delta_offset], 1);
-  EXPECT_EQ(seg[segment.groups[0].faces[1].binary - segment.index.delta_offset], 0);
-  EXPECT_THROW((void)HintFromGuide(point, {{0, 0, 0}}), std::invalid_argument);
-}
-
-// every_group: the point inside the box gets its best face however negative
-// (box [40, 60]³, p = (50, 50, 50): every margin −10, the tie to face 0).
-TEST(HybridMpcProblemTest, EveryGroupHintNamesAFaceInsideTheBox) {
-  const HybridMpcProblem point = BuildHybridMpcProblem(
-      MakeSpec(Formulation::kAvoid, TerminalKind::kCost, false), PaperStart());
-  std::vector<Eigen::Vector3d> through = Guide();
-  through[2] = Eigen::Vector3d(50, 50, 50);
-  const Eigen::VectorXi full = HintFromGuide(point, through, /*every_group=*/true);
-  EXPECT_TRUE((full.array() >= 0).all());
-  EXPECT_EQ(full[point.groups[1].faces[0].binary - point.index.delta_offset], 1);
-  // Elsewhere the same faces as without every_group.
-  const Eigen::VectorXi partial = HintFromGuide(point, through);
-  for (Eigen::Index b = 0; b < full.size(); ++b) {
-    if (partial[b] >= 0) {
-      EXPECT_EQ(full[b], partial[b]) << "binary " << b;
-    }
-  }
-}
-
-// The guide timed by a plan: each position goes to the nearest point of the
-// polyline at or after the last one taken, no farther along than the plan has
-// flown; a plan that lags stays near the start, none goes back, and one that
-// cuts across a bend is held to its own length.
-TEST(HybridMpcProblemTest, TimeGuideByPlanProjectsForwardNoFartherThanFlown) {
-  const std::vector<Eigen::Vector3d> path = {{0, 0, 0}, {10, 0, 0}, {10, 10, 0}};
-  const std::vector<Eigen::Vector3d> plan = {
-      {0, 1, 0},   // beside the start
-      {2, -1, 0},  // lagging: 2 m along (flown 2.83)
-      {8, 1, 0},   // 8 m along the first leg
-      {1, 0, 0},   // behind the last point taken: held there
-      {12, 6, 0},  // on the second leg at y = 6 (16 m along; flown 28.8)
-  };
-  const std::vector<Eigen::Vector3d> timed = TimeGuideByPlan(path, plan);
-  ASSERT_EQ(timed.size(), plan.size());
-  const std::vector<Eigen::Vector3d> expected = {
-      {0, 0, 0}, {2, 0, 0}, {8, 0, 0}, {8, 0, 0}, {10, 6, 0}};
-  for (std::size_t k = 0; k < timed.size(); ++k) {
-    EXPECT_LT((timed[k] - expected[k]).norm(), 1e-12) << "k = " << k;
-  }
-  // Across the bend: (3, 9) is nearest the second leg at 13 m along, but the
-  // plan has flown only sqrt(90) m: the sample stays on the first leg there.
-  const std::vector<Eigen::Vector3d> bend = {{0, 0, 0}, {0, 10, 0}, {10, 10, 0}};
-  const std::vector<Eigen::Vector3d> cut = TimeGuideByPlan(bend, {{0, 0, 0}, {3, 9, 0}});
-  EXPECT_LT((cut[1] - Eigen::Vector3d(0, std::sqrt(90.0), 0)).norm(), 1e-12);
-  EXPECT_EQ(TimeGuideByPlan({{1, 2, 3}}, plan).back(), Eigen::Vector3d(1, 2, 3));
-  EXPECT_THROW((void)TimeGuideByPlan({}, plan), std::invalid_argument);
-}
-
-// The paper hint, by hand for kBox = [40, 60]³: δ_f = [p on the inner side of
-// face f] (0: p_x ≥ 40, 1: p_x ≤ 60, 2: p_y ≥ 40, 3: p_y ≤ 60, 4: p_z ≥ 40,
-// 5: p_z ≤ 60, closed), in = all six. Step 0 is x0 = (5, 5, 5); a sample on the
-// face x = 60 is on its inner side; a sample inside the box gives in = 1.
-TEST(HybridMpcProblemTest, PaperHintFollowsTheSamples) {
-  const HybridMpcProblem dut = BuildHybridMpcProblem(
-      MakeSpec(Formulation::kPaper, TerminalKind::kEquality, false), PaperStart());
-  ASSERT_EQ(dut.paper->model.face_binaries.size(), 1u);
-  const std::array<int, 6>& face = dut.paper->model.face_binaries[0];
-  const int inside = dut.paper->model.inside_binaries[0];
-  const auto value = [&](const Eigen::VectorXi& hint, int k, int d) {
-    return hint[dut.index.Delta(k, d) - dut.index.delta_offset];
-  };
-  struct HintCase {
-    std::vector<Eigen::Vector3d> guide;
-    std::vector<std::array<int, 7>> expected;  // per step: δ_0..δ_5, in
-  };
-  const std::vector<HintCase> cases = {
-      {Guide(),
-       {{0, 1, 0, 1, 0, 1, 0},
-        {0, 1, 0, 1, 1, 0, 0},
-        {1, 0, 0, 1, 1, 0, 0},
-        {1, 0, 1, 1, 1, 0, 0}}},
-      {{{5, 5, 5}, {60, 50, 20}, {50, 50, 50}, {80, 60, 80}, {80, 80, 80}},
-       {{0, 1, 0, 1, 0, 1, 0},
-        {1, 1, 1, 1, 0, 1, 0},
-        {1, 1, 1, 1, 1, 1, 1},
-        {1, 0, 1, 1, 1, 0, 0}}},
-  };
-  for (const HintCase& c : cases) {
-    const Eigen::VectorXi hint = HintFromGuide(dut, c.guide);
-    for (int k = 0; k < 4; ++k) {
-      SCOPED_TRACE(testing::Message() << "step " << k);
-      const std::array<int, 7>& e = c.expected[static_cast<std::size_t>(k)];
-      for (int f = 0; f < 6; ++f) {
-        EXPECT_EQ(value(hint, k, face[static_cast<std::size_t>(f)]), e[static_cast<std::size_t>(f)])
-            << "face " << f;
-      }
-      EXPECT_EQ(value(hint, k, inside), e[6]);
-    }
-  }
-}
-
-TEST(HybridMpcProblemTest, ShiftMovesEveryBinaryOneStep) {
-  const HybridMpcProblem dut = BuildHybridMpcProblem(
-      MakeSpec(Formulation::kAvoid, TerminalKind::kCost, false), PaperStart());
-  const int nb = dut.miqp.num_binaries();
-  Eigen::VectorXi previous(nb), guide(nb);
-  for (int b = 0; b < nb; ++b) {
-    previous[b] = (b * 7 + 3) % 2;
-    guide[b] = (b * 5 + 1) % 3 - 1;  // −1, 0, 1 patterns
-  }
-  const Eigen::VectorXi shifted = ShiftBinaryAssignment(dut, previous, guide);
-  const int per_step = dut.index.num_deltas_per_step;
-  for (int b = 0; b < nb; ++b) {
-    const bool last = dut.binaries[b].step == dut.index.first_delta_step + dut.index.horizon - 1;
-    EXPECT_EQ(shifted[b], last ? guide[b] : previous[b + per_step]) << "binary " << b;
-  }
-  // An impossible face stays 0 (segment-safe, k = 0, face 1).
-  const HybridMpcProblem segment =
-      BuildHybridMpcProblem(MakeSpec(Formulation::kAvoid, TerminalKind::kCost, true), PaperStart());
-  const Eigen::VectorXi ones = Eigen::VectorXi::Ones(segment.miqp.num_binaries());
-  const Eigen::VectorXi s = ShiftBinaryAssignment(segment, ones, ones);
-  EXPECT_EQ(s[segment.groups[0].faces[1].binary - segment.index.delta_offset], 0);
-  EXPECT_THROW((void)ShiftBinaryAssignment(dut, Eigen::VectorXi(3), guide), std::invalid_argument);
 }
 
 TEST(HybridMpcProblemTest, RejectsBadSpecs) {
