@@ -117,9 +117,8 @@ BinaryHint MakeHint(WarmStartStrategy strategy, const HybridMpcProblem& problem,
       if (!has_previous) return std::nullopt;
       return ShiftBinaryAssignment(problem, previous->delta, Eigen::VectorXi::Constant(nb, -1));
     case WarmStartStrategy::kGuideAndShift: {
-      Eigen::VectorXi from_guide = HintFromGuide(problem, guide_samples.positions);
-      if (!has_previous) return from_guide;
-      return ShiftBinaryAssignment(problem, previous->delta, from_guide);
+      if (!has_previous) return HintFromGuide(problem, guide_samples.positions);
+      return GuideAndShiftHint(problem, guide_samples, *previous);
     }
     case WarmStartStrategy::kOptimal:
       return std::nullopt;  // the caller's cold solve gives it
@@ -128,6 +127,23 @@ BinaryHint MakeHint(WarmStartStrategy strategy, const HybridMpcProblem& problem,
 }
 
 }  // namespace
+
+Eigen::VectorXi GuideAndShiftHint(const HybridMpcProblem& problem,
+                                  const GuideSamples& guide_samples, const StepReport& previous) {
+  const std::vector<Eigen::Vector3d>& before = previous.predicted_positions;
+  Eigen::VectorXi last_step;
+  if (problem.paper || guide_samples.path_ahead.empty() ||
+      static_cast<int>(before.size()) != problem.index.horizon + 1) {
+    last_step = HintFromGuide(problem, guide_samples.positions);
+  } else {
+    // The previous plan one sample on, p_1..p_N, and p_N + (p_N − p_{N−1}).
+    std::vector<Eigen::Vector3d> plan(before.begin() + 1, before.end());
+    plan.push_back(before.back() + (before.back() - before[before.size() - 2]));
+    last_step = HintFromGuide(problem, TimeGuideByPlan(guide_samples.path_ahead, plan),
+                              /*every_group=*/true);
+  }
+  return ShiftBinaryAssignment(problem, previous.delta, last_step);
+}
 
 std::string_view ToString(WarmStartStrategy strategy) {
   switch (strategy) {

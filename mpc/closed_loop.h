@@ -219,6 +219,22 @@ struct ClosedLoopResult {
 [[nodiscard]] HybridMpcSpec StepSpec(const HybridMpcSpec& spec, const ClosedLoopSettings& settings,
                                      const GuideSamples& samples, const Eigen::VectorXd& x, int k);
 
+/// The hint of WarmStartStrategy::kGuideAndShift after the first step: the
+/// previous plan's binaries one step on (ShiftBinaryAssignment()), and for the
+/// step that leaves open (N − 1 to N) the faces of the guide timed by the
+/// previous plan one sample on, p_1..p_N and p_N + (p_N − p_{N−1})
+/// (TimeGuideByPlan(), HintFromGuide() with every group): where the vehicle can
+/// be at N, not where the guide's own samples, which run ahead at the pace the
+/// limits allow, are. The paper formulation (or a guide without its path ahead)
+/// takes the guide's samples. Measured over the suite (README, "Anytime search
+/// and QP budgets"), the timed faces gave more loops within 5% of the unlimited
+/// cost at QP budgets of 1 and 2 per step (12 and 14 of 17, against 9 and 13)
+/// and the same at 5 and 20.
+/// @pre previous.delta comes from a problem of the same shape (its binaries).
+[[nodiscard]] Eigen::VectorXi GuideAndShiftHint(const HybridMpcProblem& problem,
+                                                const GuideSamples& guide_samples,
+                                                const StepReport& previous);
+
 /// Runs the loop from spec's x0 = x_start toward spec.x_goal. With
 /// AvoidSafety::kFlownPath, the encoding's first_path_margins (for x_start)
 /// applies to step 0 only; later steps use its path_margins for every sample

@@ -7,6 +7,8 @@
 #include <Eigen/Core>
 #include <gtest/gtest.h>
 
+#include "hmpc/geometry/box.h"
+#include "hmpc/mpc/closed_loop.h"
 #include "hmpc/mpc/hybrid_mpc_problem.h"
 #include "tests/mpc/hybrid_mpc_specs.h"
 
@@ -174,6 +176,46 @@ TEST(BinaryHintsTest, ShiftMovesEveryBinaryOneStep) {
   const Eigen::VectorXi s = ShiftBinaryAssignment(segment, ones, ones);
   EXPECT_EQ(s[segment.groups[0].faces[1].binary - segment.index.delta_offset], 0);
   EXPECT_THROW((void)ShiftBinaryAssignment(dut, Eigen::VectorXi(3), guide), std::invalid_argument);
+}
+
+// guide+shift after the first step: the previous plan's faces one step on, and
+// for the last step the guide timed by that plan, not the guide's own samples.
+// A wall x in [40, 60]: the previous plan creeps along x from 5 to 25 m; the
+// guide runs straight through to x = 100 and its samples are far ahead, past
+// the wall. Timed by the plan, the guide at N is where the plan can be, short of
+// the wall (x ≤ 40); the samples say "beyond it" (x ≥ 60).
+TEST(BinaryHintsTest, GuideAndShiftTimesTheLastStepByThePreviousPlan) {
+  HybridMpcSpec spec = MakeSpec(Formulation::kAvoid, TerminalKind::kCost, true);
+  spec.obstacles = {geometry::Box{Eigen::Vector3d(40, -150, -150), Eigen::Vector3d(60, 150, 150)}};
+  const HybridMpcProblem problem = BuildHybridMpcProblem(spec, PaperStart());
+  const int N = problem.index.horizon;
+  StepReport previous;
+  for (int k = 0; k <= N; ++k) previous.predicted_positions.emplace_back(5.0 + 5.0 * k, 5, 5);
+  previous.delta = Eigen::VectorXi::Zero(problem.num_binaries());
+  for (const DisjunctionGroup& group : problem.groups) {  // x_min (face 0) at every step
+    previous.delta[group.faces[0].binary - problem.index.delta_offset] = 1;
+  }
+  GuideSamples samples;
+  samples.path_ahead = {{5, 5, 5}, {100, 5, 5}};
+  for (int k = 0; k <= N; ++k) samples.positions.emplace_back(5.0 + 25.0 * k, 5, 5);
+
+  const auto chosen = [&](const Eigen::VectorXi& hint, int step) {
+    for (const DisjunctionGroup& group : problem.groups) {
+      if (group.step != step) continue;
+      for (int f = 0; f < 6; ++f) {
+        if (hint[group.faces[f].binary - problem.index.delta_offset] == 1) return f;
+      }
+    }
+    return -1;
+  };
+  const Eigen::VectorXi hint = GuideAndShiftHint(problem, samples, previous);
+  for (int k = 0; k < N; ++k) EXPECT_EQ(chosen(hint, k), 0) << "step " << k;
+  // The samples alone would put the last step beyond the wall.
+  EXPECT_EQ(chosen(HintFromGuide(problem, samples.positions), N - 1), 1);
+  // Without the path ahead (or for the paper formulation) the samples decide.
+  GuideSamples untimed = samples;
+  untimed.path_ahead.clear();
+  EXPECT_EQ(chosen(GuideAndShiftHint(problem, untimed, previous), N - 1), 1);
 }
 
 }  // namespace
