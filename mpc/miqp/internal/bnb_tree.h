@@ -8,11 +8,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <memory>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "hmpc/geometry/contract.h"
 #include "hmpc/mpc/miqp/bnb_types.h"
 #include "hmpc/mpc/qp/dense_qp_solver.h"
 
@@ -90,16 +93,21 @@ class OpenNodeSet {
 /// Working sets of relaxed parents, each shared by its open children
 /// (reference counted). Slots are recycled, so the pool only grows to the
 /// largest number of parents with open children. A slot keeps the active
-/// entries only (a working set has at most n of its m + n constraints active),
-/// so the pool costs O(slots · n), not O(slots · (m + n)); Get() spreads a slot
-/// back into a dense WorkingSet, O(m + n).
+/// entries only (a working set has at most n of its m + n constraints active:
+/// their normals are independent), so the pool costs O(slots · n), not
+/// O(slots · (m + n)); Get() spreads a slot back into a dense WorkingSet,
+/// O(m + n). The slots' entries share one block of n per slot, allocated
+/// uninitialized: Reserve() costs one allocation, and memory is touched only by
+/// the slots a search uses.
 class WorkingSetPool {
  public:
   void Reserve(int slots, int rows, int variables) {
+    stride_ = std::max(variables, 1);
     slots_.resize(static_cast<size_t>(slots));
-    for (Slot& slot : slots_) slot.active.reserve(static_cast<size_t>(variables));
+    entries_.reset(new Entry[static_cast<size_t>(slots) * static_cast<size_t>(stride_)]);
     dense_.rows.reserve(static_cast<size_t>(rows));
     dense_.bounds.reserve(static_cast<size_t>(variables));
+    free_.reserve(static_cast<size_t>(slots));
     Clear();
   }
   void Clear() {
@@ -110,24 +118,26 @@ class WorkingSetPool {
   }
   /// Stores the active entries of `set` for `references` children; returns its slot.
   int Store(const WorkingSet& set, int references) {
-    if (free_.empty()) {
-      slots_.emplace_back();
-      free_.push_back(static_cast<int>(slots_.size()) - 1);
-    }
+    if (free_.empty()) Grow();
     const int index = free_.back();
     free_.pop_back();
     Slot& slot = slots_[static_cast<size_t>(index)];
     slot.num_rows = static_cast<int>(set.rows.size());
     slot.num_bounds = static_cast<int>(set.bounds.size());
-    slot.active.clear();
+    slot.size = 0;
+    Entry* const entries = SlotEntries(index);
+    const auto add = [&](int id, ActiveSide side) {
+      HMPC_DEMAND(slot.size < stride_);  // at most n active (the file comment)
+      entries[slot.size++] = Entry{id, side};
+    };
     for (int i = 0; i < slot.num_rows; ++i) {
       if (set.rows[static_cast<size_t>(i)] != ActiveSide::kInactive) {
-        slot.active.emplace_back(i, set.rows[static_cast<size_t>(i)]);
+        add(i, set.rows[static_cast<size_t>(i)]);
       }
     }
     for (int j = 0; j < slot.num_bounds; ++j) {
       if (set.bounds[static_cast<size_t>(j)] != ActiveSide::kInactive) {
-        slot.active.emplace_back(slot.num_rows + j, set.bounds[static_cast<size_t>(j)]);
+        add(slot.num_rows + j, set.bounds[static_cast<size_t>(j)]);
       }
     }
     slot.references = references;
@@ -142,11 +152,13 @@ class WorkingSetPool {
     const Slot& slot = slots_[static_cast<size_t>(slot_index)];
     dense_.rows.assign(static_cast<size_t>(slot.num_rows), ActiveSide::kInactive);
     dense_.bounds.assign(static_cast<size_t>(slot.num_bounds), ActiveSide::kInactive);
-    for (const auto& [id, side] : slot.active) {
-      if (id < slot.num_rows) {
-        dense_.rows[static_cast<size_t>(id)] = side;
+    const Entry* const entries = SlotEntries(slot_index);
+    for (int e = 0; e < slot.size; ++e) {
+      const Entry& entry = entries[e];
+      if (entry.id < slot.num_rows) {
+        dense_.rows[static_cast<size_t>(entry.id)] = entry.side;
       } else {
-        dense_.bounds[static_cast<size_t>(id - slot.num_rows)] = side;
+        dense_.bounds[static_cast<size_t>(entry.id - slot.num_rows)] = entry.side;
       }
     }
     return dense_;
@@ -162,17 +174,40 @@ class WorkingSetPool {
   }
 
  private:
+  struct Entry {  // trivial: the block is left uninitialized
+    int id;       // row, or m + bound
+    ActiveSide side;
+  };
   struct Slot {
-    std::vector<std::pair<int, ActiveSide>> active;  // (id: row, or m + bound), side
+    int size = 0;  // entries in use, at SlotEntries(index)
     int num_rows = 0;
     int num_bounds = 0;
     int references = 0;
   };
   static std::size_t SlotBytes(const Slot& slot) {
-    return sizeof(Slot) + slot.active.size() * sizeof(slot.active[0]);
+    return sizeof(Slot) + static_cast<std::size_t>(slot.size) * sizeof(Entry);
+  }
+  [[nodiscard]] Entry* SlotEntries(int index) const {
+    return entries_.get() + static_cast<size_t>(index) * static_cast<size_t>(stride_);
+  }
+  // More parents with open children than reserved: twice the slots (the
+  // stored entries move with them).
+  void Grow() {
+    const size_t old_slots = slots_.size();
+    const size_t new_slots = std::max<size_t>(2 * old_slots, 1);
+    std::unique_ptr<Entry[]> entries(new Entry[new_slots * static_cast<size_t>(stride_)]);
+    for (size_t i = 0; i < old_slots; ++i) {
+      std::copy_n(SlotEntries(static_cast<int>(i)), slots_[i].size,
+                  entries.get() + i * static_cast<size_t>(stride_));
+    }
+    entries_ = std::move(entries);
+    slots_.resize(new_slots);
+    for (size_t i = new_slots; i-- > old_slots;) free_.push_back(static_cast<int>(i));
   }
 
   std::vector<Slot> slots_;
+  std::unique_ptr<Entry[]> entries_;  // slots_.size() × stride_
+  int stride_ = 1;                    // n: the most active entries of a working set
   std::vector<int> free_;
   WorkingSet dense_;
   std::size_t bytes_in_use_ = 0;  // Σ SlotBytes() of the slots in use
