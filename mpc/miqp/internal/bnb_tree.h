@@ -187,7 +187,7 @@ class WorkingSetPool {
   static std::size_t SlotBytes(const Slot& slot) {
     return sizeof(Slot) + static_cast<std::size_t>(slot.size) * sizeof(Entry);
   }
-  [[nodiscard]] Entry* SlotEntries(int index) const {
+  [[nodiscard]] Entry* SlotEntries(int index) {
     return entries_.get() + static_cast<size_t>(index) * static_cast<size_t>(stride_);
   }
   // More parents with open children than reserved: twice the slots (the
