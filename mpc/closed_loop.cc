@@ -479,10 +479,21 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
   StepSolver solver(settings.bnb);
   BnbResult bnb_result;
   StallWatch watch;
+  HybridMpcBuilder builder;
 
   // A resource failure ends the loop as an outcome, naming the step, never as bad input.
   int k = 0;
   try {
+    if (spec.avoid() != nullptr) {
+      // The loop's set-up: the first step's structure, at x_start.
+      const auto prepare_start = std::chrono::steady_clock::now();
+      HybridMpcSpec first = spec;
+      first.horizon = StepHorizon(spec, settings, 0);
+      first.stage_references.clear();  // the step's own come with its spec
+      solver.Fit(builder.Build(first, x_start));
+      result.prepare_time_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - prepare_start).count();
+    }
     for (;; ++k) {
       const Eigen::VectorXd& x = result.states.back();
       const double distance = (model.C * x - p_goal).norm();
@@ -502,9 +513,9 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
         break;
       }
       const HybridMpcSpec step_spec = StepSpec(spec, settings, samples, x, k);
-      // The avoid steps need the disjunctive form only (FaceBranchAndBound).
-      const HybridMpcProblem problem =
-          BuildHybridMpcProblem(step_spec, x, /*with_miqp=*/step_spec.paper() != nullptr);
+      // The disjunctive form alone for the avoid steps (FaceBranchAndBound), with
+      // what no x0 moves kept from the step before (HybridMpcBuilder).
+      const HybridMpcProblem& problem = builder.Build(step_spec, x);
       solver.Fit(problem);  // the search's workspaces are set-up too
       const double setup_s = since(setup_start);
       const StepReport* previous = result.steps.empty() ? nullptr : &result.steps.back();

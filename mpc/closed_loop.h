@@ -163,9 +163,10 @@ struct StepReport {
   Eigen::VectorXd state;  ///< x_k, before the step.
   Eigen::VectorXd input;  ///< u_0 applied (empty if the step had no solution).
   BnbStatus status = BnbStatus::kNotSolved;
-  BnbInfo info;               ///< Nodes, QP solves and iterations, bounds, time.
-  double setup_time_s = 0.0;  ///< Building the step's MIQP (StepSpec() and
-                              ///< BuildHybridMpcProblem()) and any replanning [s].
+  BnbInfo info;  ///< Nodes, QP solves and iterations, bounds, time.
+  /// Building the step's MIQP (StepSpec() and HybridMpcBuilder::Build()), sizing
+  /// the search for it, and any replanning [s].
+  double setup_time_s = 0.0;
   /// The whole step [s]: the guide's samples, the set-up, the warm start's
   /// hint and the search (info.solve_time_s); what bnb.time_limit_s bounds.
   double step_time_s = 0.0;
@@ -201,6 +202,12 @@ struct ClosedLoopResult {
   long long total_qp_iterations = 0;
   double total_solve_time_s = 0.0;
   double total_setup_time_s = 0.0;
+  /// The loop's own set-up, before its first step and outside every step's
+  /// time [s]: the avoid problem's part that no x0 moves (HybridMpcBuilder:
+  /// state maps, H, the base rows' coefficients) and the search's workspaces
+  /// for it. A step whose structure differs (a shrinking horizon) builds whole,
+  /// in its own setup_time_s.
+  double prepare_time_s = 0.0;
   int replans = 0;         ///< Steps with StepReport::replanned.
   int fallbacks = 0;       ///< Steps with StepReport::fallback.
   int steps_at_limit = 0;  ///< Steps that ended at a limit with an incumbent (kFeasible).

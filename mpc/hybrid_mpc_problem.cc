@@ -230,7 +230,7 @@ void AddSquared(const Eigen::Ref<const Eigen::MatrixXd>& S, const Eigen::VectorX
                 Build* b) {
   if (weight == 0.0) return;
   const Eigen::Index cols = S.cols();
-  b->H.topLeftCorner(cols, cols).noalias() += 2.0 * weight * S.transpose() * S;
+  if (b->structure) b->H.topLeftCorner(cols, cols).noalias() += 2.0 * weight * S.transpose() * S;
   b->f.head(cols).noalias() += 2.0 * weight * S.transpose() * c;
   b->constant += weight * c.squaredNorm();
 }
@@ -239,7 +239,7 @@ void AddSquared(const Eigen::Ref<const Eigen::MatrixXd>& S, const Eigen::VectorX
 void AddSquaredBlock(int offset, int size, const Eigen::VectorXd& target, double weight, Build* b) {
   if (weight == 0.0) return;
   for (int i = 0; i < size; ++i) {
-    b->H(offset + i, offset + i) += 2.0 * weight;
+    if (b->structure) b->H(offset + i, offset + i) += 2.0 * weight;
     b->f[offset + i] -= 2.0 * weight * target[i];
   }
   b->constant += weight * target.squaredNorm();
@@ -299,14 +299,24 @@ void SetUpVariables(const std::vector<std::string>& delta_names,
   }
 }
 
-// The predictions x_k = S_k w + c_k: the model's, or the MLD's when given.
+// The predictions x_k = S_k w + c_k: the model's, or the MLD's when given
+// (the offsets c_k alone unless b.structure).
 void Predict(const MldSystem* mld, Build* bp) {
   Build& b = *bp;
   HybridMpcProblem& P = b.P;
   const HybridMpcIndex& index = P.index;
   const int nd = index.num_deltas_per_step, nz = index.num_aux_per_step;
+  P.state_offsets.resize(static_cast<std::size_t>(b.N + 1));
+  P.state_offsets[0] = b.x0;
+  if (!b.structure) {
+    const Eigen::MatrixXd& A = mld != nullptr ? mld->A : b.spec.model.Ad;
+    for (int k = 0; k < b.N; ++k) {
+      P.state_offsets[static_cast<std::size_t>(k + 1)].noalias() =
+          A * P.state_offsets[static_cast<std::size_t>(k)];
+    }
+    return;
+  }
   P.state_maps.assign(static_cast<std::size_t>(b.N + 1), Eigen::MatrixXd::Zero(b.nx, b.cols));
-  P.state_offsets.assign(static_cast<std::size_t>(b.N + 1), b.x0);
   for (int k = 0; k < b.N; ++k) {
     const Eigen::MatrixXd& S = P.state_maps[static_cast<std::size_t>(k)];
     Eigen::MatrixXd& next = P.state_maps[static_cast<std::size_t>(k + 1)];
@@ -335,8 +345,9 @@ void AddCost(const Eigen::VectorXd& x_ref, const std::function<void(int k)>& sta
   Build& b = *bp;
   const HybridMpcSpec& spec = b.spec;
   const HybridMpcIndex& index = b.P.index;
-  b.H = Eigen::MatrixXd::Zero(b.cols, b.cols);
+  if (b.structure) b.H = Eigen::MatrixXd::Zero(b.cols, b.cols);
   b.f = Eigen::VectorXd::Zero(b.cols);
+  b.constant = 0.0;
   const HybridMpcWeights& wt = spec.weights;
   const auto stage_target = [&](int k) -> const Eigen::VectorXd& {
     return spec.stage_references.empty() ? x_ref
@@ -350,7 +361,7 @@ void AddCost(const Eigen::VectorXd& x_ref, const std::function<void(int k)>& sta
   if (spec.terminal == TerminalKind::kCost) {
     AddSquared(b.S(b.N), b.c(b.N) - stage_target(b.N), wt.terminal, &b);
   }
-  b.H = 0.5 * (b.H + b.H.transpose());  // exact symmetry for solvers and QPS
+  if (b.structure) b.H = 0.5 * (b.H + b.H.transpose());  // exact symmetry for solvers and QPS
 }
 
 // The binaries' indices and bounds on the problem, from the variables' bounds.
@@ -364,16 +375,43 @@ void RecordBinaries(const Build& b, HybridMpcProblem* P) {
   }
 }
 
-// The avoid formulation: the disjunctive form and, with_miqp, its big-M Miqp.
+// The part of an avoid step that x0 moves, on P as BuildAvoidProblem() set it
+// up (b.structure) or left it for the same structure (!b.structure): the state
+// offsets, f and the constant, the base rows' bounds, the faces and groups,
+// the binaries' bounds; with_miqp, the big-M Miqp.
+void FillAvoidProblem(const Eigen::VectorXd& x_ref, const internal::WorkspaceRows& workspace_rows,
+                      std::vector<std::string> base_names, Build* bp,
+                      internal::FaceRows* scratch = nullptr) {
+  Build& b = *bp;
+  HybridMpcProblem& P = b.P;
+  P.x0 = b.x0;
+  P.obstacles = b.spec.obstacles;
+  Predict(nullptr, &b);
+  AddCost(x_ref, {}, &b);
+  internal::FillAvoid(&b, workspace_rows, std::move(base_names), scratch);
+  if (b.with_miqp) {
+    P.miqp.x_lower = b.x_lower;
+    P.miqp.x_upper = b.x_upper;
+    for (int i = 0; i < P.num_binaries(); ++i) {
+      P.miqp.x_upper[P.binary_indices[static_cast<std::size_t>(i)]] = P.binary_upper[i];
+    }
+    P.miqp.variable_names = std::move(b.names);
+    CheckShapes(P.miqp);
+  }
+}
+
+// The avoid formulation: the disjunctive form and, with_miqp, its big-M Miqp;
+// where its workspace rows are into *workspace_rows; the face rows made in
+// *scratch if given (HybridMpcBuilder: the later steps reuse its memory).
 HybridMpcProblem BuildAvoidProblem(const HybridMpcSpec& spec, const AvoidEncoding& avoid,
                                    const Eigen::VectorXd& x0, const std::array<int, 3>& position,
-                                   const Eigen::VectorXd& x_ref, bool with_miqp) {
+                                   const Eigen::VectorXd& x_ref, bool with_miqp,
+                                   internal::WorkspaceRows* workspace_rows,
+                                   internal::FaceRows* scratch = nullptr) {
   const int nx = spec.model.num_states(), nu = spec.model.num_inputs(), N = spec.horizon;
   const int J = static_cast<int>(spec.obstacles.size());
   HybridMpcProblem P;
   P.safety = avoid.safety;
-  P.x0 = x0;
-  P.obstacles = spec.obstacles;
   P.index = MakeIndex(N, nu, 6 * J, 0, P.on_segments() ? 0 : 1);
   const int n = P.index.num_variables;
   // Without the MLD's δ and z in the dynamics, the state maps are zero beyond
@@ -389,17 +427,12 @@ HybridMpcProblem BuildAvoidProblem(const HybridMpcSpec& spec, const AvoidEncodin
   SetUpVariables(face_names, {}, &b);
   Predict(nullptr, &b);
   AddCost(x_ref, {}, &b);
-  internal::BuildAvoid(&b, with_miqp);
+  std::vector<std::string> base_names;
+  internal::SetUpAvoid(&b, workspace_rows, &base_names);
   RecordBinaries(b, &P);
-  if (with_miqp) {
-    P.miqp.x_lower = b.x_lower;
-    P.miqp.x_upper = b.x_upper;
-    P.miqp.variable_names = std::move(b.names);
-    CheckShapes(P.miqp);
-  } else {
-    P.miqp = Miqp();  // the disjunctive form alone (the closed loop's avoid steps)
-  }
-  CheckShapes(P.disjunctive);
+  b.structure = false;  // the rest is what x0 moves (its offsets and f again: a few products)
+  FillAvoidProblem(x_ref, *workspace_rows, std::move(base_names), &b, scratch);
+  if (!with_miqp) P.miqp = Miqp();  // the disjunctive form alone (the closed loop's avoid steps)
   return P;
 }
 
@@ -498,21 +531,121 @@ HybridMpcProblem BuildPaperProblem(const HybridMpcSpec& spec, const PaperEncodin
   return P;
 }
 
+// x0 of the spec's size and finite. @throws std::invalid_argument otherwise.
+void CheckStart(const HybridMpcSpec& spec, const Eigen::VectorXd& x0) {
+  const int nx = spec.model.num_states();
+  HMPC_THROW_UNLESS(x0.size() == nx && x0.allFinite(), "x0 has " + std::to_string(x0.size()) +
+                                                           " entries; expected " +
+                                                           std::to_string(nx) + ", finite");
+}
+
+// The cost's target x_ref: x_reference, or x_goal.
+const Eigen::VectorXd& Reference(const HybridMpcSpec& spec) {
+  return spec.x_reference.size() > 0 ? spec.x_reference : spec.x_goal;
+}
+
 }  // namespace
 
 HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec, const Eigen::VectorXd& x0,
                                        bool with_miqp) {
   Validate(spec);
-  const int nx = spec.model.num_states();
-  HMPC_THROW_UNLESS(x0.size() == nx && x0.allFinite(), "x0 has " + std::to_string(x0.size()) +
-                                                           " entries; expected " +
-                                                           std::to_string(nx) + ", finite");
+  CheckStart(spec, x0);
   const std::array<int, 3> position = PositionStates(spec.model.C);
-  const Eigen::VectorXd& x_ref = spec.x_reference.size() > 0 ? spec.x_reference : spec.x_goal;
   if (const PaperEncoding* paper = spec.paper()) {
-    return BuildPaperProblem(spec, *paper, x0, position, x_ref);
+    return BuildPaperProblem(spec, *paper, x0, position, Reference(spec));
   }
-  return BuildAvoidProblem(spec, *spec.avoid(), x0, position, x_ref, with_miqp);
+  internal::WorkspaceRows workspace_rows;
+  return BuildAvoidProblem(spec, *spec.avoid(), x0, position, Reference(spec), with_miqp,
+                           &workspace_rows);
+}
+
+namespace {
+
+// True iff a problem set up for `built` has the structure `spec` needs
+// (HybridMpcBuilder): everything BuildAvoidProblem() writes before its
+// FillAvoidProblem() depends on these fields alone.
+bool SameStructure(const HybridMpcSpec& built, const HybridMpcSpec& spec) {
+  const auto same = [](const auto& a, const auto& b) {
+    return a.rows() == b.rows() && a.cols() == b.cols() && a == b;
+  };
+  const auto limited = [](const StateLimits& limits) {
+    std::vector<bool> pattern(static_cast<std::size_t>(limits.bound.size()));
+    for (int i = 0; i < limits.bound.size(); ++i) {
+      pattern[static_cast<std::size_t>(i)] = limits.IsLimited(i);
+    }
+    return pattern;
+  };
+  const AvoidEncoding* a = built.avoid();
+  const AvoidEncoding* b = spec.avoid();
+  if (a == nullptr || b == nullptr || a->safety != b->safety || a->path.points != b->path.points ||
+      a->path.Phi.size() != b->path.Phi.size() || a->path.Gamma.size() != b->path.Gamma.size()) {
+    return false;
+  }
+  for (std::size_t i = 0; i < a->path.Phi.size(); ++i) {
+    if (!same(a->path.Phi[i], b->path.Phi[i])) return false;
+  }
+  for (std::size_t i = 0; i < a->path.Gamma.size(); ++i) {
+    if (!same(a->path.Gamma[i], b->path.Gamma[i])) return false;
+  }
+  return same(built.model.Ad, spec.model.Ad) && same(built.model.Bd, spec.model.Bd) &&
+         same(built.model.C, spec.model.C) && built.horizon == spec.horizon &&
+         built.terminal == spec.terminal && built.weights.state == spec.weights.state &&
+         built.weights.input == spec.weights.input &&
+         built.weights.terminal == spec.weights.terminal && same(built.u_lower, spec.u_lower) &&
+         same(built.u_upper, spec.u_upper) && limited(built.limits) == limited(spec.limits) &&
+         built.obstacles.size() == spec.obstacles.size();
+}
+
+}  // namespace
+
+struct HybridMpcBuilder::Impl {
+  // The spec `problem` was set up for (avoid; its structure is what counts),
+  // or nullopt (the paper formulation, or a call that threw).
+  std::optional<HybridMpcSpec> built;
+  internal::WorkspaceRows workspace_rows;
+  internal::FaceRows face_rows;  // scratch, capacity kept
+  HybridMpcProblem problem;
+  bool reused = false;
+};
+
+HybridMpcBuilder::HybridMpcBuilder() : impl_(std::make_unique<Impl>()) {}
+HybridMpcBuilder::~HybridMpcBuilder() = default;
+HybridMpcBuilder::HybridMpcBuilder(HybridMpcBuilder&&) noexcept = default;
+HybridMpcBuilder& HybridMpcBuilder::operator=(HybridMpcBuilder&&) noexcept = default;
+
+bool HybridMpcBuilder::reused() const {
+  return impl_->reused;
+}
+
+const HybridMpcProblem& HybridMpcBuilder::Build(const HybridMpcSpec& spec,
+                                                const Eigen::VectorXd& x0) {
+  Impl& impl = *impl_;
+  const bool reuse = impl.built.has_value() && SameStructure(*impl.built, spec);
+  impl.reused = false;
+  std::optional<HybridMpcSpec> built = std::move(impl.built);  // back once this call has finished
+  impl.built.reset();
+  Validate(spec);
+  CheckStart(spec, x0);
+  const std::array<int, 3> position = PositionStates(spec.model.C);
+  if (!reuse) {
+    if (const AvoidEncoding* avoid = spec.avoid()) {
+      impl.problem = BuildAvoidProblem(spec, *avoid, x0, position, Reference(spec),
+                                       /*with_miqp=*/false, &impl.workspace_rows, &impl.face_rows);
+      impl.built = spec;
+    } else {
+      impl.problem = BuildPaperProblem(spec, *spec.paper(), x0, position, Reference(spec));
+    }
+    return impl.problem;
+  }
+  const int nx = spec.model.num_states(), nu = spec.model.num_inputs(), N = spec.horizon;
+  HybridMpcProblem& P = impl.problem;
+  internal::Build b{spec, x0, P,  nx, nu, N,   P.index.num_variables, N * nu, position,
+                    {},   {}, {}, {}, {}, 0.0, /*with_miqp=*/false};
+  b.structure = false;
+  FillAvoidProblem(Reference(spec), impl.workspace_rows, {}, &b, &impl.face_rows);
+  impl.built = std::move(built);
+  impl.reused = true;
+  return impl.problem;
 }
 
 namespace {

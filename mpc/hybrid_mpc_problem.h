@@ -76,6 +76,7 @@
 
 #include <array>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -337,6 +338,38 @@ struct HybridMpcProblem {
 [[nodiscard]] HybridMpcProblem BuildHybridMpcProblem(const HybridMpcSpec& spec,
                                                      const Eigen::VectorXd& x0,
                                                      bool with_miqp = true);
+
+/// Builds the problems of a sequence of steps (the closed loop's), each equal
+/// to BuildHybridMpcProblem(spec, x0, /*with_miqp=*/false)'s, entry for entry.
+/// An avoid step whose spec has the structure of the previous call's (the
+/// same model matrices, horizon, terminal kind, weights, input bounds, limited
+/// states, number of boxes, safety and path-point maps) keeps what x0 does not
+/// move: the variables, the state maps, H and the base rows' coefficients, and
+/// writes again only the state offsets, f, the rows' bounds, the face rows and
+/// the groups. So a step costs its bounds and faces, not its dense rows, and
+/// the first Build() of a loop, done before its first step, is that loop's
+/// set-up. The paper formulation (whose MLD moves with the state bounds the
+/// loop gives each step) is built whole, with its Miqp, every time.
+class HybridMpcBuilder {
+ public:
+  HybridMpcBuilder();
+  ~HybridMpcBuilder();
+  HybridMpcBuilder(HybridMpcBuilder&&) noexcept;
+  HybridMpcBuilder& operator=(HybridMpcBuilder&&) noexcept;
+  HybridMpcBuilder(const HybridMpcBuilder&) = delete;
+  HybridMpcBuilder& operator=(const HybridMpcBuilder&) = delete;
+
+  /// The problem of spec at x0, valid until the next call. After a throw the
+  /// next call builds whole.
+  /// @throws std::invalid_argument as BuildHybridMpcProblem().
+  const HybridMpcProblem& Build(const HybridMpcSpec& spec, const Eigen::VectorXd& x0);
+  /// True iff the last Build() kept the structure of the call before it.
+  [[nodiscard]] bool reused() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// A binary hint from guide positions p_0..p_N (horizon + 1 points, p_0 the
 /// current position), one entry per Miqp binary (binary_indices order):

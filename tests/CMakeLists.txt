@@ -35,6 +35,7 @@ hmpc_add_test(mpc/mld/pwa_system_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/mld/obstacle_encoding_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/hybrid_mpc_problem_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/binary_hints_test.cc hmpc::mpc GTest::gmock_main)
+hmpc_add_test(mpc/hybrid_mpc_builder_test.cc hmpc::mpc GTest::gtest_main)
 hmpc_add_test(mpc/flown_path_test.cc hmpc::mpc GTest::gmock_main)
 hmpc_add_test(mpc/miqp/qps_test.cc hmpc::mpc GTest::gmock_main)
 # The branch and bound searches.

@@ -231,6 +231,8 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                       {"qp_iterations", loop.total_qp_iterations},
                       {"solve_time_ms", 1e3 * loop.total_solve_time_s},
                       {"setup_ms", 1e3 * loop.total_setup_time_s},
+                      {"prepare_ms", 1e3 * loop.prepare_time_s},
+                      {"prepare_ms", 1e3 * loop.prepare_time_s},
                       {"replans", loop.replans},
                       {"fallbacks", loop.fallbacks},
                       {"steps_at_limit", loop.steps_at_limit},
@@ -538,6 +540,7 @@ json ComparisonJson(const scenarios::Scenario& scenario, const query::Comparison
            {"qp_solves", loop.total_qp_solves},
            {"solve_time_ms", 1e3 * loop.total_solve_time_s},
            {"setup_ms", 1e3 * loop.total_setup_time_s},
+           {"prepare_ms", 1e3 * loop.prepare_time_s},
            {"fallbacks", loop.fallbacks},
            {"steps_at_limit", loop.steps_at_limit},
            {"closed_loop_cost", Number(query::ClosedLoopCost(scenario, loop))}}}});

@@ -34,25 +34,14 @@ bool MayReach(const Build& b, const geometry::Box& box, int k, const Eigen::Vect
   return true;
 }
 
-// The face rows as they are made (DisjunctiveQp's face_row, face_sign,
-// face_upper, face_big_m) and, with the Miqp, their names.
-struct FaceRows {
-  explicit FaceRows(bool with_names) : named(with_names) {}
-  [[nodiscard]] int size() const { return static_cast<int>(row.size()); }
-
-  bool named;
-  std::vector<int> row;
-  std::vector<double> sign, upper, big_m;
-  std::vector<std::string> names;
-};
-
 // The face rows of every group that sample k can reach: per face, its rows on
 // the group's points (p_k; p_k and p_{k+1} segment-safe; the q + 1 points of the
 // sample path-safe), moved out by the margin of its axis, with their big-Ms,
 // each a signed reference to its point's workspace row; into P.groups and
-// P.disjunctive.groups, the rows into `rows`. A group's Miqp rows are numbered
-// from `miqp_row` on (its faces' rows, then its at-least-one row), whether or
-// not the Miqp is built.
+// P.disjunctive.groups, the rows into `rows`. The binaries of faces that cannot
+// hold, and of boxes out of reach, get upper bound 0 in P.binary_upper. With
+// the Miqp, a group's Miqp rows are numbered from `miqp_row` on (its faces'
+// rows, then its at-least-one row).
 void AddFaceRows(Build* bp, const PathPoints& points, const WorkspaceRows& workspace_rows,
                  int miqp_row, FaceRows* rows) {
   Build& b = *bp;
@@ -64,13 +53,14 @@ void AddFaceRows(Build* bp, const PathPoints& points, const WorkspaceRows& works
   const int q = on_path ? b.avoid().path.points : 0;
   const int num_points = on_path ? q + 1 : (P.on_segments() ? 2 : 1);
   const int J = static_cast<int>(spec.obstacles.size());
+  const int first_binary = P.index.delta_offset;  // the binaries are w's entries from here
   for (int s = 0; s < b.N; ++s) {
     const int k = s + P.index.first_delta_step;
     const Eigen::VectorXd& margins = SampleMargin(b, none, k);
     for (int j = 0; j < J; ++j) {
       const geometry::Box& box = spec.obstacles[static_cast<std::size_t>(j)];
       if (!MayReach(b, box, k, margins)) {
-        for (int f = 0; f < 6; ++f) b.x_upper[P.index.Delta(k, 6 * j + f)] = 0.0;
+        for (int f = 0; f < 6; ++f) P.binary_upper[P.index.Delta(k, 6 * j + f) - first_binary] = 0;
         ++P.unreachable_groups;
         continue;
       }
@@ -108,9 +98,10 @@ void AddFaceRows(Build* bp, const PathPoints& points, const WorkspaceRows& works
             // or the plan that rides a face could not be continued.
             if (h < 0.0 && h >= -kCurrentPositionTolerance_m) h = 0.0;
             out.impossible = h < 0.0;
-            if (out.impossible) b.x_upper[out.binary] = 0.0;
+            if (out.impossible) P.binary_upper[out.binary - first_binary] = 0.0;
           } else if (!out.impossible) {  // a binary fixed at 0 needs no row
-            out.big_m_rows.push_back(miqp_row++);
+            if (with_miqp) out.big_m_rows.push_back(miqp_row);
+            ++miqp_row;
             const std::string where = !with_miqp ? std::string()
                                       : on_path  ? std::to_string(k) + "." + std::to_string(e)
                                                  : std::to_string(k + e);
@@ -140,7 +131,8 @@ void AddFaceRows(Build* bp, const PathPoints& points, const WorkspaceRows& works
         row_set.possible = !out.impossible;
         row_set.num_rows = rows->size() - row_set.first_row;
       }
-      group.at_least_one_row = miqp_row++;
+      if (with_miqp) group.at_least_one_row = miqp_row;
+      ++miqp_row;
       P.groups.push_back(std::move(group));
       P.disjunctive.groups.push_back(compact);
     }
@@ -158,10 +150,10 @@ void AssembleAvoidMiqp(const Build& b, std::vector<std::string> base_names,
   Miqp& miqp = P.miqp;
   const int m = m_base + d.num_face_rows() + static_cast<int>(P.groups.size());
   miqp.H = Eigen::MatrixXd::Zero(b.n, b.n);
-  miqp.H.topLeftCorner(nc, nc) = b.H;
+  miqp.H.topLeftCorner(nc, nc) = d.base.H;
   miqp.f = Eigen::VectorXd::Zero(b.n);
-  miqp.f.head(nc) = b.f;
-  miqp.constant = b.constant;
+  miqp.f.head(nc) = d.base.f;
+  miqp.constant = d.constant;
   miqp.A = Eigen::MatrixXd::Zero(m, b.n);
   miqp.lower.resize(m);
   miqp.upper.resize(m);
@@ -195,7 +187,7 @@ void AssembleAvoidMiqp(const Build& b, std::vector<std::string> base_names,
 
 }  // namespace
 
-void BuildAvoid(Build* bp, bool with_miqp) {
+void SetUpAvoid(Build* bp, WorkspaceRows* workspace_rows, std::vector<std::string>* base_names) {
   Build& b = *bp;
   HybridMpcProblem& P = b.P;
   const int nc = b.cols;  // the continuous variables are U
@@ -204,31 +196,47 @@ void BuildAvoid(Build* bp, bool with_miqp) {
   d.continuous.resize(static_cast<std::size_t>(nc));
   for (int i = 0; i < nc; ++i) d.continuous[static_cast<std::size_t>(i)] = i;
   d.binary_indices = P.miqp.binary_indices;
-  d.constant = b.constant;
-  d.base.H = b.H;
-  d.base.f = b.f;
+  d.base.H = std::move(b.H);
   d.base.x_lower = b.x_lower.head(nc);
   d.base.x_upper = b.x_upper.head(nc);
 
   const PathPoints points = MakePathPoints(b);
-  Rows base(nc, with_miqp, NumBaseRows(b));
-  WorkspaceRows workspace_rows;
-  AddBaseRows(b, points, &base, &workspace_rows);
+  Rows base(nc, b.with_miqp, NumBaseRows(b));
+  AddBaseRows(b, points, &base, workspace_rows);
   HMPC_DEMAND(base.size() == NumBaseRows(b));
   d.base.lower = base.lower();
   d.base.upper = base.upper();
   d.base.A = base.TakeA();
+  *base_names = std::move(base.names());
+}
 
-  FaceRows faces(with_miqp);
-  AddFaceRows(&b, points, workspace_rows, base.size(), &faces);
+void FillAvoid(Build* bp, const WorkspaceRows& workspace_rows, std::vector<std::string> base_names,
+               FaceRows* scratch) {
+  Build& b = *bp;
+  HybridMpcProblem& P = b.P;
+  DisjunctiveQp& d = P.disjunctive;
+  d.constant = b.constant;
+  d.base.f = std::move(b.f);
+  const PathPoints points = MakePathPoints(b);
+  BaseRowBounds(b, points, &d.base.lower, &d.base.upper);
+
+  // Every face binary in [0, 1], until AddFaceRows() fixes some at 0.
+  P.binary_upper.setOnes();
+  P.groups.clear();
+  d.groups.clear();
+  P.unreachable_groups = 0;
+  FaceRows own;
+  FaceRows& faces = scratch != nullptr ? *scratch : own;
+  faces.Clear(b.with_miqp);
+  AddFaceRows(&b, points, workspace_rows, d.base.num_constraints(), &faces);
   const auto vector = [](const std::vector<double>& v) {
     return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
   };
-  d.face_row = std::move(faces.row);
+  d.face_row = faces.row;
   d.face_sign = vector(faces.sign);
   d.face_upper = vector(faces.upper);
   d.face_big_m = vector(faces.big_m);
-  if (with_miqp) AssembleAvoidMiqp(b, std::move(base.names()), faces.names);
+  if (b.with_miqp) AssembleAvoidMiqp(b, std::move(base_names), faces.names);
 }
 
 }  // namespace hmpc::mpc::internal

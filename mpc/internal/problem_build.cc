@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "hmpc/geometry/contract.h"
+
 namespace hmpc::mpc::internal {
 
 PathPoints MakePathPoints(const Build& b) {
@@ -43,69 +45,109 @@ const Eigen::VectorXd& SampleMargin(const Build& b, const Eigen::VectorXd& none,
   return avoid.path_margins.state;
 }
 
-// The rows that hold whatever the binaries: workspace and limits at p_1..p_N
-// (and at the path points between), and the terminal equality; over w's
-// leading `cols` entries. The workspace rows' places go to `workspace_rows`.
-void AddBaseRows(const Build& b, const PathPoints& points, Rows* rows,
-                 WorkspaceRows* workspace_rows) {
-  const std::array<int, 3> none_yet = {-1, -1, -1};
-  workspace_rows->per_sample = points.per_sample;
-  workspace_rows->at_sample.assign(static_cast<std::size_t>(b.N + 1), none_yet);
-  workspace_rows->at_point.assign(static_cast<std::size_t>(b.N * points.per_sample), none_yet);
+namespace {
+
+// Calls row(map, state, lower, upper, name) for every base row in AddBaseRows()'s
+// order: the row is map.row(state) (the point's nx × cols state map; nullptr
+// when !with_maps, which skips forming it) between lower and upper, and name()
+// gives its name. point(k, i) comes first for each point (i = 0: the sample
+// x_k; path points k.i, 1 ≤ i < q), and once more with k = −1 before the
+// terminal equality's rows.
+template <typename Point, typename Row>
+void ForEachBaseRow(const Build& b, const PathPoints& points, bool with_maps, Point&& point,
+                    Row&& row) {
   const Eigen::VectorXd none = Eigen::VectorXd::Zero(b.nx);
   const auto shared_margin = [&](int k) -> Eigen::VectorXd {
     return k < b.N ? SampleMargin(b, none, k - 1).cwiseMax(SampleMargin(b, none, k))
                    : SampleMargin(b, none, k - 1);
   };
   const char* axis_names[3] = {"x", "y", "z"};
-  // `tag` names the point (k, or k.i) when the rows are named.
-  const auto add_workspace = [&](const auto& map, const auto& offset, const Eigen::VectorXd& margin,
-                                 const std::string& tag, std::array<int, 3>* where) {
+  const std::vector<std::string>& state_names = b.spec.model.state_names;
+  // The workspace rows, then the limits' rows, of one point; `tag` names it.
+  const auto point_rows = [&](const Eigen::MatrixXd* map, const auto& offset,
+                              const Eigen::VectorXd& margin, const auto& tag) {
     for (int r = 0; r < 3; ++r) {
       const int i = b.position[static_cast<std::size_t>(r)];
-      (*where)[static_cast<std::size_t>(r)] = rows->size();
-      rows->Add(map.row(i), b.spec.workspace.min_W[r] + margin[i] - offset[i],
-                b.spec.workspace.max_W[r] - margin[i] - offset[i],
-                rows->named() ? "ws" + tag + "_" + axis_names[r] : std::string());
+      row(map, i, b.spec.workspace.min_W[r] + margin[i] - offset[i],
+          b.spec.workspace.max_W[r] - margin[i] - offset[i], [&] {
+            return "ws" + tag() + "_" + axis_names[r];
+          });
     }
-  };
-  const auto add_limits = [&](const auto& map, const auto& offset, const Eigen::VectorXd& margin,
-                              const std::string& tag) {
     for (int i = 0; i < b.spec.limits.bound.size(); ++i) {
       if (!b.spec.limits.IsLimited(i)) continue;
       const double L = b.spec.limits.bound[i] - margin[i];
-      rows->Add(map.row(i), -L - offset[i], L - offset[i],
-                rows->named()
-                    ? "lim" + tag + "_" + b.spec.model.state_names[static_cast<std::size_t>(i)]
-                    : std::string());
+      row(map, i, -L - offset[i], L - offset[i], [&] {
+        return "lim" + tag() + "_" + state_names[static_cast<std::size_t>(i)];
+      });
     }
   };
+  Eigen::MatrixXd map;
   for (int k = 1; k <= b.N; ++k) {
-    const Eigen::VectorXd margin = shared_margin(k);
-    const std::string tag = rows->named() ? std::to_string(k) : std::string();
-    add_workspace(b.S(k), b.c(k), margin, tag,
-                  &workspace_rows->at_sample[static_cast<std::size_t>(k)]);
-    add_limits(b.S(k), b.c(k), margin, tag);
+    point(k, 0);
+    if (with_maps) map = b.S(k);
+    point_rows(with_maps ? &map : nullptr, b.c(k), shared_margin(k), [&] {
+      return std::to_string(k);
+    });
   }
-  Eigen::MatrixXd map(b.nx, b.cols);
   for (int k = 0; k < b.N && b.P.on_flown_path(); ++k) {
     const Eigen::VectorXd& margin = SampleMargin(b, none, k);
     for (int i = 1; i < b.avoid().path.points; ++i) {
-      points.StateMap(b, k, i, &map);
-      const std::string tag =
-          rows->named() ? std::to_string(k) + "." + std::to_string(i) : std::string();
-      add_workspace(map, points.StateOffset(k, i), margin, tag,
-                    &workspace_rows->at_point[static_cast<std::size_t>(k * points.per_sample + i)]);
-      add_limits(map, points.StateOffset(k, i), margin, tag);
+      point(k, i);
+      if (with_maps) points.StateMap(b, k, i, &map);
+      point_rows(with_maps ? &map : nullptr, points.StateOffset(k, i), margin, [&] {
+        return std::to_string(k) + "." + std::to_string(i);
+      });
     }
   }
   if (b.spec.terminal == TerminalKind::kEquality) {
+    point(-1, 0);
+    if (with_maps) map = b.S(b.N);
     for (int i = 0; i < b.nx; ++i) {
       const double rhs = b.spec.x_goal[i] - b.c(b.N)[i];
-      rows->Add(b.S(b.N).row(i), rhs, rhs,
-                "goal_" + b.spec.model.state_names[static_cast<std::size_t>(i)]);
+      row(with_maps ? &map : nullptr, i, rhs, rhs, [&] {
+        return "goal_" + state_names[static_cast<std::size_t>(i)];
+      });
     }
   }
+}
+
+}  // namespace
+
+void AddBaseRows(const Build& b, const PathPoints& points, Rows* rows,
+                 WorkspaceRows* workspace_rows) {
+  const std::array<int, 3> none_yet = {-1, -1, -1};
+  workspace_rows->per_sample = points.per_sample;
+  workspace_rows->at_sample.assign(static_cast<std::size_t>(b.N + 1), none_yet);
+  workspace_rows->at_point.assign(static_cast<std::size_t>(b.N * points.per_sample), none_yet);
+  std::array<int, 3>* where = nullptr;  // the workspace rows of the current point
+  int axis = 0;
+  ForEachBaseRow(
+      b, points, /*with_maps=*/true,
+      [&](int k, int i) {
+        where =
+            k < 0 ? nullptr
+            : i == 0
+                ? &workspace_rows->at_sample[static_cast<std::size_t>(k)]
+                : &workspace_rows->at_point[static_cast<std::size_t>(k * points.per_sample + i)];
+        axis = 0;
+      },
+      [&](const Eigen::MatrixXd* map, int state, double lo, double up, const auto& name) {
+        if (where != nullptr && axis < 3) (*where)[static_cast<std::size_t>(axis++)] = rows->size();
+        rows->Add(map->row(state), lo, up, rows->named() ? name() : std::string());
+      });
+}
+
+void BaseRowBounds(const Build& b, const PathPoints& points, Eigen::VectorXd* lower,
+                   Eigen::VectorXd* upper) {
+  int r = 0;
+  ForEachBaseRow(
+      b, points, /*with_maps=*/false, [](int, int) {},
+      [&](const Eigen::MatrixXd*, int, double lo, double up, const auto&) {
+        (*lower)[r] = lo;
+        (*upper)[r] = up;
+        ++r;
+      });
+  HMPC_DEMAND(r == lower->size() && r == upper->size());
 }
 
 }  // namespace hmpc::mpc::internal

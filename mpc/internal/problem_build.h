@@ -35,6 +35,9 @@ struct Build {
   Eigen::VectorXd f;                 // cols
   double constant = 0.0;
   bool with_miqp = true;  // the Miqp, its names and the groups' half-spaces too
+  // False: only what x0 moves is (re)computed: the state offsets, not the maps;
+  // the cost's f and constant, not H (HybridMpcBuilder's later steps).
+  bool structure = true;
 
   // The encoding's options (for the builder of that encoding alone).
   [[nodiscard]] const AvoidEncoding& avoid() const { return *spec.avoid(); }
@@ -132,6 +135,27 @@ struct WorkspaceRows {
   }
 };
 
+// The face rows as they are made (DisjunctiveQp's face_row, face_sign,
+// face_upper, face_big_m) and, with the Miqp, their names; kept from step to
+// step by HybridMpcBuilder, so that their capacity is reused.
+struct FaceRows {
+  // Empty, capacity kept; names made iff with_names.
+  void Clear(bool with_names) {
+    named = with_names;
+    row.clear();
+    sign.clear();
+    upper.clear();
+    big_m.clear();
+    names.clear();
+  }
+  [[nodiscard]] int size() const { return static_cast<int>(row.size()); }
+
+  bool named = false;
+  std::vector<int> row;
+  std::vector<double> sign, upper, big_m;
+  std::vector<std::string> names;
+};
+
 // The points of every sample (kFlownPath; empty otherwise), their offsets kept.
 PathPoints MakePathPoints(const Build& b);
 
@@ -148,9 +172,23 @@ const Eigen::VectorXd& SampleMargin(const Build& b, const Eigen::VectorXd& none,
 void AddBaseRows(const Build& b, const PathPoints& points, Rows* rows,
                  WorkspaceRows* workspace_rows);
 
-// The avoid formulation as a DisjunctiveQp, with the groups' richer view, and
-// (with_miqp) its big-M Miqp (avoid_rows.cc).
-void BuildAvoid(Build* b, bool with_miqp);
+// The bounds of AddBaseRows()'s rows alone (lower and upper sized to them), for
+// b's x0: all of those rows that x0 moves (HybridMpcBuilder).
+void BaseRowBounds(const Build& b, const PathPoints& points, Eigen::VectorXd* lower,
+                   Eigen::VectorXd* upper);
+
+// The avoid formulation as a DisjunctiveQp, in two parts (avoid_rows.cc).
+// SetUpAvoid(): what x0 does not move: the variables, H (moved out of b), the
+// base rows' coefficients (with their bounds for b's x0), where the workspace
+// rows are, and the base rows' names (with_miqp).
+void SetUpAvoid(Build* b, WorkspaceRows* workspace_rows, std::vector<std::string>* base_names);
+// FillAvoid(): what x0 moves, on a problem SetUpAvoid() set up for the same
+// structure: f (moved out of b) and the constant, the base rows' bounds, the
+// face rows, the groups (with their richer view) and the binaries' bounds; and
+// (with_miqp) the big-M Miqp, from the base rows' names. The face rows are
+// made in *scratch (its capacity reused) if given.
+void FillAvoid(Build* b, const WorkspaceRows& workspace_rows, std::vector<std::string> base_names,
+               FaceRows* scratch = nullptr);
 
 // The paper formulation's rows: the MLD's (or the never-trapped MLD's) rows on
 // every step and the state-bound rows, on top of the base rows; a dense Miqp

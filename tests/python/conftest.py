@@ -13,8 +13,8 @@ SOURCE_DIR = os.environ.get("HMPC_SOURCE_DIR", os.path.join(os.path.dirname(__fi
 EXECUTABLE = os.environ.get("HMPC_EXECUTABLE", os.path.join(SOURCE_DIR, "build", "tools", "hmpc"))
 
 # Keys whose values are wall-clock times: the only fields two runs of one query may differ in.
-TIME_KEYS = {"created", "time_ms", "guide_time_ms", "solve_time_ms", "setup_ms", "step_ms",
-             "first_incumbent_ms", "trace"}
+TIME_KEYS = {"created", "time_ms", "guide_time_ms", "solve_time_ms", "setup_ms", "prepare_ms",
+             "step_ms", "first_incumbent_ms", "trace"}
 
 
 def scenario_path(name):

@@ -96,6 +96,8 @@ TEST_F(PlanCommandTest, WritesTheResultCsvAndSvgAndExitsZeroWhenReached) {
   EXPECT_GT(flown["speed"].get<double>(), 1.0);
   EXPECT_EQ(result["config"]["limits"]["velocity"], nlohmann::json::parse("[5.0, 5.0, 3.0]"));
   EXPECT_EQ(result["totals"]["steps"], result["steps"].size());
+  // The loop's own set-up (the structure of its avoid steps) is reported apart.
+  EXPECT_GT(result["totals"]["prepare_ms"].get<double>(), 0.0);
   EXPECT_EQ(result["trajectory"].size(), result["steps"].size() + 1);
   EXPECT_EQ(result["config"]["name"], "box");
 

@@ -6,9 +6,10 @@
 
 For forest_10/40/80 and city_3x3/8x8 (scenarios/generated/) at horizons 6, 10 and 20, runs
 `hmpc plan FILE --max-steps 1 --horizon N` REPEATS times under /usr/bin/time and prints step 0's
-status, nodes and QP solves (the same every run), the medians of its set-up and branch-and-bound
-times, the set-up's share of their sum, and the process's peak memory (the largest of the runs),
-as a Markdown table. With --time-limits, runs six steps of forest_40, forest_80 and city_8x8 at
+status, nodes and QP solves (the same every run), the medians of the loop's one-off preparation
+(totals.prepare_ms: the part of the problem that no x0 moves, built once before the first step),
+of the step's set-up and of its branch and bound, the set-up's share of the step (set-up plus
+branch and bound), and the process's peak memory (the largest of the runs), as a Markdown table. With --time-limits, runs six steps of forest_40, forest_80 and city_8x8 at
 horizon 20 under each solver.time_limit and prints the longest step (its step_ms: guide samples,
 set-up, hint and search) against the limit.
 """
@@ -33,14 +34,14 @@ def main():
     args = parser.parse_args()
     if args.time_limits:
         return time_limits(args.hmpc, [float(t) for t in args.time_limits.split(",")])
-    print("| scene | N | status | nodes | QP solves | set-up ms | B&B ms | set-up share | "
-          "peak memory |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| scene | N | status | nodes | QP solves | prepare ms (once) | set-up ms | B&B ms | "
+          "set-up share | peak memory |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as work:
         out = os.path.join(work, "result.json")
         for scene in SCENES:
             for horizon in HORIZONS:
-                setup, search, peaks = [], [], []
+                prepare, setup, search, peaks = [], [], [], []
                 for _ in range(args.repeats):
                     done = subprocess.run(
                         ["/usr/bin/time", "-f", "%M", args.hmpc, "plan",
@@ -50,12 +51,15 @@ def main():
                     if done.returncode not in (0, 1):
                         sys.exit(f"{scene} N={horizon}: exit {done.returncode}: {done.stderr}")
                     peaks.append(int(done.stderr.strip().splitlines()[-1]))
-                    step = json.load(open(out))["steps"][0]
+                    result = json.load(open(out))
+                    step = result["steps"][0]
+                    prepare.append(result["totals"]["prepare_ms"])
                     setup.append(step["setup_ms"])
                     search.append(step["solve_time_ms"])
                 s, b = statistics.median(setup), statistics.median(search)
                 print(f"| {scene} | {horizon} | {step['status']} | {step['nodes']} | "
-                      f"{step['qp_solves']} | {s:.2f} | {b:.2f} | {100 * s / (s + b):.0f}% | "
+                      f"{step['qp_solves']} | {statistics.median(prepare):.2f} | {s:.2f} | "
+                      f"{b:.2f} | {100 * s / (s + b):.0f}% | "
                       f"{max(peaks) / 1024:.0f} MB |")
 
 
