@@ -412,14 +412,23 @@ internal::Expansion FaceBranchAndBound::Impl::Expand(const internal::OpenNode& n
       const internal::Expansion hinted = TryHint(root_working_set_, result);
       if (hinted != internal::Expansion::kNext) return hinted;
     }
+    // Under a QP budget every attempt is made while QPs are left, incumbent or
+    // not: a given hint that is feasible (the shifted plan) can be far from the
+    // step's optimum, and the budget leaves the search no room to improve on it.
+    const auto qps_left = [&] {
+      return settings_.max_qp_solves > 0 && result->info.qp_solves < settings_.max_qp_solves;
+    };
     for (int attempt = 0; attempt < kRootHintAttempts && root_hint_ != nullptr && *root_hint_ &&
-                          !search_.has_incumbent();
+                          (!search_.has_incumbent() || qps_left());
          ++attempt) {
       if (!(*root_hint_)(root_x_, attempt, &root_hint_values_)) break;
       if (!ParseHint(root_hint_values_)) continue;  // it still orders the children
+      const bool had_incumbent = search_.has_incumbent();
       const internal::Expansion hinted = TryHint(root_working_set_, result);
       if (hinted != internal::Expansion::kNext) return hinted;
-      result->info.hint_repaired = attempt > 0 && search_.has_incumbent();
+      if (attempt > 0 && !had_incumbent && search_.has_incumbent()) {
+        result->info.hint_repaired = true;
+      }
     }
   }
 

@@ -50,7 +50,10 @@
 /// incumbent as above, and any answer orders the children in place of the
 /// given hint. An answer that gives no incumbent is followed by the next
 /// attempt, at most kRootHintAttempts in all (BnbInfo::hint_repaired: a
-/// later attempt gave it).
+/// later attempt gave it). Under a QP budget every attempt is made even when
+/// the given hint gave an incumbent, and the better plan is kept: a feasible
+/// hint (the closed loop's shifted plan) can be far from the optimum, and the
+/// budget leaves the search no QPs to improve on it.
 ///
 /// Everything else follows BranchAndBound: node selection, warm start from the
 /// parent's working set, pruning by the QP cutoff, limits, info and result (x
@@ -77,7 +80,7 @@ namespace hmpc::mpc {
 /// *hint and returns true, or returns false for no (further) opinion.
 /// `attempt` counts the answers asked for at this root: 0 first, then 1, ...
 /// while the answers so far gave no incumbent (a repair, e.g. a more cautious
-/// timing), up to kRootHintAttempts.
+/// timing), or under a QP budget in any case, up to kRootHintAttempts.
 using RootHint =
     std::function<bool(const Eigen::VectorXd& root_y, int attempt, Eigen::VectorXi* hint)>;
 

@@ -508,6 +508,85 @@ TEST(FaceBranchAndBoundTest, RootHintIsAskedAtTheRootAndTriedAsIncumbent) {
   }
 }
 
+// Under a QP budget the root hint is asked even after a feasible given hint
+// gave the incumbent, and its better plan replaces the hint's; unlimited, it is
+// not asked once an incumbent exists. The given hint here is feasible and
+// worse than the optimum: the optimum's faces with one group moved to another
+// face that still gives a plan.
+TEST(FaceBranchAndBoundTest, QpBudgetAsksTheRootHintAfterAFeasibleHint) {
+  int checked = 0;
+  for (std::uint32_t seed = 1; seed <= 8; ++seed) {
+    const r50::InstanceOptions options = ThreeBoxes(seed);
+    SCOPED_TRACE(Describe(options));
+    const HybridMpcProblem problem = r50::MakeProblem(options);
+    const Miqp& q = problem.miqp;
+    const DisjunctiveQp& d = problem.disjunctive;
+    FaceBranchAndBound full(q.num_variables(), q.num_constraints(), q.num_binaries());
+    BnbResult optimum;
+    ASSERT_EQ(full.Solve(d, std::nullopt, &optimum), BnbStatus::kOptimal);
+    if (optimum.info.nodes_explored <= 1) continue;  // the root settles it: no hint is tried
+
+    BnbSettings one_qp;
+    one_qp.max_qp_solves = 1;
+    FaceBranchAndBound probe(q.num_variables(), q.num_constraints(), q.num_binaries(), one_qp);
+    const auto slot = [&](int binary) {
+      return static_cast<Eigen::Index>(
+          std::lower_bound(d.binary_indices.begin(), d.binary_indices.end(), binary) -
+          d.binary_indices.begin());
+    };
+    // The first single move of the optimum's faces that gives a plan worse than it.
+    Eigen::VectorXi worse;
+    double worse_cost = 0.0;
+    for (std::size_t g = 0; g < d.groups.size() && worse.size() == 0; ++g) {
+      for (const DisjunctiveFace& face : d.groups[g].faces) {
+        if (!face.possible || optimum.delta[slot(face.binary)] == 1) continue;
+        Eigen::VectorXi moved = optimum.delta;
+        for (const DisjunctiveFace& other : d.groups[g].faces) moved[slot(other.binary)] = 0;
+        moved[slot(face.binary)] = 1;
+        BnbResult plan;
+        probe.Solve(d, moved, &plan);
+        if (HasSolution(plan.status) &&
+            plan.info.upper_bound > optimum.info.upper_bound + Relative(optimum.info.upper_bound)) {
+          worse = moved;
+          worse_cost = plan.info.upper_bound;
+          break;
+        }
+      }
+    }
+    if (worse.size() == 0) continue;
+    ++checked;
+
+    int calls = 0;
+    const RootHint best = [&](const Eigen::VectorXd&, int, Eigen::VectorXi* hint) {
+      ++calls;
+      *hint = optimum.delta;
+      return true;
+    };
+    BnbSettings budget;
+    budget.max_qp_solves = 3;  // the hint, the root, the root hint
+    FaceBranchAndBound dut(q.num_variables(), q.num_constraints(), q.num_binaries(), budget);
+    BnbResult result;
+    dut.Solve(d, worse, &result, nullptr, nullptr, &best);
+    ASSERT_TRUE(HasSolution(result.status));
+    EXPECT_EQ(calls, 1);
+    EXPECT_EQ(result.info.first_incumbent_qp_solves, 1);
+    EXPECT_TRUE(result.info.first_incumbent_from_hint);
+    EXPECT_FALSE(result.info.hint_repaired);
+    EXPECT_NEAR(result.info.upper_bound, optimum.info.upper_bound,
+                Relative(optimum.info.upper_bound));
+    EXPECT_LT(result.info.upper_bound, worse_cost);
+    ExpectValidPoint(problem, result);
+
+    calls = 0;
+    BnbResult unlimited;
+    ASSERT_EQ(full.Solve(d, worse, &unlimited, nullptr, nullptr, &best), BnbStatus::kOptimal);
+    EXPECT_EQ(calls, 0);
+    EXPECT_NEAR(unlimited.info.upper_bound, optimum.info.upper_bound,
+                Relative(optimum.info.upper_bound));
+  }
+  EXPECT_GE(checked, 2);
+}
+
 // A hint is tried only when the root needs branching: without groups (no box,
 // or every box out of reach) the root settles the problem in one QP.
 TEST(FaceBranchAndBoundTest, HintIsNotSolvedWhenTheRootSettlesTheProblem) {
