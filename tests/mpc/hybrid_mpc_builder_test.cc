@@ -141,6 +141,11 @@ TEST(HybridMpcBuilderTest, EveryStepEqualsTheProblemBuiltWhole) {
         if (step > 0) spec.avoid()->first_path_margins = PathMargins{Eigen::VectorXd(), true};
         const HybridMpcProblem& built = dut.Build(spec, x0);
         EXPECT_EQ(dut.reused(), step > 0);
+        EXPECT_FALSE(built.disjunctive.groups.empty());
+        // Path-safe, the speed bound leaves some boxes out of reach at some steps.
+        if (safety == AvoidSafety::kFlownPath) {
+          EXPECT_GT(built.unreachable_groups, 0);
+        }
         ExpectSameProblem(built, BuildHybridMpcProblem(spec, x0, /*with_miqp=*/false),
                           std::string(safety == AvoidSafety::kFlownPath ? "path" : "chord") +
                               " step " + std::to_string(step));
