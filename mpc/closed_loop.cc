@@ -484,21 +484,21 @@ ClosedLoopResult RunClosedLoop(const HybridMpcSpec& spec, const Eigen::VectorXd&
   // A resource failure ends the loop as an outcome, naming the step, never as bad input.
   int k = 0;
   try {
-    if (spec.avoid() != nullptr) {
-      // The loop's set-up: the first step's structure, at x_start.
-      const auto prepare_start = std::chrono::steady_clock::now();
-      HybridMpcSpec first = spec;
-      first.horizon = StepHorizon(spec, settings, 0);
-      first.stage_references.clear();  // the step's own come with its spec
-      solver.Fit(builder.Build(first, x_start));
-      result.prepare_time_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - prepare_start).count();
-    }
     for (;; ++k) {
       const Eigen::VectorXd& x = result.states.back();
       const double distance = (model.C * x - p_goal).norm();
       int horizon = 0;
       if (LoopEnds(spec, settings, k, distance, &horizon, &result)) break;
+      if (k == 0 && spec.avoid() != nullptr) {
+        // The loop's set-up, in no step's time: the first step's structure, at x_start.
+        const auto prepare_start = std::chrono::steady_clock::now();
+        HybridMpcSpec first = spec;
+        first.horizon = horizon;
+        first.stage_references.clear();  // the step's own come with its spec
+        solver.Fit(builder.Build(first, x_start));
+        result.prepare_time_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - prepare_start).count();
+      }
       // solver.time_limit bounds the whole step: from here to the end of its search.
       const auto step_start = std::chrono::steady_clock::now();
       const auto since = [](std::chrono::steady_clock::time_point start) {

@@ -433,6 +433,9 @@ HybridMpcProblem BuildAvoidProblem(const HybridMpcSpec& spec, const AvoidEncodin
   b.structure = false;  // the rest is what x0 moves (its offsets and f again: a few products)
   FillAvoidProblem(x_ref, *workspace_rows, std::move(base_names), &b, scratch);
   if (!with_miqp) P.miqp = Miqp();  // the disjunctive form alone (the closed loop's avoid steps)
+  // A whole build checks its parts; HybridMpcBuilder's refills rewrite values
+  // into these checked shapes (and FaceBranchAndBound::Solve checks again).
+  CheckShapes(P.disjunctive);
   return P;
 }
 

@@ -252,7 +252,7 @@ struct DisjunctionFace {
   /// the Miqp is built (BuildHybridMpcProblem's with_miqp); the disjunctive
   /// form holds the same rows either way.
   std::vector<HalfSpaceRow> half_spaces;
-  /// Miqp rows that encode it (their numbers also when the Miqp is not built):
+  /// Miqp rows that encode it, filled when the Miqp is built (as half_spaces):
   /// none for the constant p_0 row, none at all for an impossible face (its
   /// binary is fixed at 0).
   std::vector<int> big_m_rows;
@@ -265,7 +265,7 @@ struct DisjunctionGroup {
   int box = 0;                           ///< j, index into HybridMpcSpec::obstacles.
   int step = 0;                          ///< k (point form 1..N, segment-safe 0..N−1).
   std::array<DisjunctionFace, 6> faces;  ///< Face order of obstacle_encoding.h.
-  int at_least_one_row = -1;             ///< Miqp row Σ_f δ ≥ 1.
+  int at_least_one_row = -1;             ///< Miqp row Σ_f δ ≥ 1 (−1 without the Miqp).
 };
 
 /// Which step and which entry a binary of the Miqp is (in binary_indices order).
@@ -360,7 +360,8 @@ class HybridMpcBuilder {
   HybridMpcBuilder& operator=(const HybridMpcBuilder&) = delete;
 
   /// The problem of spec at x0, valid until the next call. After a throw the
-  /// next call builds whole.
+  /// next call builds whole. A moved-from builder may only be assigned to or
+  /// destroyed.
   /// @throws std::invalid_argument as BuildHybridMpcProblem().
   const HybridMpcProblem& Build(const HybridMpcSpec& spec, const Eigen::VectorXd& x0);
   /// True iff the last Build() kept the structure of the call before it.

@@ -232,7 +232,6 @@ json ResultJson(const scenarios::Scenario& scenario, const planning::GuidePath& 
                       {"solve_time_ms", 1e3 * loop.total_solve_time_s},
                       {"setup_ms", 1e3 * loop.total_setup_time_s},
                       {"prepare_ms", 1e3 * loop.prepare_time_s},
-                      {"prepare_ms", 1e3 * loop.prepare_time_s},
                       {"replans", loop.replans},
                       {"fallbacks", loop.fallbacks},
                       {"steps_at_limit", loop.steps_at_limit},

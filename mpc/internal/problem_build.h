@@ -5,8 +5,8 @@
 /// MIQP from, shared by the two encodings: the step's predictions and cost
 /// (Build), the rows as they are written (Rows), the flown path's points, and
 /// the rows that hold whatever the binaries. Each encoding adds its own rows:
-/// BuildAvoid() (avoid_rows.cc), BuildPaper() (paper_rows.cc). Internal: for
-/// mpc/ alone.
+/// SetUpAvoid() and FillAvoid() (avoid_rows.cc), BuildPaper() (paper_rows.cc).
+/// Internal: for mpc/ alone.
 
 #include <algorithm>
 #include <array>

@@ -37,13 +37,16 @@ def main():
                                    "--out", out], capture_output=True, text=True, check=False)
             if done.returncode not in (0, 1):
                 sys.exit(f"{path}: exit {done.returncode}: {done.stderr}")
-            wall = re.search(r"Elapsed \(wall clock\) time.*: (?:(\d+):)?(\d+):([\d.]+)",
-                             done.stderr)
-            seconds = 60 * int(wall.group(2)) + float(wall.group(3))
+            wall = re.search(r"Elapsed \(wall clock\) time.*: ([\d:.]+)", done.stderr).group(1)
+            seconds = 0.0
+            for part in wall.split(":"):  # h:mm:ss or m:ss.ss
+                seconds = 60 * seconds + float(part)
             peak_kb = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)",
                                     done.stderr).group(1))
             result = json.load(open(out))
             steps, totals, check = result["steps"], result["totals"], result["verification"]
+            if not steps:
+                sys.exit(f"{path}: the loop ran no step ({result['status']})")
             setup = statistics.median(s["setup_ms"] for s in steps)
             solve = statistics.median(s["solve_time_ms"] for s in steps)
             status = "reached" if result["status"] == "reached" else result["status"]
