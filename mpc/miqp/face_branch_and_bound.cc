@@ -499,7 +499,7 @@ internal::Expansion FaceBranchAndBound::Impl::TryHint(const WorkingSet& start, B
       result->info.hint_feasible = true;
       OfferIncumbent(/*from_hint=*/true, result);
       return internal::Expansion::kNext;
-    case internal::Relaxation::kPruned:  // not better than the incumbent (a root hint under a budget)
+    case internal::Relaxation::kPruned:  // no better than the incumbent (a root hint, budgeted)
     case internal::Relaxation::kInfeasible:
     case internal::Relaxation::kQpLimit:  // the search stops at the budget next
       return internal::Expansion::kNext;
