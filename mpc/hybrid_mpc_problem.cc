@@ -375,6 +375,30 @@ void RecordBinaries(const Build& b, HybridMpcProblem* P) {
   }
 }
 
+// The Build of an avoid step on *P, whose index is set. Without the MLD's δ and
+// z in the dynamics, the state maps are zero beyond the inputs U: the work runs
+// on their leading N·nu columns.
+Build AvoidBuild(const HybridMpcSpec& spec, const Eigen::VectorXd& x0,
+                 const std::array<int, 3>& position, bool with_miqp, HybridMpcProblem* P) {
+  const int nu = spec.model.num_inputs(), N = spec.horizon;
+  return Build{spec,
+               x0,
+               *P,
+               spec.model.num_states(),
+               nu,
+               N,
+               P->index.num_variables,
+               N * nu,
+               position,
+               {},
+               {},
+               {},
+               {},
+               {},
+               0.0,
+               with_miqp};
+}
+
 // The part of an avoid step that x0 moves, on P as BuildAvoidProblem() set it
 // up (b.structure) or left it for the same structure (!b.structure): the state
 // offsets, f and the constant, the base rows' bounds, the faces and groups,
@@ -408,15 +432,11 @@ HybridMpcProblem BuildAvoidProblem(const HybridMpcSpec& spec, const AvoidEncodin
                                    const Eigen::VectorXd& x_ref, bool with_miqp,
                                    internal::WorkspaceRows* workspace_rows,
                                    internal::FaceRows* scratch = nullptr) {
-  const int nx = spec.model.num_states(), nu = spec.model.num_inputs(), N = spec.horizon;
   const int J = static_cast<int>(spec.obstacles.size());
   HybridMpcProblem P;
   P.safety = avoid.safety;
-  P.index = MakeIndex(N, nu, 6 * J, 0, P.on_segments() ? 0 : 1);
-  const int n = P.index.num_variables;
-  // Without the MLD's δ and z in the dynamics, the state maps are zero beyond
-  // the inputs U: the work below runs on their leading N·nu columns.
-  Build b{spec, x0, P, nx, nu, N, n, N * nu, position, {}, {}, {}, {}, {}, 0.0, with_miqp};
+  P.index = MakeIndex(spec.horizon, spec.model.num_inputs(), 6 * J, 0, P.on_segments() ? 0 : 1);
+  Build b = AvoidBuild(spec, x0, position, with_miqp, &P);
   std::vector<std::string> face_names;
   if (with_miqp) {
     for (int d = 0; d < 6 * J; ++d) {
@@ -640,10 +660,7 @@ const HybridMpcProblem& HybridMpcBuilder::Build(const HybridMpcSpec& spec,
     }
     return impl.problem;
   }
-  const int nx = spec.model.num_states(), nu = spec.model.num_inputs(), N = spec.horizon;
-  HybridMpcProblem& P = impl.problem;
-  internal::Build b{spec, x0, P,  nx, nu, N,   P.index.num_variables, N * nu, position,
-                    {},   {}, {}, {}, {}, 0.0, /*with_miqp=*/false};
+  internal::Build b = AvoidBuild(spec, x0, position, /*with_miqp=*/false, &impl.problem);
   b.structure = false;
   FillAvoidProblem(Reference(spec), impl.workspace_rows, {}, &b, &impl.face_rows);
   impl.built = std::move(built);
