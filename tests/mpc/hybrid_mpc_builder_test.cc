@@ -20,6 +20,7 @@
 #include "hmpc/mpc/model.h"
 #include "hmpc/mpc/state_limits.h"
 #include "tests/mpc/hybrid_mpc_specs.h"
+#include "tests/mpc/miqp/expect_same_miqp.h"
 
 namespace hmpc::mpc {
 namespace {
@@ -255,12 +256,7 @@ TEST(HybridMpcBuilderTest, BuildsThePaperFormulationWholeWithItsMiqp) {
     EXPECT_FALSE(dut.reused());
     const HybridMpcProblem whole = BuildHybridMpcProblem(spec, PaperStart());
     EXPECT_TRUE(built.paper.has_value());
-    EXPECT_EQ(built.miqp.H, whole.miqp.H);
-    EXPECT_EQ(built.miqp.f, whole.miqp.f);
-    EXPECT_EQ(built.miqp.A, whole.miqp.A);
-    EXPECT_EQ(built.miqp.lower, whole.miqp.lower);
-    EXPECT_EQ(built.miqp.upper, whole.miqp.upper);
-    EXPECT_EQ(built.miqp.x_upper, whole.miqp.x_upper);
+    test::ExpectSameMiqp(built.miqp, whole.miqp);
   }
 }
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "hmpc/mpc/hybrid_mpc_problem.h"
+#include "tests/mpc/miqp/expect_same_miqp.h"
 
 namespace hmpc::mpc {
 namespace {
@@ -13,21 +14,6 @@ namespace {
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
-
-// Exact: the writer prints 17 significant digits, which round-trip a double.
-void ExpectSameProblem(const Miqp& a, const Miqp& b) {
-  ASSERT_EQ(a.num_variables(), b.num_variables());
-  ASSERT_EQ(a.num_constraints(), b.num_constraints());
-  EXPECT_EQ(a.H, b.H);
-  EXPECT_EQ(a.f, b.f);
-  EXPECT_EQ(a.constant, b.constant);
-  EXPECT_EQ(a.A, b.A);
-  EXPECT_EQ(a.lower, b.lower);
-  EXPECT_EQ(a.upper, b.upper);
-  EXPECT_EQ(a.x_lower, b.x_lower);
-  EXPECT_EQ(a.x_upper, b.x_upper);
-  EXPECT_EQ(a.binary_indices, b.binary_indices);
-}
 
 // Every row kind (E, L, G, ranged, free) and every bound kind, binaries fixed
 // and free, values that need all 17 digits.
@@ -69,7 +55,7 @@ TEST(QpsTest, RoundTripsRandomProblems) {
     SCOPED_TRACE(seed);
     const Miqp q = MakeRandomMiqp(seed);
     const Miqp back = ReadQps(WriteQps(q, "random"), "random.qps");
-    ExpectSameProblem(q, back);
+    test::ExpectSameMiqp(q, back);
     EXPECT_EQ(back.variable_names, q.variable_names);
     EXPECT_EQ(back.row_names, q.row_names);
   }
@@ -124,7 +110,7 @@ TEST(QpsTest, RoundTripsHybridMpcProblems) {
     }
     const HybridMpcProblem p = BuildHybridMpcProblem(spec, x0);
     const Miqp back = ReadQps(WriteQps(p.miqp), "mpc.qps");
-    ExpectSameProblem(p.miqp, back);
+    test::ExpectSameMiqp(p.miqp, back);
     EXPECT_EQ(back.variable_names, p.miqp.variable_names);
   }
 }
