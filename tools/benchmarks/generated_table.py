@@ -25,9 +25,9 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--hmpc", default=os.path.join("build", "tools", "hmpc"))
     args = parser.parse_args()
-    print("| scene | boxes | end, steps | QP solves | prepare ms (once) | median set-up / solve ms | "
-          "worst step ms | wall | peak memory | sample / segment / path collisions | "
-          "least flown clearance | limit violations |")
+    print("| scene | boxes | end, steps | QP solves | prepare ms (once) | "
+          "median set-up / solve ms | worst step ms | wall | peak memory | "
+          "sample / segment / path collisions | least flown clearance | limit violations |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as work:
         out = os.path.join(work, "result.json")

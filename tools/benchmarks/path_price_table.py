@@ -16,23 +16,13 @@ ranges of the scenes' median set-up and search times.
 
 import argparse
 import glob
-import json
 import os
 import statistics
-import subprocess
-import sys
 import tempfile
 
+from hmpc_runs import run, step_ms
+
 SKIPPED = {"paper_box", "paper_box_deg"}
-
-
-def plan(hmpc, scene, extra, out):
-    subprocess.run([hmpc, "plan", os.path.join("scenarios", scene + ".yaml"), "--quiet",
-                    "--out", out] + extra, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    if not os.path.exists(out):
-        sys.exit(f"{scene}: hmpc plan wrote nothing")
-    with open(out) as f:
-        return json.load(f)
 
 
 def median_over_runs(runs, per_step):
@@ -58,14 +48,13 @@ def main():
         for scene in scenes:
             runs = {"chord": [], "path": []}
             for r in range(args.repeats):
-                runs["path"].append(plan(args.hmpc, scene, [],
-                                         os.path.join(work, f"{scene}_path{r}.json")))
-                runs["chord"].append(plan(args.hmpc, scene, ["--path-safe", "false"],
-                                          os.path.join(work, f"{scene}_chord{r}.json")))
+                runs["path"].append(run(args.hmpc, "plan", scene, [],
+                                        os.path.join(work, f"{scene}_path{r}.json"))[1])
+                runs["chord"].append(run(args.hmpc, "plan", scene, ["--path-safe", "false"],
+                                         os.path.join(work, f"{scene}_chord{r}.json"))[1])
             path, chord = runs["path"][0], runs["chord"][0]
             j_chord, j_path = chord["steps"][0]["objective"], path["steps"][0]["objective"]
-            ms_chord, ms_path = (median_over_runs(runs[n], lambda s: s["setup_ms"] +
-                                                  s["solve_time_ms"]) for n in ("chord", "path"))
+            ms_chord, ms_path = (median_over_runs(runs[n], step_ms) for n in ("chord", "path"))
             first_rise.append(j_path / j_chord - 1)
             loop_rise.append(path["totals"]["closed_loop_cost"] /
                              chord["totals"]["closed_loop_cost"] - 1)

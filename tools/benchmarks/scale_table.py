@@ -9,8 +9,9 @@ For forest_10/40/80 and city_3x3/8x8 (scenarios/generated/) at horizons 6, 10 an
 status, nodes and QP solves (the same every run), the medians of the loop's one-off preparation
 (totals.prepare_ms: the part of the problem that no x0 moves, built once before the first step),
 of the step's set-up and of its branch and bound, the set-up's share of the step (set-up plus
-branch and bound), and the process's peak memory (the largest of the runs), as a Markdown table. With --time-limits, runs six steps of forest_40, forest_80 and city_8x8 at
-horizon 20 under each solver.time_limit and prints the longest step (its step_ms: guide samples,
+branch and bound), and the process's peak memory (the largest of the runs), as a Markdown
+table. With --time-limits, runs six steps of forest_40, forest_80 and city_8x8 at horizon 20
+under each solver.time_limit and prints the longest step (its step_ms: guide samples,
 set-up, hint and search) against the limit.
 """
 

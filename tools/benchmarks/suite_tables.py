@@ -26,31 +26,17 @@ Each run once: the counts are exact, the times one run's medians over its steps.
 """
 
 import argparse
-import json
 import os
 import statistics
-import subprocess
-import sys
 import tempfile
+
+from hmpc_runs import median_step_ms, run
 
 # The README's order: the seed, the shapes, the multi-obstacle scenes, the traps.
 SUITE = ["paper_box", "paper_box_flyable", "box", "l_shape", "u_shape", "two_boxes_gap",
          "wall_window", "slalom", "city_grid", "forest", "corridor", "narrow_passage",
          "behind_u_wall", "trap_cup", "trap_far_window", "trap_dead_end", "trap_overhang"]
 STRATEGIES = ["none", "guide", "shift", "guide+shift", "optimal"]
-
-
-def run(hmpc, command, scene, extra, out):
-    quiet = ["--quiet"] if command == "plan" else []  # compare's tables go to the captured stdout
-    done = subprocess.run([hmpc, command, os.path.join("scenarios", scene + ".yaml"), *quiet,
-                           *extra, "--out", out], capture_output=True, text=True, check=False)
-    if done.returncode not in (0, 1):
-        sys.exit(f"{scene}: hmpc {command} exit {done.returncode}: {done.stderr}")
-    return json.load(open(out))
-
-
-def step_ms(steps):
-    return statistics.median(s["setup_ms"] + s["solve_time_ms"] for s in steps)
 
 
 def limits(hmpc, work):
@@ -61,11 +47,11 @@ def limits(hmpc, work):
     for scene in SUITE[1:]:
         cells = []
         for extra in (["--limits", "none", "--path-safe", "false"], []):
-            result = run(hmpc, "plan", scene, extra, out)
+            _, result = run(hmpc, "plan", scene, extra, out)
             flown = result["verification"]["max_flown"]
             pitch, roll = flown["attitude_deg"]
             cells.append(f"{len(result['steps'])} | {result['totals']['closed_loop_cost']:,.0f} | "
-                         f"{step_ms(result['steps']):.2f} | {pitch:.0f}° / {roll:.0f}° / "
+                         f"{median_step_ms(result['steps']):.2f} | {pitch:.0f}° / {roll:.0f}° / "
                          f"{flown['speed']:.1f} m/s")
         print(f"| {scene} | {cells[0]} | {cells[1]} |")
 
@@ -79,12 +65,8 @@ def points(hmpc, work):
     runs = {}
     for q in (5, 6, 8, 10):
         for scene in scenes:
-            done = subprocess.run([hmpc, "plan", os.path.join("scenarios", scene + ".yaml"),
-                                   "--quiet", "--path-points", str(q), "--out", out],
-                                  capture_output=True, text=True, check=False)
-            if done.returncode not in (0, 1):
-                sys.exit(f"{scene} q={q}: hmpc plan exit {done.returncode}: {done.stderr}")
-            runs[q, scene] = (done.returncode == 0, json.load(open(out)))
+            status, result = run(hmpc, "plan", scene, ["--path-points", str(q)], out)
+            runs[q, scene] = (status == 0, result)
     for q in (5, 6, 8, 10):
         ratios = {"J": [], "cost": [], "time": []}
         setups = []
@@ -93,7 +75,7 @@ def points(hmpc, work):
             ratios["J"].append(result["steps"][0]["objective"] / base["steps"][0]["objective"])
             ratios["cost"].append(result["totals"]["closed_loop_cost"] /
                                   base["totals"]["closed_loop_cost"])
-            ratios["time"].append(step_ms(result["steps"]) / step_ms(base["steps"]))
+            ratios["time"].append(median_step_ms(result["steps"]) / median_step_ms(base["steps"]))
             setups.append(statistics.median(s["setup_ms"] for s in result["steps"]))
         safe = sum(runs[q, scene][0] for scene in scenes)
         change = {k: statistics.median(v) - 1.0 for k, v in ratios.items()}
@@ -109,7 +91,7 @@ def compare(hmpc, work):
     print("|---|---|---|---|---|---|---|")
     out = os.path.join(work, "compare.json")
     for scene in SUITE:
-        result = run(hmpc, "compare", scene, ["--strategies", ",".join(STRATEGIES)], out)
+        _, result = run(hmpc, "compare", scene, ["--strategies", ",".join(STRATEGIES)], out)
         by_name = {s["name"]: s for s in result["strategies"]}
         loops = [by_name[name]["totals"]["qp_solves"] for name in STRATEGIES]
         first = {name: by_name[name]["steps"][0]["qp_solves"] for name in STRATEGIES}
@@ -118,8 +100,8 @@ def compare(hmpc, work):
         print(f"| {scene} | {steps} | {' / '.join(str(n) for n in loops)} | "
               f"{first['none']} / {first['guide']} / {first['optimal']} | "
               f"{first['none'] / first['optimal']:.1f} / {loops[0] / optimal_loop:.1f} | "
-              f"{step_ms(by_name['none']['steps']):.2f} / "
-              f"{step_ms(by_name['guide+shift']['steps']):.2f} | "
+              f"{median_step_ms(by_name['none']['steps']):.2f} / "
+              f"{median_step_ms(by_name['guide+shift']['steps']):.2f} | "
               f"{'yes' if result['objectives_agree'] else 'no'} |")
 
 
